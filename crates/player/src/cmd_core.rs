@@ -1,0 +1,234 @@
+//! `hypoface bind` and `hypoface bench deform`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::{Args, Subcommand};
+use hypoface_core::{
+    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead, SyntheticHeadOptions, Vec3,
+    synthetic_head,
+};
+use serde::Serialize;
+
+/// Arguments of `hypoface bind`.
+#[derive(Args)]
+pub struct BindArgs {
+    /// A head file (JSON: net, feature points, vertices, parts). Default: the built-in synthetic test head, until the
+    /// default head exists.
+    #[arg(long)]
+    head: Option<PathBuf>,
+    /// Vertices of the synthetic head.
+    #[arg(long, default_value_t = 20_000)]
+    vertices: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `hypoface bench …`.
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Deformation throughput against dense 52-target blend shapes on the same vertex count.
+    Deform(BenchDeformArgs),
+}
+
+/// Arguments of `hypoface bench deform`.
+#[derive(Args)]
+pub struct BenchDeformArgs {
+    /// Vertices of the synthetic head.
+    #[arg(long, default_value_t = 100_000)]
+    vertices: usize,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Frames timed (the median is reported).
+    #[arg(long, default_value_t = 60)]
+    frames: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn load_head(path: Option<&PathBuf>, vertices: usize) -> anyhow::Result<(SyntheticHead, &'static str)> {
+    Ok(match path {
+        Some(p) => (HeadFile::load(p)?, "file"),
+        None => (
+            synthetic_head(&SyntheticHeadOptions {
+                vertices,
+                ..Default::default()
+            }),
+            "synthetic",
+        ),
+    })
+}
+
+#[derive(Serialize)]
+struct BindJson {
+    head: &'static str,
+    vertices: usize,
+    bound: usize,
+    unbound: usize,
+    patches: usize,
+    max_residual: f32,
+    max_neutral_error: f32,
+    bind_ms: f64,
+}
+
+/// `hypoface bind`.
+pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
+    let (head, kind) = load_head(args.head.as_ref(), args.vertices)?;
+    let t0 = Instant::now();
+    let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+    let bind_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let report = binding.report.clone();
+    let mut d = Deformer::new(head.net.clone(), binding);
+    let mut out = vec![Vec3::ZERO; head.positions.len()];
+    d.deform(&head.neutral_points, DeformForm::default(), true, &mut out)?;
+    let max_neutral_error = out
+        .iter()
+        .zip(&head.positions)
+        .zip(&d.binding().records)
+        .filter(|(_, r)| r.patch != hypoface_core::NO_PATCH)
+        .map(|((a, b), _)| (*a - *b).length())
+        .fold(0.0, f32::max);
+    let j = BindJson {
+        head: kind,
+        vertices: report.vertices,
+        bound: report.bound,
+        unbound: report.unbound,
+        patches: report.patches,
+        max_residual: report.max_residual,
+        max_neutral_error,
+        bind_ms,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&j)?);
+    } else {
+        println!(
+            "{} head: {} vertices, {} bound, {} unbound, {} patches; max residual {:.4}, max neutral error {:.3e}; bound in {:.1} ms",
+            j.head, j.vertices, j.bound, j.unbound, j.patches, j.max_residual, j.max_neutral_error, j.bind_ms
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+#[derive(Serialize)]
+struct BenchJson {
+    vertices: usize,
+    threads: usize,
+    frames: usize,
+    form: DeformForm,
+    ours_vertices_per_s: f64,
+    direct_vertices_per_s: f64,
+    linear_vertices_per_s: f64,
+    blendshape52_vertices_per_s: f64,
+    ratio: f64,
+    ours_ms_per_frame: f64,
+    blendshape52_ms_per_frame: f64,
+}
+
+/// `hypoface bench …`.
+pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
+    match cmd {
+        BenchCommand::Deform(a) => bench_deform(a),
+    }
+}
+
+fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(a.frames > 0 && a.threads > 0 && a.vertices > 0, "vertices, threads and frames must be > 0");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads)
+        .build()
+        .context("thread pool")?;
+    let (head, _) = load_head(None, a.vertices)?;
+    let n = head.positions.len();
+    let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+    let mut d = Deformer::new(head.net.clone(), binding);
+    let mut out = vec![Vec3::ZERO; n];
+    let parallel = a.threads > 1;
+    let frame_points = |f: usize| -> Vec<Vec3> {
+        head.neutral_points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p + Vec3::new((i as f32 + f as f32 * 0.1).sin(), (i as f32 * 0.7).cos(), 0.3) * 2.0)
+            .collect()
+    };
+    let mut time_form = |form: DeformForm| -> anyhow::Result<f64> {
+        let mut times = Vec::with_capacity(a.frames);
+        for f in 0..a.frames + 3 {
+            let pts = frame_points(f);
+            let t0 = Instant::now();
+            pool.install(|| d.deform(&pts, form, parallel, &mut out))?;
+            if f >= 3 {
+                times.push(t0.elapsed().as_secs_f64());
+            }
+        }
+        Ok(median(times))
+    };
+    let direct_s = time_form(DeformForm::Direct)?;
+    let linear_s = time_form(DeformForm::Linear)?;
+
+    // The dense baseline: 52 full-mesh targets (ARKit's count), all weights non-zero.
+    let targets: Vec<Vec<Vec3>> = (0..52)
+        .map(|t| {
+            (0..n)
+                .map(|i| Vec3::new(((i * 7 + t) % 13) as f32, ((i + t * 3) % 11) as f32, (t % 5) as f32) * 1e-2)
+                .collect()
+        })
+        .collect();
+    let bs = DenseBlendShapes {
+        base: head.positions.clone(),
+        targets,
+    };
+    let mut bs_times = Vec::with_capacity(a.frames);
+    for f in 0..a.frames + 3 {
+        let w: Vec<f32> = (0..52).map(|t| 0.01 + ((t + f) % 52) as f32 / 52.0).collect();
+        let t0 = Instant::now();
+        pool.install(|| bs.eval(&w, parallel, &mut out));
+        if f >= 3 {
+            bs_times.push(t0.elapsed().as_secs_f64());
+        }
+    }
+    let bs_s = median(bs_times);
+    let form = DeformForm::default();
+    let ours_s = match form {
+        DeformForm::Direct => direct_s,
+        DeformForm::Linear => linear_s,
+    };
+    let j = BenchJson {
+        vertices: n,
+        threads: a.threads,
+        frames: a.frames,
+        form,
+        ours_vertices_per_s: n as f64 / ours_s,
+        direct_vertices_per_s: n as f64 / direct_s,
+        linear_vertices_per_s: n as f64 / linear_s,
+        blendshape52_vertices_per_s: n as f64 / bs_s,
+        ratio: bs_s / ours_s,
+        ours_ms_per_frame: ours_s * 1e3,
+        blendshape52_ms_per_frame: bs_s * 1e3,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string(&j)?);
+    } else {
+        println!(
+            "{n} vertices, {} threads, median of {} frames: direct {:.1} M vert/s, linear {:.1} M vert/s, dense 52 blend shapes {:.1} M vert/s; ratio (default form {:?} / dense) {:.2}; {:.3} ms per frame",
+            a.threads,
+            a.frames,
+            j.direct_vertices_per_s / 1e6,
+            j.linear_vertices_per_s / 1e6,
+            j.blendshape52_vertices_per_s / 1e6,
+            form,
+            j.ratio,
+            ours_s * 1e3
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,66 @@
+//! `hypoface`: the text-driven MPEG-4 talking head. See `hypoface --help`.
+
+mod cmd_core;
+mod cmd_fap;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// A text-driven 3-D talking head built on MPEG-4 facial animation.
+#[derive(Parser)]
+#[command(name = "hypoface", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Speak a default sentence with the default head (a window where a display exists, else a video file).
+    Demo,
+    /// Bind a head's mesh to its hypothetical-face net and report the binding.
+    Bind(cmd_core::BindArgs),
+    /// Benchmarks.
+    #[command(subcommand)]
+    Bench(cmd_core::BenchCommand),
+    /// MPEG-4 FAP files.
+    #[command(subcommand)]
+    Fap(cmd_fap::FapCommand),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Demo => demo(),
+        Command::Bind(a) => cmd_core::bind(&a),
+        Command::Bench(b) => cmd_core::bench(&b),
+        Command::Fap(f) => cmd_fap::run(&f),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("hypoface: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// What the demo needs, and which of it exists in this build.
+fn demo() -> anyhow::Result<ExitCode> {
+    let pieces = [
+        ("hypothetical-face surfaces, binding, CPU deformation (hypoface-core)", true),
+        ("MPEG-4 FAP model and .fap files (fap-codec)", true),
+        ("the default head (head generator, assets/)", false),
+        ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", false),
+        ("speech: espeak-ng audio and phoneme timing (speech crate)", false),
+        ("GPU deformer (hypoface-gpu, shaders/)", false),
+        ("the window player and headless video renderer (player)", false),
+    ];
+    println!("hypoface demo: the demo cannot speak yet; this build has:");
+    for (what, built) in pieces {
+        println!("  [{}] {what}", if built { "x" } else { " " });
+    }
+    println!("Missing pieces are tracked as open issues; nothing was rendered or spoken.");
+    Ok(ExitCode::from(2))
+}
