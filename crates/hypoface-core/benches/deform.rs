@@ -5,7 +5,8 @@
 
 use divan::Bencher;
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, SyntheticHeadOptions, Vec3, synthetic_head,
+    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, SyntheticHeadOptions, Vec3,
+    synthetic_head,
 };
 
 fn main() {
@@ -17,8 +18,14 @@ fn setup(vertices: usize) -> (Deformer, Vec<Vec3>, usize) {
         vertices,
         ..Default::default()
     });
-    let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())
-        .expect("binds");
+    let b = Binding::new(
+        &head.net,
+        &head.neutral_points,
+        &head.positions,
+        &head.parts,
+        &BindOptions::default(),
+    )
+    .expect("binds");
     let moved = head
         .neutral_points
         .iter()
@@ -30,7 +37,10 @@ fn setup(vertices: usize) -> (Deformer, Vec<Vec3>, usize) {
 }
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool")
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("pool")
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
@@ -40,7 +50,12 @@ fn deform_direct<const T: usize>(bencher: Bencher, n: usize) {
     let pool = pool(T);
     bencher
         .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| pool.install(|| d.deform(&moved, DeformForm::Direct, T > 1, &mut out).expect("deforms")));
+        .bench_local(|| {
+            pool.install(|| {
+                d.deform(&moved, DeformForm::Direct, T > 1, &mut out)
+                    .expect("deforms")
+            })
+        });
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
@@ -50,13 +65,20 @@ fn deform_linear<const T: usize>(bencher: Bencher, n: usize) {
     let pool = pool(T);
     bencher
         .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| pool.install(|| d.deform(&moved, DeformForm::Linear, T > 1, &mut out).expect("deforms")));
+        .bench_local(|| {
+            pool.install(|| {
+                d.deform(&moved, DeformForm::Linear, T > 1, &mut out)
+                    .expect("deforms")
+            })
+        });
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
 fn dense_blendshape52<const T: usize>(bencher: Bencher, n: usize) {
     let base = vec![Vec3::ONE; n];
-    let targets = (0..52).map(|t| vec![Vec3::splat(t as f32 * 1e-3); n]).collect();
+    let targets = (0..52)
+        .map(|t| vec![Vec3::splat(t as f32 * 1e-3); n])
+        .collect();
     let bs = DenseBlendShapes { base, targets };
     let w: Vec<f32> = (0..52).map(|t| 0.01 + t as f32 / 52.0).collect();
     let mut out = vec![Vec3::ZERO; n];
@@ -73,7 +95,13 @@ fn bind_100k(bencher: Bencher) {
         ..Default::default()
     });
     bencher.bench_local(|| {
-        Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())
-            .expect("binds")
+        Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &head.positions,
+            &head.parts,
+            &BindOptions::default(),
+        )
+        .expect("binds")
     });
 }

@@ -179,7 +179,11 @@ impl Binding {
         }
         if positions.len() != parts.len() {
             return Err(CoreError::InvalidMesh {
-                what: format!("{} positions but {} part labels", positions.len(), parts.len()),
+                what: format!(
+                    "{} positions but {} part labels",
+                    positions.len(),
+                    parts.len()
+                ),
             });
         }
         if positions.len() > u32::MAX as usize / 2 {
@@ -198,7 +202,8 @@ impl Binding {
         let seeds: Vec<PatchSeed> = (0..net.patches.len())
             .map(|p| {
                 let mut samples = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
-                let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+                let (mut min, mut max) =
+                    (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
                 for i in 0..=n {
                     for j in 0..=n {
                         let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
@@ -218,46 +223,66 @@ impl Binding {
             })
             .collect();
 
-        let bind_one = |(k, (&pos, &part)): (usize, (&Vec3, &PartLabel))| -> (usize, f32, f32, f32) {
-            let mut candidates: Vec<(f32, usize)> = net
-                .patches
-                .iter()
-                .enumerate()
-                .filter(|(_, p)| p.parts.contains(part))
-                .map(|(i, _)| (aabb_distance_squared(pos, seeds[i].min, seeds[i].max), i))
-                .collect();
-            candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut best = (NO_PATCH as usize, 0.0, 0.0, f32::INFINITY);
-            for (lower_bound, p) in candidates {
-                if lower_bound > best.3 {
-                    break;
-                }
-                let mut seed = (0.0, 0.0, f32::INFINITY);
-                for &(s, u, v) in &seeds[p].samples {
-                    let d2 = (s - pos).length_squared();
-                    if d2 < seed.2 {
-                        seed = (u, v, d2);
+        let bind_one =
+            |(k, (&pos, &part)): (usize, (&Vec3, &PartLabel))| -> (usize, f32, f32, f32) {
+                let mut candidates: Vec<(f32, usize)> = net
+                    .patches
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, p)| p.parts.contains(part))
+                    .map(|(i, _)| (aabb_distance_squared(pos, seeds[i].min, seeds[i].max), i))
+                    .collect();
+                candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+                let mut best = (NO_PATCH as usize, 0.0, 0.0, f32::INFINITY);
+                for (lower_bound, p) in candidates {
+                    if lower_bound > best.3 {
+                        break;
+                    }
+                    let mut seed = (0.0, 0.0, f32::INFINITY);
+                    for &(s, u, v) in &seeds[p].samples {
+                        let d2 = (s - pos).length_squared();
+                        if d2 < seed.2 {
+                            seed = (u, v, d2);
+                        }
+                    }
+                    let (u, v, d2) = project_to_patch(
+                        net,
+                        &frame,
+                        p,
+                        pos,
+                        (seed.0, seed.1),
+                        options.max_iterations,
+                    );
+                    if d2 < best.3 {
+                        best = (p, u, v, d2);
                     }
                 }
-                let (u, v, d2) = project_to_patch(net, &frame, p, pos, (seed.0, seed.1), options.max_iterations);
-                if d2 < best.3 {
-                    best = (p, u, v, d2);
-                }
-            }
-            let _ = k;
-            best
-        };
+                let _ = k;
+                best
+            };
         let max_d2 = options.max_distance * options.max_distance;
         let found: Vec<(usize, f32, f32, f32)> = if options.parallel {
-            positions.par_iter().zip(parts.par_iter()).enumerate().map(bind_one).collect()
+            positions
+                .par_iter()
+                .zip(parts.par_iter())
+                .enumerate()
+                .map(bind_one)
+                .collect()
         } else {
-            positions.iter().zip(parts.iter()).enumerate().map(bind_one).collect()
+            positions
+                .iter()
+                .zip(parts.iter())
+                .enumerate()
+                .map(bind_one)
+                .collect()
         };
 
         // Linear weights come from impulse frames: the surface is linear in the feature points.
         let impulse_frames: Vec<SurfaceFrame<f32>> = (0..net.points.len())
             .map(|j| {
-                let e: Vec<f32> = (0..net.points.len()).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
+                let e: Vec<f32> = (0..net.points.len())
+                    .map(|i| if i == j { 1.0 } else { 0.0 })
+                    .collect();
                 net.frame(&e)
             })
             .collect::<Result<_, _>>()?;
@@ -271,7 +296,10 @@ impl Binding {
             ..Default::default()
         };
         for (k, (&(patch, u, v, d2), &pos)) in found.iter().zip(positions).enumerate() {
-            if patch == NO_PATCH as usize || !(d2 <= max_d2) {
+            if patch == NO_PATCH as usize
+                || d2.partial_cmp(&max_d2) == Some(std::cmp::Ordering::Greater)
+                || d2.is_nan()
+            {
                 unbound.push(k as u32);
                 records.push(BindingRecord::unbound(pos));
                 continue;
@@ -380,12 +408,23 @@ mod tests {
         // A lower-lip vertex placed high on the face still binds only to a lower-lip patch.
         head.positions.push(Vec3::new(0.0, 60.0, 80.0));
         head.parts.push(PartLabel::LowerLip);
-        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &Default::default()).unwrap();
+        let b = Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &head.positions,
+            &head.parts,
+            &Default::default(),
+        )
+        .unwrap();
         let n = head.positions.len();
         assert_eq!(b.report.vertices, n);
         assert_eq!(b.unbound, vec![n as u32 - 2]);
         let lip = b.records[n - 1];
-        assert!(head.net.patches[lip.patch as usize].parts.contains(PartLabel::LowerLip));
+        assert!(
+            head.net.patches[lip.patch as usize]
+                .parts
+                .contains(PartLabel::LowerLip)
+        );
         assert_eq!(b.report.bound + b.report.unbound, n);
     }
 
@@ -398,7 +437,14 @@ mod tests {
             max_distance: 20.0,
             ..Default::default()
         };
-        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &opts).unwrap();
+        let b = Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &head.positions,
+            &head.parts,
+            &opts,
+        )
+        .unwrap();
         assert_eq!(b.unbound, vec![head.positions.len() as u32 - 1]);
         assert!(b.report.max_residual <= 20.0);
     }
@@ -412,7 +458,13 @@ mod tests {
             Err(CoreError::EmptyMesh)
         ));
         assert!(matches!(
-            Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts[1..], &o),
+            Binding::new(
+                &head.net,
+                &head.neutral_points,
+                &head.positions,
+                &head.parts[1..],
+                &o
+            ),
             Err(CoreError::InvalidMesh { .. })
         ));
         let mut pos = head.positions.clone();

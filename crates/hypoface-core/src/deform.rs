@@ -77,13 +77,21 @@ pub fn surface_frame_basis(hu: Vec3, hv: Vec3) -> [Vec3; 3] {
     let Some(e3) = n.try_normalize() else {
         return [Vec3::X, Vec3::Y, Vec3::Z];
     };
-    let e1 = hu.try_normalize().or_else(|| hv.try_normalize()).unwrap_or(Vec3::X);
+    let e1 = hu
+        .try_normalize()
+        .or_else(|| hv.try_normalize())
+        .unwrap_or(Vec3::X);
     let e1 = (e1 - e3 * e1.dot(e3)).try_normalize().unwrap_or(Vec3::X);
     [e1, e3.cross(e1), e3]
 }
 
 #[inline]
-fn deform_one_direct(net: &FaceNet, frame: &SurfaceFrame<Vec3>, surface: bool, r: &BindingRecord) -> Vec3 {
+fn deform_one_direct(
+    net: &FaceNet,
+    frame: &SurfaceFrame<Vec3>,
+    surface: bool,
+    r: &BindingRecord,
+) -> Vec3 {
     let residual = Vec3::from_array(r.residual);
     if r.patch == NO_PATCH {
         return residual;
@@ -144,9 +152,13 @@ pub fn deform_vertices(
                 }
             };
             if parallel {
-                out.par_chunks_mut(CHUNK).zip(binding.records.par_chunks(CHUNK)).for_each(f);
+                out.par_chunks_mut(CHUNK)
+                    .zip(binding.records.par_chunks(CHUNK))
+                    .for_each(f);
             } else {
-                out.chunks_mut(CHUNK).zip(binding.records.chunks(CHUNK)).for_each(f);
+                out.chunks_mut(CHUNK)
+                    .zip(binding.records.chunks(CHUNK))
+                    .for_each(f);
             }
         }
         DeformForm::Linear => {
@@ -160,9 +172,13 @@ pub fn deform_vertices(
                 }
             };
             if parallel {
-                out.par_chunks_mut(CHUNK).zip(binding.records.par_chunks(CHUNK)).for_each(f);
+                out.par_chunks_mut(CHUNK)
+                    .zip(binding.records.par_chunks(CHUNK))
+                    .for_each(f);
             } else {
-                out.chunks_mut(CHUNK).zip(binding.records.chunks(CHUNK)).for_each(f);
+                out.chunks_mut(CHUNK)
+                    .zip(binding.records.chunks(CHUNK))
+                    .for_each(f);
             }
         }
     }
@@ -203,7 +219,13 @@ impl Deformer {
     }
 
     /// Deforms the mesh to the moved feature `points` (checked: finite, right count) into `out`.
-    pub fn deform(&mut self, points: &[Vec3], form: DeformForm, parallel: bool, out: &mut [Vec3]) -> Result<(), CoreError> {
+    pub fn deform(
+        &mut self,
+        points: &[Vec3],
+        form: DeformForm,
+        parallel: bool,
+        out: &mut [Vec3],
+    ) -> Result<(), CoreError> {
         self.net.check_count(points.len())?;
         if let Some(i) = points.iter().position(|p| !p.is_finite()) {
             return Err(CoreError::NonFinitePoint {
@@ -211,7 +233,15 @@ impl Deformer {
             });
         }
         self.net.update_frame(points, &mut self.frame)?;
-        deform_vertices(&self.net, &self.binding, &self.frame, points, form, parallel, out)
+        deform_vertices(
+            &self.net,
+            &self.binding,
+            &self.frame,
+            points,
+            form,
+            parallel,
+            out,
+        )
     }
 }
 
@@ -259,7 +289,14 @@ mod tests {
 
     fn bound(opts: &BindOptions) -> (crate::synthetic::SyntheticHead, Binding) {
         let head = synthetic_head(&SyntheticHeadOptions::default());
-        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, opts).unwrap();
+        let b = Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &head.positions,
+            &head.parts,
+            opts,
+        )
+        .unwrap();
         (head, b)
     }
 
@@ -288,8 +325,13 @@ mod tests {
                 &[DeformForm::Direct]
             };
             for &form in forms {
-                d.deform(&head.neutral_points, form, true, &mut out).unwrap();
-                let err = out.iter().zip(&head.positions).map(|(a, b)| (*a - *b).length()).fold(0.0, f32::max);
+                d.deform(&head.neutral_points, form, true, &mut out)
+                    .unwrap();
+                let err = out
+                    .iter()
+                    .zip(&head.positions)
+                    .map(|(a, b)| (*a - *b).length())
+                    .fold(0.0, f32::max);
                 assert!(err < 1e-5 * size, "{rf:?} {form:?}: {err}");
             }
         }
@@ -303,17 +345,31 @@ mod tests {
             .neutral_points
             .iter()
             .enumerate()
-            .map(|(i, p)| *p + Vec3::new((i as f32 * 0.7).sin(), (i as f32 * 1.3).cos(), (i as f32 * 0.4).sin()) * 4.0)
+            .map(|(i, p)| {
+                *p + Vec3::new(
+                    (i as f32 * 0.7).sin(),
+                    (i as f32 * 1.3).cos(),
+                    (i as f32 * 0.4).sin(),
+                ) * 4.0
+            })
             .collect();
         let mut d = Deformer::new(head.net.clone(), b);
         let mut a = vec![Vec3::ZERO; head.positions.len()];
         let mut l = a.clone();
         d.deform(&moved, DeformForm::Direct, false, &mut a).unwrap();
         d.deform(&moved, DeformForm::Linear, true, &mut l).unwrap();
-        let err = a.iter().zip(&l).map(|(x, y)| (*x - *y).length()).fold(0.0, f32::max);
+        let err = a
+            .iter()
+            .zip(&l)
+            .map(|(x, y)| (*x - *y).length())
+            .fold(0.0, f32::max);
         assert!(err < 1e-5 * size, "{err}");
         // Something really moved.
-        let moved_by = a.iter().zip(&head.positions).map(|(x, y)| (*x - *y).length()).fold(0.0, f32::max);
+        let moved_by = a
+            .iter()
+            .zip(&head.positions)
+            .map(|(x, y)| (*x - *y).length())
+            .fold(0.0, f32::max);
         assert!(moved_by > 1.0);
     }
 
@@ -326,8 +382,18 @@ mod tests {
         let mut c = a.clone();
         d.deform(&moved, DeformForm::Direct, true, &mut a).unwrap();
         d.deform(&moved, DeformForm::Direct, false, &mut c).unwrap();
-        assert_eq!(bytemuck::cast_slice::<Vec3, u8>(&a), bytemuck::cast_slice::<Vec3, u8>(&c));
-        let b2 = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &Default::default()).unwrap();
+        assert_eq!(
+            bytemuck::cast_slice::<Vec3, u8>(&a),
+            bytemuck::cast_slice::<Vec3, u8>(&c)
+        );
+        let b2 = Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &head.positions,
+            &head.parts,
+            &Default::default(),
+        )
+        .unwrap();
         assert_eq!(
             bytemuck::cast_slice::<BindingRecord, u8>(&b.records),
             bytemuck::cast_slice::<BindingRecord, u8>(&b2.records)
@@ -337,7 +403,12 @@ mod tests {
     #[test]
     fn a_seam_shared_by_two_patches_evaluates_identically() {
         let head = synthetic_head(&SyntheticHeadOptions::default());
-        let moved: Vec<Vec3> = head.neutral_points.iter().enumerate().map(|(i, p)| *p + Vec3::splat((i % 5) as f32)).collect();
+        let moved: Vec<Vec3> = head
+            .neutral_points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| *p + Vec3::splat((i % 5) as f32))
+            .collect();
         let f = head.net.frame(&moved).unwrap();
         // Find pairs of patches sharing a curve and compare both evaluations along it.
         let mut pairs = 0;
@@ -392,12 +463,22 @@ mod tests {
             .unwrap();
             let mut d = Deformer::new(head.net.clone(), b);
             let mut out = vec![Vec3::ZERO; head.positions.len()];
-            d.deform(&moved, DeformForm::Direct, true, &mut out).unwrap();
-            let err = out.iter().zip(&head.positions).map(|(o, p)| (*o - rot * *p).length()).fold(0.0, f32::max);
+            d.deform(&moved, DeformForm::Direct, true, &mut out)
+                .unwrap();
+            let err = out
+                .iter()
+                .zip(&head.positions)
+                .map(|(o, p)| (*o - rot * *p).length())
+                .fold(0.0, f32::max);
             errs.push(err);
         }
         assert!(errs[1] < 1e-3, "surface frame: {}", errs[1]);
-        assert!(errs[0] > 10.0 * errs[1], "world {} vs surface {}", errs[0], errs[1]);
+        assert!(
+            errs[0] > 10.0 * errs[1],
+            "world {} vs surface {}",
+            errs[0],
+            errs[1]
+        );
     }
 
     #[test]
@@ -425,7 +506,9 @@ mod tests {
     #[test]
     fn dense_blend_shapes_evaluate() {
         let base = vec![Vec3::ONE; 10_000];
-        let targets = (0..3).map(|t| vec![Vec3::splat(t as f32); 10_000]).collect();
+        let targets = (0..3)
+            .map(|t| vec![Vec3::splat(t as f32); 10_000])
+            .collect();
         let bs = DenseBlendShapes { base, targets };
         let mut out = vec![Vec3::ZERO; 10_000];
         bs.eval(&[1.0, 0.5, 0.25], true, &mut out);

@@ -9,8 +9,18 @@ use crate::CoreError;
 
 /// Number of feature points in each MPEG-4 FDP group 2–11 (ISO/IEC 14496-2 Annex C, FDP feature point set;
 /// group sizes 14, 14, 6, 4, 4, 1, 10, 15, 10, 6 = 84 points).
-pub const FEATURE_POINT_GROUP_SIZES: [(u8, u8); 10] =
-    [(2, 14), (3, 14), (4, 6), (5, 4), (6, 4), (7, 1), (8, 10), (9, 15), (10, 10), (11, 6)];
+pub const FEATURE_POINT_GROUP_SIZES: [(u8, u8); 10] = [
+    (2, 14),
+    (3, 14),
+    (4, 6),
+    (5, 4),
+    (6, 4),
+    (7, 1),
+    (8, 10),
+    (9, 15),
+    (10, 10),
+    (11, 6),
+];
 
 /// One MPEG-4 feature point, `group.index`, for example `2.1` (bottom of the chin).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

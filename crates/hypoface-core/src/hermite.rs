@@ -82,14 +82,20 @@ pub fn locate_segment(n: usize, u: f32) -> (usize, f32) {
 
 /// Catmull–Rom tangents with tension `tension` along a chain of points `p` with optional neighbours before the first
 /// and after the last point: Tᵢ = τ·(Pᵢ₊₁ − Pᵢ₋₁)/2, one-sided Tᵢ = τ·(Pᵢ₊₁ − Pᵢ) at an open end.
-pub fn catmull_rom_tangents<T: Lin>(p: &[T], before: Option<T>, after: Option<T>, tension: f32, out: &mut Vec<T>) {
+pub fn catmull_rom_tangents<T: Lin>(
+    p: &[T],
+    before: Option<T>,
+    after: Option<T>,
+    tension: f32,
+    out: &mut Vec<T>,
+) {
     out.clear();
     let n = p.len();
     if n == 0 {
         return;
     }
     if n == 1 {
-        out.push(p[0] - p[0]);
+        out.push(p[0] * 0.0);
         return;
     }
     for i in 0..n {
@@ -99,7 +105,7 @@ pub fn catmull_rom_tangents<T: Lin>(p: &[T], before: Option<T>, after: Option<T>
             (Some(a), Some(b)) => (b - a) * (0.5 * tension),
             (None, Some(b)) => (b - p[i]) * tension,
             (Some(a), None) => (p[i] - a) * tension,
-            (None, None) => p[i] - p[i],
+            (None, None) => p[i] * 0.0,
         };
         out.push(t);
     }
@@ -139,7 +145,7 @@ impl<T: Lin> BoundaryCurve<'_, T> {
     pub fn derivative(&self, u: f32) -> T {
         let n = self.points.len().saturating_sub(1);
         if n == 0 {
-            return self.points[0] - self.points[0];
+            return self.points[0] * 0.0;
         }
         let (i, t) = locate_segment(n, u);
         self.segment(i).derivative(t) * n as f32
@@ -197,14 +203,20 @@ mod tests {
         };
         let n = pts.len() - 1;
         for (i, p) in pts.iter().enumerate() {
-            assert!((c.eval(i as f32 / n as f32) - *p).length() < 1e-6, "point {i}");
+            assert!(
+                (c.eval(i as f32 / n as f32) - *p).length() < 1e-6,
+                "point {i}"
+            );
         }
         // The derivative in u is continuous at the interior knots (C¹).
         for i in 1..n {
             let u = i as f32 / n as f32;
             let left = c.derivative(u - 1e-4);
             let right = c.derivative(u + 1e-4);
-            assert!((left - right).length() < 1e-2, "knot {i}: {left} vs {right}");
+            assert!(
+                (left - right).length() < 1e-2,
+                "knot {i}: {left} vs {right}"
+            );
         }
     }
 

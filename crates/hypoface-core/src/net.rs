@@ -183,18 +183,26 @@ impl FaceNet {
             });
         }
         if file.version != 1 {
-            return Err(CoreError::NetVersion { found: file.version });
+            return Err(CoreError::NetVersion {
+                found: file.version,
+            });
         }
         if !file.tension.is_finite() || file.tension < 0.0 {
             return Err(CoreError::InvalidNet {
-                what: format!("tension must be a finite number >= 0, found {}", file.tension),
+                what: format!(
+                    "tension must be a finite number >= 0, found {}",
+                    file.tension
+                ),
             });
         }
         let mut points = Vec::with_capacity(file.points.len());
         let mut point_index: HashMap<&str, u32> = HashMap::new();
         for name in &file.points {
             let id: FeaturePointId = name.parse()?;
-            if point_index.insert(name.as_str(), points.len() as u32).is_some() {
+            if point_index
+                .insert(name.as_str(), points.len() as u32)
+                .is_some()
+            {
                 return Err(CoreError::DuplicateId {
                     kind: "point",
                     id: name.clone(),
@@ -214,10 +222,12 @@ impl FaceNet {
             }
             let mut idx = Vec::with_capacity(c.points.len());
             for p in &c.points {
-                let &i = point_index.get(p.as_str()).ok_or_else(|| CoreError::UnknownPoint {
-                    curve: c.id.clone(),
-                    point: p.clone(),
-                })?;
+                let &i = point_index
+                    .get(p.as_str())
+                    .ok_or_else(|| CoreError::UnknownPoint {
+                        curve: c.id.clone(),
+                        point: p.clone(),
+                    })?;
                 if idx.last() == Some(&i) {
                     return Err(CoreError::DegenerateCurve {
                         curve: c.id.clone(),
@@ -226,7 +236,10 @@ impl FaceNet {
                 }
                 idx.push(i);
             }
-            if curve_index.insert(c.id.as_str(), curves.len() as u32).is_some() {
+            if curve_index
+                .insert(c.id.as_str(), curves.len() as u32)
+                .is_some()
+            {
                 return Err(CoreError::DuplicateId {
                     kind: "curve",
                     id: c.id.clone(),
@@ -255,13 +268,20 @@ impl FaceNet {
             let p = &curves[r.curve as usize].points;
             let n = p.len();
             let (s, s2, e2, e) = (p[0], p[1.min(n - 1)], p[n.saturating_sub(2)], p[n - 1]);
-            if r.reversed { (e, e2, s2, s) } else { (s, s2, e2, e) }
+            if r.reversed {
+                (e, e2, s2, s)
+            } else {
+                (s, s2, e2, e)
+            }
         };
 
         // Chains: set the neighbours across each joint.
         for (k, chain) in file.chains.iter().enumerate() {
             let owner = format!("chain {k}");
-            let refs = chain.iter().map(|r| resolve(&owner, r)).collect::<Result<Vec<_>, _>>()?;
+            let refs = chain
+                .iter()
+                .map(|r| resolve(&owner, r))
+                .collect::<Result<Vec<_>, _>>()?;
             if refs.len() < 2 {
                 return Err(CoreError::ChainBreak {
                     chain: k,
@@ -373,13 +393,18 @@ impl FaceNet {
     }
 
     /// This net's point array from a map of feature-point positions; every net point must be present.
-    pub fn positions_from_map(&self, map: &HashMap<FeaturePointId, Vec3>) -> Result<Vec<Vec3>, CoreError> {
+    pub fn positions_from_map(
+        &self,
+        map: &HashMap<FeaturePointId, Vec3>,
+    ) -> Result<Vec<Vec3>, CoreError> {
         self.points
             .iter()
             .map(|id| {
-                map.get(id).copied().ok_or_else(|| CoreError::MissingFeaturePoint {
-                    point: id.to_string(),
-                })
+                map.get(id)
+                    .copied()
+                    .ok_or_else(|| CoreError::MissingFeaturePoint {
+                        point: id.to_string(),
+                    })
             })
             .collect()
     }
@@ -396,7 +421,9 @@ impl FaceNet {
         for c in &self.curves {
             for w in c.points.windows(2) {
                 let (a, b) = (points[w[0] as usize], points[w[1] as usize]);
-                if (a - b).length_squared() <= f32::EPSILON * f32::EPSILON * (1.0 + a.length_squared()) {
+                if (a - b).length_squared()
+                    <= f32::EPSILON * f32::EPSILON * (1.0 + a.length_squared())
+                {
                     return Err(CoreError::CoincidentPoints {
                         curve: c.id.clone(),
                         a: self.points[w[0] as usize].to_string(),
@@ -428,7 +455,11 @@ impl FaceNet {
     }
 
     /// [`FaceNet::frame`] into an existing frame, reusing its allocations.
-    pub fn update_frame<T: Lin>(&self, points: &[T], frame: &mut SurfaceFrame<T>) -> Result<(), CoreError> {
+    pub fn update_frame<T: Lin>(
+        &self,
+        points: &[T],
+        frame: &mut SurfaceFrame<T>,
+    ) -> Result<(), CoreError> {
         self.check_count(points.len())?;
         frame.segments.clear();
         frame.curve_segments.clear();
@@ -443,27 +474,42 @@ impl FaceNet {
             let first = frame.segments.len() as u32;
             if chain.len() == 1 {
                 // n = 0: a constant curve, stored as one segment so evaluation needs no branch.
-                let zero = chain[0] - chain[0];
+                let zero = chain[0] * 0.0;
                 frame.segments.push([chain[0], chain[0], zero, zero]);
             } else {
                 for i in 0..chain.len() - 1 {
-                    frame.segments.push([chain[i], chain[i + 1], tangents[i], tangents[i + 1]]);
+                    frame
+                        .segments
+                        .push([chain[i], chain[i + 1], tangents[i], tangents[i + 1]]);
                 }
             }
-            frame.curve_segments.push([first, frame.segments.len() as u32 - first]);
+            frame
+                .curve_segments
+                .push([first, frame.segments.len() as u32 - first]);
         }
         frame.corners.clear();
-        frame
-            .corners
-            .extend(self.patches.iter().map(|p| p.corners.map(|i| points[i as usize])));
+        frame.corners.extend(
+            self.patches
+                .iter()
+                .map(|p| p.corners.map(|i| points[i as usize])),
+        );
         Ok(())
     }
 }
 
-fn set_neighbour(curves: &mut [NetCurve], r: CurveRef, at_end: bool, value: u32) -> Result<(), CoreError> {
+fn set_neighbour(
+    curves: &mut [NetCurve],
+    r: CurveRef,
+    at_end: bool,
+    value: u32,
+) -> Result<(), CoreError> {
     let c = &mut curves[r.curve as usize];
     // At the traversal end of a reversed curve sits its stored start.
-    let slot = if at_end != r.reversed { &mut c.after } else { &mut c.before };
+    let slot = if at_end != r.reversed {
+        &mut c.after
+    } else {
+        &mut c.before
+    };
     match slot {
         Some(v) if *v != value => Err(CoreError::ChainConflict {
             curve: c.id.clone(),
@@ -546,7 +592,8 @@ impl<T: Lin> SurfaceFrame<T> {
         let b3 = self.curve_point(p.sides[2], u);
         let b4 = self.curve_point(p.sides[3], v);
         let (iu, iv) = (1.0 - u, 1.0 - v);
-        b2 * iu + b4 * u + b1 * iv + b3 * v - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
+        b2 * iu + b4 * u + b1 * iv + b3 * v
+            - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
     }
 
     /// (H, ∂H/∂u, ∂H/∂v) on patch `patch`.
@@ -569,7 +616,8 @@ impl<T: Lin> SurfaceFrame<T> {
         } else if u == 1.0 {
             b4
         } else {
-            b2 * iu + b4 * u + b1 * iv + b3 * v - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
+            b2 * iu + b4 * u + b1 * iv + b3 * v
+                - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
         };
         let hu = b4 - b2 + d1 * iv + d3 * v - ((p20 - p10) * iv + (p30 - p40) * v);
         let hv = d2 * iu + d4 * u + b3 - b1 - ((p40 - p10) * iu + (p30 - p20) * u);
@@ -601,7 +649,14 @@ mod tests {
     fn unknown_point_names_the_curve() {
         let mut v = grid_net_json();
         v["curves"][0]["points"][1] = "3.1".into();
-        v["points"] = serde_json::json!(v["points"].as_array().unwrap().iter().filter(|p| *p != "3.1").collect::<Vec<_>>());
+        v["points"] = serde_json::json!(
+            v["points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|p| *p != "3.1")
+                .collect::<Vec<_>>()
+        );
         match expect_err(v) {
             CoreError::UnknownPoint { curve, point } => {
                 assert_eq!(point, "3.1");
@@ -614,7 +669,10 @@ mod tests {
     #[test]
     fn mismatched_corner_names_patch_and_corner() {
         let mut v = grid_net_json();
-        let b1 = v["regions"][0]["patches"][0]["b1"].as_str().unwrap().to_owned();
+        let b1 = v["regions"][0]["patches"][0]["b1"]
+            .as_str()
+            .unwrap()
+            .to_owned();
         v["regions"][0]["patches"][0]["b1"] = format!("-{}", b1.trim_start_matches('-')).into();
         match expect_err(v) {
             CoreError::CornerMismatch { patch, corner, .. } => {
@@ -646,7 +704,10 @@ mod tests {
         let mut v = grid_net_json();
         let id = v["curves"][0]["id"].clone();
         v["curves"][1]["id"] = id;
-        assert!(matches!(expect_err(v), CoreError::DuplicateId { kind: "curve", .. }));
+        assert!(matches!(
+            expect_err(v),
+            CoreError::DuplicateId { kind: "curve", .. }
+        ));
     }
 
     #[test]
@@ -663,7 +724,8 @@ mod tests {
 
     #[test]
     fn syntax_errors_carry_line_and_column() {
-        let err = FaceNet::from_json_str("{\n  \"format\": \"hypoface-net\",\n  \"version\": x }").unwrap_err();
+        let err = FaceNet::from_json_str("{\n  \"format\": \"hypoface-net\",\n  \"version\": x }")
+            .unwrap_err();
         match err {
             CoreError::Json { line, column, .. } => {
                 assert_eq!(line, 3);
@@ -672,11 +734,15 @@ mod tests {
             e => panic!("{e}"),
         }
         assert!(matches!(
-            FaceNet::from_json_str(r#"{"format":"other","version":1,"points":[],"curves":[],"regions":[]}"#),
+            FaceNet::from_json_str(
+                r#"{"format":"other","version":1,"points":[],"curves":[],"regions":[]}"#
+            ),
             Err(CoreError::NetFormat { .. })
         ));
         assert!(matches!(
-            FaceNet::from_json_str(r#"{"format":"hypoface-net","version":1,"points":[],"curves":[],"regions":[]}"#),
+            FaceNet::from_json_str(
+                r#"{"format":"hypoface-net","version":1,"points":[],"curves":[],"regions":[]}"#
+            ),
             Err(CoreError::InvalidNet { .. })
         ));
     }
@@ -686,11 +752,20 @@ mod tests {
         let head = synthetic_head(&Default::default());
         let mut pts = head.neutral_points.clone();
         pts[3] = Vec3::new(f32::NAN, 0.0, 0.0);
-        assert!(matches!(head.net.check_positions(&pts), Err(CoreError::NonFinitePoint { .. })));
+        assert!(matches!(
+            head.net.check_positions(&pts),
+            Err(CoreError::NonFinitePoint { .. })
+        ));
         let mut pts = head.neutral_points.clone();
         let c = &head.net.curves[0];
         pts[c.points[1] as usize] = pts[c.points[0] as usize];
-        assert!(matches!(head.net.check_positions(&pts), Err(CoreError::CoincidentPoints { .. })));
-        assert!(matches!(head.net.check_positions(&pts[1..]), Err(CoreError::PointCount { .. })));
+        assert!(matches!(
+            head.net.check_positions(&pts),
+            Err(CoreError::CoincidentPoints { .. })
+        ));
+        assert!(matches!(
+            head.net.check_positions(&pts[1..]),
+            Err(CoreError::PointCount { .. })
+        ));
     }
 }

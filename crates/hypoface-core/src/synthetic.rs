@@ -7,7 +7,10 @@ use std::collections::HashMap;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::{CoreError, CurveDef, FaceNet, FeaturePointId, NET_FORMAT, NetFile, PartLabel, PatchDef, RegionDef};
+use crate::{
+    CoreError, CurveDef, FaceNet, FeaturePointId, NET_FORMAT, NetFile, PartLabel, PatchDef,
+    RegionDef,
+};
 
 /// Shape of the synthetic head.
 #[derive(Clone, Debug)]
@@ -68,7 +71,10 @@ fn grid_angles(col: f32, row: f32) -> (f32, f32) {
 /// carry no anatomy here), horizontal curves two cells long (n = 2), vertical curves one cell long, chains along every
 /// grid line.
 pub fn synthetic_net_file() -> NetFile {
-    let names: Vec<String> = FeaturePointId::all().take((COLS + 1) * (ROWS + 1)).map(|p| p.to_string()).collect();
+    let names: Vec<String> = FeaturePointId::all()
+        .take((COLS + 1) * (ROWS + 1))
+        .map(|p| p.to_string())
+        .collect();
     let name = |c: usize, r: usize| names[r * (COLS + 1) + c].clone();
     let mut curves = Vec::new();
     let mut chains = Vec::new();
@@ -106,7 +112,11 @@ pub fn synthetic_net_file() -> NetFile {
                     b2: format!("v{k}_{r}"),
                     b3: format!("h{}_{k}", r + 1),
                     b4: format!("v{}_{r}", k + 1),
-                    parts: if r < 2 { vec![PartLabel::LowerLip] } else { vec![PartLabel::Skin] },
+                    parts: if r < 2 {
+                        vec![PartLabel::LowerLip]
+                    } else {
+                        vec![PartLabel::Skin]
+                    },
                 })
                 .collect(),
         })
@@ -145,13 +155,20 @@ pub fn synthetic_head(options: &SyntheticHeadOptions) -> SyntheticHead {
     let mut parts = Vec::with_capacity(nu * nv);
     for j in 0..nv {
         for i in 0..nu {
-            let (c, r) = (i as f32 / (nu - 1) as f32 * COLS as f32, j as f32 / (nv - 1) as f32 * ROWS as f32);
+            let (c, r) = (
+                i as f32 / (nu - 1) as f32 * COLS as f32,
+                j as f32 / (nv - 1) as f32 * ROWS as f32,
+            );
             let (a, e) = grid_angles(c, r);
             let p = on_ellipsoid(options.radii, a, e);
             let normal = (p / (options.radii * options.radii)).normalize_or_zero();
             let bump = options.bump * (3.0 * a).sin() * (4.0 * e).cos();
             positions.push(p + normal * bump);
-            parts.push(if r < 2.0 { PartLabel::LowerLip } else { PartLabel::Skin });
+            parts.push(if r < 2.0 {
+                PartLabel::LowerLip
+            } else {
+                PartLabel::Skin
+            });
         }
     }
     SyntheticHead {
@@ -188,14 +205,19 @@ impl HeadFile {
             path: path.display().to_string(),
             source,
         })?;
-        let file: HeadFile = serde_json::from_str(&text).map_err(|e| CoreError::json(e).in_file(path))?;
+        let file: HeadFile =
+            serde_json::from_str(&text).map_err(|e| CoreError::json(e).in_file(path))?;
         file.into_head().map_err(|e| e.in_file(path))
     }
 
     /// Validates the net and resolves the feature points.
     pub fn into_head(self) -> Result<SyntheticHead, CoreError> {
         let net = FaceNet::from_file(self.net)?;
-        let map = self.feature_points.into_iter().map(|(k, v)| (k, Vec3::from_array(v))).collect();
+        let map = self
+            .feature_points
+            .into_iter()
+            .map(|(k, v)| (k, Vec3::from_array(v)))
+            .collect();
         let neutral_points = net.positions_from_map(&map)?;
         Ok(SyntheticHead {
             net,
@@ -217,7 +239,11 @@ mod tests {
                 vertices: n,
                 ..Default::default()
             });
-            assert!((h.positions.len() as f64 / n as f64 - 1.0).abs() < 0.05, "{n}: {}", h.positions.len());
+            assert!(
+                (h.positions.len() as f64 / n as f64 - 1.0).abs() < 0.05,
+                "{n}: {}",
+                h.positions.len()
+            );
             assert_eq!(h.positions.len(), h.parts.len());
         }
     }
@@ -227,7 +253,13 @@ mod tests {
         let h = synthetic_head(&Default::default());
         let file = HeadFile {
             net: h.net.file.clone(),
-            feature_points: h.net.points.iter().zip(&h.neutral_points).map(|(k, v)| (*k, v.to_array())).collect(),
+            feature_points: h
+                .net
+                .points
+                .iter()
+                .zip(&h.neutral_points)
+                .map(|(k, v)| (*k, v.to_array()))
+                .collect(),
             vertices: h.positions.iter().map(|p| p.to_array()).collect(),
             parts: h.parts.clone(),
         };

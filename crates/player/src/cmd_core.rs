@@ -7,8 +7,8 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::{Args, Subcommand};
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead, SyntheticHeadOptions, Vec3,
-    synthetic_head,
+    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead,
+    SyntheticHeadOptions, Vec3, synthetic_head,
 };
 use serde::Serialize;
 
@@ -51,7 +51,10 @@ pub struct BenchDeformArgs {
     json: bool,
 }
 
-fn load_head(path: Option<&PathBuf>, vertices: usize) -> anyhow::Result<(SyntheticHead, &'static str)> {
+fn load_head(
+    path: Option<&PathBuf>,
+    vertices: usize,
+) -> anyhow::Result<(SyntheticHead, &'static str)> {
     Ok(match path {
         Some(p) => (HeadFile::load(p)?, "file"),
         None => (
@@ -80,7 +83,13 @@ struct BindJson {
 pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
     let (head, kind) = load_head(args.head.as_ref(), args.vertices)?;
     let t0 = Instant::now();
-    let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+    let binding = Binding::new(
+        &head.net,
+        &head.neutral_points,
+        &head.positions,
+        &head.parts,
+        &BindOptions::default(),
+    )?;
     let bind_ms = t0.elapsed().as_secs_f64() * 1e3;
     let report = binding.report.clone();
     let mut d = Deformer::new(head.net.clone(), binding);
@@ -108,7 +117,14 @@ pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
     } else {
         println!(
             "{} head: {} vertices, {} bound, {} unbound, {} patches; max residual {:.4}, max neutral error {:.3e}; bound in {:.1} ms",
-            j.head, j.vertices, j.bound, j.unbound, j.patches, j.max_residual, j.max_neutral_error, j.bind_ms
+            j.head,
+            j.vertices,
+            j.bound,
+            j.unbound,
+            j.patches,
+            j.max_residual,
+            j.max_neutral_error,
+            j.bind_ms
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -142,14 +158,23 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
 }
 
 fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
-    anyhow::ensure!(a.frames > 0 && a.threads > 0 && a.vertices > 0, "vertices, threads and frames must be > 0");
+    anyhow::ensure!(
+        a.frames > 0 && a.threads > 0 && a.vertices > 0,
+        "vertices, threads and frames must be > 0"
+    );
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads)
         .build()
         .context("thread pool")?;
     let (head, _) = load_head(None, a.vertices)?;
     let n = head.positions.len();
-    let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+    let binding = Binding::new(
+        &head.net,
+        &head.neutral_points,
+        &head.positions,
+        &head.parts,
+        &BindOptions::default(),
+    )?;
     let mut d = Deformer::new(head.net.clone(), binding);
     let mut out = vec![Vec3::ZERO; n];
     let parallel = a.threads > 1;
@@ -157,7 +182,13 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
         head.neutral_points
             .iter()
             .enumerate()
-            .map(|(i, p)| *p + Vec3::new((i as f32 + f as f32 * 0.1).sin(), (i as f32 * 0.7).cos(), 0.3) * 2.0)
+            .map(|(i, p)| {
+                *p + Vec3::new(
+                    (i as f32 + f as f32 * 0.1).sin(),
+                    (i as f32 * 0.7).cos(),
+                    0.3,
+                ) * 2.0
+            })
             .collect()
     };
     let mut time_form = |form: DeformForm| -> anyhow::Result<f64> {
@@ -179,7 +210,13 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
     let targets: Vec<Vec<Vec3>> = (0..52)
         .map(|t| {
             (0..n)
-                .map(|i| Vec3::new(((i * 7 + t) % 13) as f32, ((i + t * 3) % 11) as f32, (t % 5) as f32) * 1e-2)
+                .map(|i| {
+                    Vec3::new(
+                        ((i * 7 + t) % 13) as f32,
+                        ((i + t * 3) % 11) as f32,
+                        (t % 5) as f32,
+                    ) * 1e-2
+                })
                 .collect()
         })
         .collect();
@@ -189,7 +226,9 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
     };
     let mut bs_times = Vec::with_capacity(a.frames);
     for f in 0..a.frames + 3 {
-        let w: Vec<f32> = (0..52).map(|t| 0.01 + ((t + f) % 52) as f32 / 52.0).collect();
+        let w: Vec<f32> = (0..52)
+            .map(|t| 0.01 + ((t + f) % 52) as f32 / 52.0)
+            .collect();
         let t0 = Instant::now();
         pool.install(|| bs.eval(&w, parallel, &mut out));
         if f >= 3 {

@@ -49,13 +49,25 @@ fn main() -> ExitCode {
 /// What the demo needs, and which of it exists in this build.
 fn demo() -> anyhow::Result<ExitCode> {
     let pieces = [
-        ("hypothetical-face surfaces, binding, CPU deformation (hypoface-core)", true),
+        (
+            "hypothetical-face surfaces, binding, CPU deformation (hypoface-core)",
+            true,
+        ),
         ("MPEG-4 FAP model and .fap files (fap-codec)", true),
         ("the default head (head generator, assets/)", false),
-        ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", false),
-        ("speech: espeak-ng audio and phoneme timing (speech crate)", false),
+        (
+            "lip shape -> FAP encoder (fap-codec, the paper's section 4)",
+            false,
+        ),
+        (
+            "speech: espeak-ng audio and phoneme timing (speech crate)",
+            false,
+        ),
         ("GPU deformer (hypoface-gpu, shaders/)", false),
-        ("the window player and headless video renderer (player)", false),
+        (
+            "the window player and headless video renderer (player)",
+            false,
+        ),
     ];
     println!("hypoface demo: the demo cannot speak yet; this build has:");
     for (what, built) in pieces {
