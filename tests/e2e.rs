@@ -1,4 +1,10 @@
 //! End-to-end tests: they run the real `hypoface` binary (this file is the player crate's `e2e` test target).
+#![allow(
+    clippy::expect_used,
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "test code: a failure is a failing test"
+)]
 
 use std::process::Command;
 
@@ -62,4 +68,59 @@ fn the_demo_says_what_is_missing_instead_of_faking_output() {
     let (code, out, _) = hypoface(&["demo"]);
     assert_eq!(code, 2);
     assert!(out.contains("[ ]"), "{out}");
+}
+
+fn shared_fixture(name: &str) -> Option<std::path::PathBuf> {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/fixtures/fap/xface")
+        .join(name);
+    if p.is_file() {
+        return Some(p);
+    }
+    assert!(
+        std::env::var("CI").as_deref() != Ok("true"),
+        "{} missing under CI=true",
+        p.display()
+    );
+    None
+}
+
+#[test]
+fn fap_check_and_dump_read_a_real_xface_file() {
+    let Some(p) = shared_fixture("joy.fap") else {
+        return;
+    };
+    let p = p.to_str().unwrap();
+    let (code, out, err) = hypoface(&["fap", "check", p, "--strict"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("ok"), "{out}");
+    let (code, out, err) = hypoface(&["fap", "dump", p, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["version"], "2.1");
+    assert_eq!(v["fps"], 25.0);
+    let frames = v["frames"].as_array().unwrap();
+    assert!(frames.len() > 100);
+    assert!(frames[1]["faps"]["3"].is_number());
+    assert!(frames[1]["viseme"].is_null());
+}
+
+#[test]
+fn fap_check_reports_file_line_and_column() {
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.fap");
+    let mask: Vec<&str> = (1..=68).map(|i| if i == 3 { "1" } else { "0" }).collect();
+    std::fs::write(
+        &bad,
+        format!("2.1 bad 25 1\n{}\n0 twelve\n", mask.join(" ")),
+    )
+    .unwrap();
+    let (code, _, err) = hypoface(&["fap", "check", bad.to_str().unwrap(), "--strict"]);
+    assert_eq!(code, 1);
+    assert!(
+        err.starts_with(&format!("{}:3:3: ", bad.display())),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,0 +1,261 @@
+//! FAP values → feature-point motion on a given face, and the inverse.
+
+use std::collections::HashMap;
+
+use glam::{Quat, Vec3};
+use hypoface_core::FeaturePointId;
+
+use crate::{AU_RAD, FapError, FapFrame, FapId, Fapu, FapuKind, PositiveDirection};
+
+/// A neutral face as the FAPs see it: feature points, FAPU and the rotation pivots.
+#[derive(Clone, Debug)]
+pub struct FaceGeometry {
+    /// Neutral feature-point positions (model units).
+    pub points: HashMap<FeaturePointId, Vec3>,
+    /// FAPU measured on them.
+    pub fapu: Fapu,
+    /// Centre of the left eyeball (eyeball FAPs 23, 25 rotate the pupil 3.5 about it).
+    pub left_eye_center: Vec3,
+    /// Centre of the right eyeball.
+    pub right_eye_center: Vec3,
+    /// Centre of head rotation (7.1, top of the spine).
+    pub head_pivot: Vec3,
+}
+
+/// The face after a frame's FAPs: moved feature points, plus the rigid rotations a renderer applies to the parts.
+#[derive(Clone, Debug)]
+pub struct FacePose {
+    /// Every feature point, moved (head rotation included).
+    pub points: HashMap<FeaturePointId, Vec3>,
+    /// Head rotation about [`FaceGeometry::head_pivot`] (FAPs 48–50).
+    pub head_rotation: Quat,
+    /// Left eyeball rotation about its centre, in head space (FAPs 23, 25).
+    pub left_eye_rotation: Quat,
+    /// Right eyeball rotation (FAPs 24, 26).
+    pub right_eye_rotation: Quat,
+    /// Left eyeball translation (FAP 27), head space.
+    pub left_eye_offset: Vec3,
+    /// Right eyeball translation (FAP 28).
+    pub right_eye_offset: Vec3,
+    /// Pupil scale factors (FAPs 29, 30): 1 + value·IRISD/IRISD0.
+    pub pupil_scale: [f32; 2],
+}
+
+fn fp(s: &str) -> FeaturePointId {
+    match s.parse() {
+        Ok(p) => p,
+        Err(_) => unreachable!("fixed feature point name {s}"),
+    }
+}
+
+impl FaceGeometry {
+    /// Measures FAPU on `points` and places the pivots: eyeball centres one iris diameter behind the pupils (an adult
+    /// eyeball's radius ≈ the iris diameter, 12 mm), the head pivot at 7.1, or where the face lacks it, below the
+    /// eyes at chin height and 1.5 ES0 behind the pupils.
+    pub fn new(points: HashMap<FeaturePointId, Vec3>) -> Result<FaceGeometry, FapError> {
+        let fapu = Fapu::measure(&points)?;
+        let pupil = |n: &str| {
+            points
+                .get(&fp(n))
+                .copied()
+                .ok_or_else(|| FapError::MissingFeaturePoint(n.into()))
+        };
+        let (l, r) = (pupil("3.5")?, pupil("3.6")?);
+        let back = Vec3::new(0.0, 0.0, fapu.IRISD0);
+        let head_pivot = match points.get(&fp("7.1")) {
+            Some(p) => *p,
+            None => {
+                let chin_y = points
+                    .get(&fp("2.1"))
+                    .map(|p| p.y)
+                    .unwrap_or((l.y + r.y) * 0.5 - 2.0 * fapu.ENS0);
+                Vec3::new(
+                    (l.x + r.x) * 0.5,
+                    chin_y,
+                    (l.z + r.z) * 0.5 - 1.5 * fapu.ES0,
+                )
+            }
+        };
+        Ok(FaceGeometry {
+            left_eye_center: l - back,
+            right_eye_center: r - back,
+            head_pivot,
+            fapu,
+            points,
+        })
+    }
+
+    /// Applies a frame's low-level FAPs. Translation FAPs move their feature point along the FAP's positive
+    /// direction by value × FAPU; eyeball yaw/pitch rotate the pupils about the eyeball centres; tongue roll raises
+    /// 6.3 and 6.4 by the angle × half the tongue width; head pitch/yaw/roll (R = yaw·pitch·roll) turn everything
+    /// about the head pivot last. Viseme and expression (FAP 1, 2) need a face's own shape tables and are not applied
+    /// here.
+    pub fn apply(&self, frame: &FapFrame) -> FacePose {
+        let mut pts = self.points.clone();
+        let value = |n: u8| FapId::new(n).and_then(|id| frame.get(id)).unwrap_or(0.0);
+        let unit = |k: FapuKind| self.fapu.unit(k);
+        for (id, v) in frame.iter() {
+            let info = id.info();
+            let Some(name) = info.feature_point else {
+                continue;
+            };
+            if matches!(
+                info.direction,
+                PositiveDirection::Growing
+                    | PositiveDirection::ConcaveUpward
+                    | PositiveDirection::None
+            ) {
+                continue;
+            }
+            if let Some(p) = pts.get_mut(&fp(name)) {
+                *p += Vec3::from_array(info.direction.vector()) * (v * unit(info.unit));
+            }
+        }
+        // Tongue roll: the borders curl up.
+        let roll = value(47) * AU_RAD;
+        if roll != 0.0
+            && let (Some(a), Some(b)) = (pts.get(&fp("6.3")).copied(), pts.get(&fp("6.4")).copied())
+        {
+            let lift = roll.tan() * (a - b).length() * 0.5;
+            for n in ["6.3", "6.4"] {
+                if let Some(p) = pts.get_mut(&fp(n)) {
+                    p.y += lift;
+                }
+            }
+        }
+        // Eyeballs: yaw positive = towards the face's left (+x) about +y; pitch positive = down, about +x.
+        let eye = |yaw: u8, pitch: u8| {
+            Quat::from_rotation_y(value(yaw) * AU_RAD)
+                * Quat::from_rotation_x(value(pitch) * AU_RAD)
+        };
+        let (lq, rq) = (eye(23, 25), eye(24, 26));
+        let (lo, ro) = (
+            Vec3::Z * value(27) * unit(FapuKind::Es),
+            Vec3::Z * value(28) * unit(FapuKind::Es),
+        );
+        for (n, q, c, o) in [
+            ("3.5", lq, self.left_eye_center, lo),
+            ("3.6", rq, self.right_eye_center, ro),
+        ] {
+            if let Some(p) = pts.get_mut(&fp(n)) {
+                *p = c + o + q * (*p - c);
+            }
+        }
+        // Head: pitch positive = down (about +x), yaw positive = left (about +y), roll positive = right (about +z).
+        let head = Quat::from_rotation_y(value(49) * AU_RAD)
+            * Quat::from_rotation_x(value(48) * AU_RAD)
+            * Quat::from_rotation_z(value(50) * AU_RAD);
+        if head != Quat::IDENTITY {
+            for p in pts.values_mut() {
+                *p = self.head_pivot + head * (*p - self.head_pivot);
+            }
+        }
+        let irisd = unit(FapuKind::Irisd) / self.fapu.IRISD0;
+        FacePose {
+            points: pts,
+            head_rotation: head,
+            left_eye_rotation: lq,
+            right_eye_rotation: rq,
+            left_eye_offset: lo,
+            right_eye_offset: ro,
+            pupil_scale: [1.0 + value(29) * irisd, 1.0 + value(30) * irisd],
+        }
+    }
+}
+
+/// The inverse of a translation FAP: the value (in FAPU) that moves its feature point by `displacement` along the
+/// FAP's direction (the component along it; motion across it is not this FAP's).
+pub fn fap_value_for_displacement(id: FapId, displacement: Vec3, fapu: &Fapu) -> f32 {
+    let info = id.info();
+    let u = fapu.unit(info.unit);
+    let dir = Vec3::from_array(info.direction.vector());
+    if u == 0.0 || dir == Vec3::ZERO {
+        return 0.0;
+    }
+    displacement.dot(dir) / u
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn toy_face() -> HashMap<FeaturePointId, Vec3> {
+        [
+            ("3.1", [32.0, 40.0, 60.0]),
+            ("3.3", [32.0, 28.0, 60.0]),
+            ("3.5", [32.0, 34.0, 62.0]),
+            ("3.6", [-32.0, 34.0, 62.0]),
+            ("9.15", [0.0, -10.0, 88.0]),
+            ("2.2", [0.0, -40.0, 80.0]),
+            ("2.3", [0.0, -40.0, 80.0]),
+            ("8.3", [25.0, -40.0, 74.0]),
+            ("8.4", [-25.0, -40.0, 74.0]),
+            ("2.1", [0.0, -95.0, 70.0]),
+            ("7.1", [0.0, -100.0, 0.0]),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.parse().unwrap(), Vec3::from_array(v)))
+        .collect()
+    }
+
+    #[test]
+    fn fapu_is_measured_on_single_axes() {
+        let f = Fapu::measure(&toy_face()).unwrap();
+        assert_eq!(
+            (f.IRISD0, f.ES0, f.ENS0, f.MNS0, f.MW0),
+            (12.0, 64.0, 44.0, 30.0, 50.0)
+        );
+        let mut bad = toy_face();
+        bad.remove(&"8.4".parse().unwrap());
+        assert!(matches!(
+            Fapu::measure(&bad),
+            Err(FapError::MissingFeaturePoint(_))
+        ));
+        let mut flat = toy_face();
+        flat.insert("3.6".parse().unwrap(), Vec3::new(40.0, 34.0, 62.0));
+        assert!(matches!(
+            Fapu::measure(&flat),
+            Err(FapError::BadFapu { .. })
+        ));
+    }
+
+    #[test]
+    fn translations_move_along_their_axis_and_invert() {
+        let g = FaceGeometry::new(toy_face()).unwrap();
+        let mut f = FapFrame::new();
+        f.set(FapId::new(3).unwrap(), 1024.0).unwrap(); // open_jaw by one MNS0, down
+        f.set(FapId::new(53).unwrap(), 512.0).unwrap(); // stretch_l_cornerlip_o by MW0/2, to the face's left
+        f.set(FapId::new(54).unwrap(), 512.0).unwrap();
+        let pose = g.apply(&f);
+        let d = |n: &str| pose.points[&n.parse().unwrap()] - g.points[&n.parse().unwrap()];
+        assert!((d("2.1") - Vec3::new(0.0, -30.0, 0.0)).length() < 1e-4);
+        assert!((d("8.3") - Vec3::new(25.0, 0.0, 0.0)).length() < 1e-4);
+        assert!((d("8.4") - Vec3::new(-25.0, 0.0, 0.0)).length() < 1e-4);
+        assert!(
+            (fap_value_for_displacement(FapId::new(3).unwrap(), d("2.1"), &g.fapu) - 1024.0).abs()
+                < 1e-2
+        );
+        assert!(
+            (fap_value_for_displacement(FapId::new(54).unwrap(), d("8.4"), &g.fapu) - 512.0).abs()
+                < 1e-2
+        );
+    }
+
+    #[test]
+    fn rotations_turn_about_their_pivots() {
+        let g = FaceGeometry::new(toy_face()).unwrap();
+        let mut f = FapFrame::new();
+        let quarter = std::f32::consts::FRAC_PI_2 / AU_RAD;
+        f.set(FapId::new(49).unwrap(), quarter).unwrap(); // head yaw 90° to the face's left
+        let pose = g.apply(&f);
+        let p = pose.points[&"9.15".parse().unwrap()];
+        // The nose, in front of the pivot (+z), now points to +x.
+        assert!(p.x > 80.0 && p.z.abs() < 1e-3, "{p}");
+        let mut f = FapFrame::new();
+        f.set(FapId::new(25).unwrap(), 0.2 / AU_RAD).unwrap(); // left eye looks down
+        let pose = g.apply(&f);
+        let pupil = pose.points[&"3.5".parse().unwrap()];
+        assert!(pupil.y < 34.0);
+        assert!(((pupil - g.left_eye_center).length() - 12.0).abs() < 1e-3);
+    }
+}
