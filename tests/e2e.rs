@@ -124,3 +124,57 @@ fn fap_check_reports_file_line_and_column() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn phonemes_json_has_the_documented_shape() {
+    let (code, out, err) = hypoface(&[
+        "phonemes",
+        "Bob met Pam by the map.",
+        "--tracks",
+        "30",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["sample_rate"], 22050);
+    let ph = v["phonemes"].as_array().unwrap();
+    assert!(ph.len() > 10);
+    assert_eq!(ph.last().unwrap()["end_ms"], v["duration_ms"]);
+    let b = ph.iter().find(|p| p["symbol"] == "b").unwrap();
+    assert_eq!(b["viseme"], 1);
+    assert_eq!(b["word"], "Bob");
+    assert!(v["unknown"].as_array().unwrap().is_empty());
+    let frames = v["tracks"]["frames"].as_array().unwrap();
+    let expect = (v["duration_ms"].as_f64().unwrap() * 30.0 / 1000.0).ceil() as usize + 1;
+    assert_eq!(frames.len(), expect);
+    assert_eq!(frames[0].as_array().unwrap().len(), 8);
+}
+
+#[test]
+fn speak_writes_a_wav_and_voices_lists() {
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-wav-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let wav = dir.join("hello.wav");
+    let (code, _, err) = hypoface(&["speak", "Hello there.", "--wav", wav.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let r = hound::WavReader::open(&wav).unwrap();
+    assert_eq!(
+        (
+            r.spec().sample_rate,
+            r.spec().channels,
+            r.spec().bits_per_sample
+        ),
+        (22050, 1, 16)
+    );
+    assert!(r.duration() > 22050 / 2);
+    let _ = std::fs::remove_dir_all(&dir);
+    let (code, out, _) = hypoface(&["voices"]);
+    assert_eq!(code, 0);
+    assert!(out.lines().count() > 50);
+    let (code, _, err) = hypoface(&["phonemes", "Hi.", "--voice", "nope-nope"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("available voices"), "{err}");
+    let (code, _, err) = hypoface(&["phonemes", ""]);
+    assert_ne!(code, 0);
+    assert!(err.contains("empty"), "{err}");
+}

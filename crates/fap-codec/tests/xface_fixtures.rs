@@ -76,14 +76,19 @@ fn test_fap_has_the_values_on_its_first_lines() {
 }
 
 fn own(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
 }
 
 #[test]
 fn own_fixture_visemes_and_expressions() {
     let r = read_fap_file(&own("visemes_expressions.fap"), &ReadOptions::strict()).unwrap();
     let s = &r.stream;
-    assert_eq!((s.name.as_str(), s.fps, s.frames.len()), ("visemes and expressions", 30.0, 3));
+    assert_eq!(
+        (s.name.as_str(), s.fps, s.frames.len()),
+        ("visemes and expressions", 30.0, 3)
+    );
     let v = s.frames[1].viseme.unwrap();
     assert_eq!((v.select1, v.select2, v.blend, v.def), (1, 10, 20, false));
     let e = s.frames[1].expression.unwrap();
@@ -103,14 +108,20 @@ fn own_fixture_greta_69_flags_is_lenient_only() {
     let r = read_fap_file(&p, &ReadOptions::default()).unwrap();
     assert_eq!(r.stream.name, "AU Interpolation_1111.fap");
     assert_eq!(r.repairs.len(), 1);
-    assert_eq!(r.stream.frames[0].get(FapId::from_name("raise_r_m_eyebrow").unwrap()), Some(80.0));
+    assert_eq!(
+        r.stream.frames[0].get(FapId::from_name("raise_r_m_eyebrow").unwrap()),
+        Some(80.0)
+    );
 }
 
 #[test]
 fn own_fixture_crlf_one_based_floats() {
     let r = read_fap_file(&own("crlf_1based_floats.fap"), &ReadOptions::strict()).unwrap();
     let s = &r.stream;
-    assert_eq!((s.version.as_str(), s.fps, s.frames.len()), ("2.0", 10.0, 3));
+    assert_eq!(
+        (s.version.as_str(), s.fps, s.frames.len()),
+        ("2.0", 10.0, 3)
+    );
     assert_eq!(s.frames[0].get(FapId::new(20).unwrap()), Some(512.4));
     assert_eq!(s.frames[0].get(FapId::new(48).unwrap()), Some(-1500.0));
     assert_eq!(s.frames[1].get(FapId::new(19).unwrap()), Some(1024.0));
@@ -118,5 +129,8 @@ fn own_fixture_crlf_one_based_floats() {
     let text = write_fap(s);
     assert!(text.starts_with("2.1 crlf_quirks 10 3\n"));
     let back = read_fap_str(&text, &ReadOptions::strict()).unwrap();
-    assert_eq!(back.stream.frames[0].get(FapId::new(20).unwrap()), Some(512.0));
+    assert_eq!(
+        back.stream.frames[0].get(FapId::new(20).unwrap()),
+        Some(512.0)
+    );
 }

@@ -7,7 +7,10 @@
 //! motion; the error against that rigid truth measures how well each residual storage follows the skin.
 #![allow(clippy::expect_used, reason = "example")]
 
-use hypoface_core::{BindOptions, Binding, DeformForm, Deformer, ResidualFrame, SyntheticHeadOptions, Vec3, synthetic_head};
+use hypoface_core::{
+    BindOptions, Binding, DeformForm, Deformer, ResidualFrame, SyntheticHeadOptions, Vec3,
+    synthetic_head,
+};
 
 fn main() {
     let head = synthetic_head(&SyntheticHeadOptions {
@@ -26,7 +29,10 @@ fn main() {
         .zip(&jaw_points)
         .map(|(p, &j)| if j { hinge + jaw * (*p - hinge) } else { *p })
         .collect();
-    println!("jaw opening {:.0} deg; vertices on fully rigid patches, error vs rigid motion (model units, mm):", 25.0);
+    println!(
+        "jaw opening {:.0} deg; vertices on fully rigid patches, error vs rigid motion (model units, mm):",
+        25.0
+    );
     for rf in [ResidualFrame::World, ResidualFrame::Surface] {
         let b = Binding::new(
             &head.net,
@@ -44,12 +50,16 @@ fn main() {
             .iter()
             .map(|r| {
                 r.patch != hypoface_core::NO_PATCH
-                    && head.net.patches[r.patch as usize].support.iter().all(|&j| jaw_points[j as usize])
+                    && head.net.patches[r.patch as usize]
+                        .support
+                        .iter()
+                        .all(|&j| jaw_points[j as usize])
             })
             .collect();
         let mut d = Deformer::new(head.net.clone(), b);
         let mut out = vec![Vec3::ZERO; head.positions.len()];
-        d.deform(&moved, DeformForm::Direct, true, &mut out).expect("deforms");
+        d.deform(&moved, DeformForm::Direct, true, &mut out)
+            .expect("deforms");
         let errs: Vec<f32> = out
             .iter()
             .zip(&head.positions)
@@ -59,6 +69,9 @@ fn main() {
             .collect();
         let max = errs.iter().copied().fold(0.0, f32::max);
         let mean = errs.iter().sum::<f32>() / errs.len().max(1) as f32;
-        println!("  {rf:?}: {} vertices, max {max:.4}, mean {mean:.4}", errs.len());
+        println!(
+            "  {rf:?}: {} vertices, max {max:.4}, mean {mean:.4}",
+            errs.len()
+        );
     }
 }

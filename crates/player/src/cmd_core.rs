@@ -32,6 +32,8 @@ pub struct BindArgs {
 pub enum BenchCommand {
     /// Deformation throughput against dense 52-target blend shapes on the same vertex count.
     Deform(BenchDeformArgs),
+    /// Text -> audio + timeline + 60 fps lip tracks for a ten-second paragraph, against openfacefx.
+    Speech(crate::cmd_speech::BenchSpeechArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -154,6 +156,7 @@ struct BenchJson {
 pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         BenchCommand::Deform(a) => bench_deform(a),
+        BenchCommand::Speech(a) => crate::cmd_speech::bench_speech(a),
     }
 }
 

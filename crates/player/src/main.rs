@@ -2,6 +2,7 @@
 
 mod cmd_core;
 mod cmd_fap;
+mod cmd_speech;
 
 use std::process::ExitCode;
 
@@ -27,6 +28,12 @@ enum Command {
     /// MPEG-4 FAP files.
     #[command(subcommand)]
     Fap(cmd_fap::FapCommand),
+    /// Speak text and print its phoneme timeline (visemes, words; --tracks adds lip-shape tracks).
+    Phonemes(cmd_speech::PhonemesArgs),
+    /// List espeak-ng's voices.
+    Voices,
+    /// Speak text into a WAV file.
+    Speak(cmd_speech::SpeakArgs),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +43,9 @@ fn main() -> ExitCode {
         Command::Bind(a) => cmd_core::bind(&a),
         Command::Bench(b) => cmd_core::bench(&b),
         Command::Fap(f) => cmd_fap::run(&f),
+        Command::Phonemes(a) => cmd_speech::phonemes(&a),
+        Command::Voices => cmd_speech::list_voices(),
+        Command::Speak(a) => cmd_speech::speak(&a),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,177 @@
+//! The eight SAPI-4 lip-shape parameters and the viseme → lip-shape table.
+
+use serde::{Deserialize, Serialize};
+
+use crate::SpeechError;
+
+/// SAPI-4 `TTSMOUTH`: eight parameters, each 0–255 (semantics in `data/viseme_lips.json`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LipShape {
+    /// Inner-lip opening, relative to the mouth width.
+    pub mouth_height: u8,
+    /// 128 = neutral width, 0 = 3/5, 255 = 7/5.
+    pub mouth_width: u8,
+    /// 128 = neutral; above raises the corners.
+    pub mouth_upturn: u8,
+    /// Jaw opening.
+    pub jaw_open: u8,
+    /// Upper teeth shown.
+    pub teeth_upper_visible: u8,
+    /// Lower teeth shown.
+    pub teeth_lower_visible: u8,
+    /// Tongue tip position, 0 rest .. 255 at the upper teeth ridge.
+    pub tongue_posn: u8,
+    /// Lip tension.
+    pub lip_tension: u8,
+}
+
+/// Parameter names in [`LipShape::to_array`] order.
+pub const LIP_PARAMETER_NAMES: [&str; 8] = [
+    "mouth_height",
+    "mouth_width",
+    "mouth_upturn",
+    "jaw_open",
+    "teeth_upper_visible",
+    "teeth_lower_visible",
+    "tongue_posn",
+    "lip_tension",
+];
+
+impl LipShape {
+    /// The neutral (closed, relaxed) mouth.
+    pub const NEUTRAL: LipShape = LipShape {
+        mouth_height: 0,
+        mouth_width: 128,
+        mouth_upturn: 128,
+        jaw_open: 0,
+        teeth_upper_visible: 0,
+        teeth_lower_visible: 0,
+        tongue_posn: 0,
+        lip_tension: 0,
+    };
+
+    /// The parameters in SAPI-4 order.
+    pub fn to_array(self) -> [u8; 8] {
+        [
+            self.mouth_height,
+            self.mouth_width,
+            self.mouth_upturn,
+            self.jaw_open,
+            self.teeth_upper_visible,
+            self.teeth_lower_visible,
+            self.tongue_posn,
+            self.lip_tension,
+        ]
+    }
+
+    /// From parameters in SAPI-4 order.
+    pub fn from_array(a: [u8; 8]) -> Self {
+        LipShape {
+            mouth_height: a[0],
+            mouth_width: a[1],
+            mouth_upturn: a[2],
+            jaw_open: a[3],
+            teeth_upper_visible: a[4],
+            teeth_lower_visible: a[5],
+            tongue_posn: a[6],
+            lip_tension: a[7],
+        }
+    }
+}
+
+#[derive(Deserialize)]
+struct Row {
+    viseme: u8,
+    #[allow(dead_code, reason = "documentation in the data file")]
+    name: String,
+    #[serde(flatten)]
+    shape: LipShape,
+}
+
+#[derive(Deserialize)]
+struct TableFile {
+    #[allow(dead_code, reason = "documentation in the data file")]
+    about: String,
+    visemes: Vec<Row>,
+}
+
+/// Viseme (MPEG-4, 0–14) → lip shape.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LipTable {
+    shapes: [LipShape; 15],
+}
+
+impl LipTable {
+    /// The table shipped in `data/viseme_lips.json`.
+    pub fn builtin() -> LipTable {
+        match Self::from_json(include_str!("../data/viseme_lips.json")) {
+            Ok(t) => t,
+            Err(e) => unreachable!("the built-in lip table is checked by the tests: {e}"),
+        }
+    }
+
+    /// Reads a table (same format as the built-in one); every viseme 0–14 exactly once.
+    pub fn from_json(text: &str) -> Result<LipTable, SpeechError> {
+        let f: TableFile = serde_json::from_str(text).map_err(|e| SpeechError::Data {
+            what: "viseme lip table".into(),
+            line: e.line(),
+            message: e.to_string(),
+        })?;
+        let mut shapes = [None; 15];
+        for r in f.visemes {
+            let slot = shapes
+                .get_mut(r.viseme as usize)
+                .ok_or_else(|| SpeechError::Data {
+                    what: "viseme lip table".into(),
+                    line: 0,
+                    message: format!("viseme {} is outside 0-14", r.viseme),
+                })?;
+            if slot.replace(r.shape).is_some() {
+                return Err(SpeechError::Data {
+                    what: "viseme lip table".into(),
+                    line: 0,
+                    message: format!("viseme {} appears twice", r.viseme),
+                });
+            }
+        }
+        let mut out = [LipShape::NEUTRAL; 15];
+        for (i, s) in shapes.iter().enumerate() {
+            out[i] = s.ok_or_else(|| SpeechError::Data {
+                what: "viseme lip table".into(),
+                line: 0,
+                message: format!("viseme {i} is missing"),
+            })?;
+        }
+        Ok(LipTable { shapes: out })
+    }
+
+    /// The shape of viseme `v` (neutral outside 0–14).
+    pub fn shape(&self, v: u8) -> LipShape {
+        self.shapes
+            .get(v as usize)
+            .copied()
+            .unwrap_or(LipShape::NEUTRAL)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_table_loads_and_has_the_papers_w_row() {
+        let t = LipTable::builtin();
+        assert_eq!(t.shape(14).to_array(), [243, 0, 153, 32, 0, 0, 0, 48]);
+        assert_eq!(t.shape(1).mouth_height, 0);
+        assert_eq!(t.shape(0), LipShape::NEUTRAL);
+    }
+
+    #[test]
+    fn bad_tables_are_typed_errors() {
+        assert!(LipTable::from_json("{").is_err());
+        assert!(LipTable::from_json(r#"{"about":"","visemes":[]}"#).is_err());
+        let dup =
+            include_str!("../data/viseme_lips.json").replace("\"viseme\": 13", "\"viseme\": 12");
+        assert!(LipTable::from_json(&dup).is_err());
+    }
+}
