@@ -47,11 +47,7 @@ fn bench_deform_reports_both_throughputs() {
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    for k in [
-        "ours_vertices_per_s",
-        "blendshape52_vertices_per_s",
-        "ratio",
-    ] {
+    for k in ["ours_vertices_per_s", "blendshape52_vertices_per_s", "ratio"] {
         assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
     }
 }
@@ -111,29 +107,16 @@ fn fap_check_reports_file_line_and_column() {
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.fap");
     let mask: Vec<&str> = (1..=68).map(|i| if i == 3 { "1" } else { "0" }).collect();
-    std::fs::write(
-        &bad,
-        format!("2.1 bad 25 1\n{}\n0 twelve\n", mask.join(" ")),
-    )
-    .unwrap();
+    std::fs::write(&bad, format!("2.1 bad 25 1\n{}\n0 twelve\n", mask.join(" "))).unwrap();
     let (code, _, err) = hypoface(&["fap", "check", bad.to_str().unwrap(), "--strict"]);
     assert_eq!(code, 1);
-    assert!(
-        err.starts_with(&format!("{}:3:3: ", bad.display())),
-        "{err}"
-    );
+    assert!(err.starts_with(&format!("{}:3:3: ", bad.display())), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn phonemes_json_has_the_documented_shape() {
-    let (code, out, err) = hypoface(&[
-        "phonemes",
-        "Bob met Pam by the map.",
-        "--tracks",
-        "30",
-        "--json",
-    ]);
+    let (code, out, err) = hypoface(&["phonemes", "Bob met Pam by the map.", "--tracks", "30", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["sample_rate"], 22050);
@@ -159,11 +142,7 @@ fn speak_writes_a_wav_and_voices_lists() {
     assert_eq!(code, 0, "{err}");
     let r = hound::WavReader::open(&wav).unwrap();
     assert_eq!(
-        (
-            r.spec().sample_rate,
-            r.spec().channels,
-            r.spec().bits_per_sample
-        ),
+        (r.spec().sample_rate, r.spec().channels, r.spec().bits_per_sample),
         (22050, 1, 16)
     );
     assert!(r.duration() > 22050 / 2);

@@ -69,11 +69,7 @@ impl FaceGeometry {
                     .get(&fp("2.1"))
                     .map(|p| p.y)
                     .unwrap_or((l.y + r.y) * 0.5 - 2.0 * fapu.ENS0);
-                Vec3::new(
-                    (l.x + r.x) * 0.5,
-                    chin_y,
-                    (l.z + r.z) * 0.5 - 1.5 * fapu.ES0,
-                )
+                Vec3::new((l.x + r.x) * 0.5, chin_y, (l.z + r.z) * 0.5 - 1.5 * fapu.ES0)
             }
         };
         Ok(FaceGeometry {
@@ -101,9 +97,7 @@ impl FaceGeometry {
             };
             if matches!(
                 info.direction,
-                PositiveDirection::Growing
-                    | PositiveDirection::ConcaveUpward
-                    | PositiveDirection::None
+                PositiveDirection::Growing | PositiveDirection::ConcaveUpward | PositiveDirection::None
             ) {
                 continue;
             }
@@ -125,8 +119,7 @@ impl FaceGeometry {
         }
         // Eyeballs: yaw positive = towards the face's left (+x) about +y; pitch positive = down, about +x.
         let eye = |yaw: u8, pitch: u8| {
-            Quat::from_rotation_y(value(yaw) * AU_RAD)
-                * Quat::from_rotation_x(value(pitch) * AU_RAD)
+            Quat::from_rotation_y(value(yaw) * AU_RAD) * Quat::from_rotation_x(value(pitch) * AU_RAD)
         };
         let (lq, rq) = (eye(23, 25), eye(24, 26));
         let (lo, ro) = (
@@ -201,22 +194,13 @@ mod tests {
     #[test]
     fn fapu_is_measured_on_single_axes() {
         let f = Fapu::measure(&toy_face()).unwrap();
-        assert_eq!(
-            (f.IRISD0, f.ES0, f.ENS0, f.MNS0, f.MW0),
-            (12.0, 64.0, 44.0, 30.0, 50.0)
-        );
+        assert_eq!((f.IRISD0, f.ES0, f.ENS0, f.MNS0, f.MW0), (12.0, 64.0, 44.0, 30.0, 50.0));
         let mut bad = toy_face();
         bad.remove(&"8.4".parse().unwrap());
-        assert!(matches!(
-            Fapu::measure(&bad),
-            Err(FapError::MissingFeaturePoint(_))
-        ));
+        assert!(matches!(Fapu::measure(&bad), Err(FapError::MissingFeaturePoint(_))));
         let mut flat = toy_face();
         flat.insert("3.6".parse().unwrap(), Vec3::new(40.0, 34.0, 62.0));
-        assert!(matches!(
-            Fapu::measure(&flat),
-            Err(FapError::BadFapu { .. })
-        ));
+        assert!(matches!(Fapu::measure(&flat), Err(FapError::BadFapu { .. })));
     }
 
     #[test]
@@ -231,14 +215,8 @@ mod tests {
         assert!((d("2.1") - Vec3::new(0.0, -30.0, 0.0)).length() < 1e-4);
         assert!((d("8.3") - Vec3::new(25.0, 0.0, 0.0)).length() < 1e-4);
         assert!((d("8.4") - Vec3::new(-25.0, 0.0, 0.0)).length() < 1e-4);
-        assert!(
-            (fap_value_for_displacement(FapId::new(3).unwrap(), d("2.1"), &g.fapu) - 1024.0).abs()
-                < 1e-2
-        );
-        assert!(
-            (fap_value_for_displacement(FapId::new(54).unwrap(), d("8.4"), &g.fapu) - 512.0).abs()
-                < 1e-2
-        );
+        assert!((fap_value_for_displacement(FapId::new(3).unwrap(), d("2.1"), &g.fapu) - 1024.0).abs() < 1e-2);
+        assert!((fap_value_for_displacement(FapId::new(54).unwrap(), d("8.4"), &g.fapu) - 512.0).abs() < 1e-2);
     }
 
     #[test]

@@ -75,9 +75,7 @@ impl PositiveDirection {
             PositiveDirection::Left => [1.0, 0.0, 0.0],
             PositiveDirection::Right => [-1.0, 0.0, 0.0],
             PositiveDirection::Forward => [0.0, 0.0, 1.0],
-            PositiveDirection::Growing
-            | PositiveDirection::ConcaveUpward
-            | PositiveDirection::None => [0.0, 0.0, 0.0],
+            PositiveDirection::Growing | PositiveDirection::ConcaveUpward | PositiveDirection::None => [0.0, 0.0, 0.0],
         }
     }
 }
@@ -279,11 +277,7 @@ mod tests {
             let g = FAP_GROUP_STARTS.iter().rposition(|&s| s <= f.id).unwrap() as u8 + 1;
             assert_eq!(f.group, g, "FAP {}", f.id);
         }
-        let uni: Vec<u8> = FAPS
-            .iter()
-            .filter(|f| f.unidirectional)
-            .map(|f| f.id)
-            .collect();
+        let uni: Vec<u8> = FAPS.iter().filter(|f| f.unidirectional).map(|f| f.id).collect();
         assert_eq!(uni, vec![3, 14, 41, 42, 47]);
     }
 

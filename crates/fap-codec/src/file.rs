@@ -320,10 +320,7 @@ pub fn read_fap_str(text: &str, opts: &ReadOptions) -> Result<FapRead, FapError>
                 format!("frame {fi}: the mask line has no value line after it"),
             ));
         };
-        let expected = 1
-            + flags[0] as usize * 4
-            + flags[1] as usize * 6
-            + flags[2..].iter().filter(|f| **f).count();
+        let expected = 1 + flags[0] as usize * 4 + flags[1] as usize * 6 + flags[2..].iter().filter(|f| **f).count();
         if vals.len() < expected {
             let col = vals.last().map(|t| t.column + t.text.len()).unwrap_or(1);
             return Err(Reader::err(
@@ -382,10 +379,7 @@ pub fn read_fap_str(text: &str, opts: &ReadOptions) -> Result<FapRead, FapError>
                 r.deviation(
                     vl,
                     t.column,
-                    format!(
-                        "{what} {} is not an integer 0-{max}: read as {clamped}",
-                        t.text
-                    ),
+                    format!("{what} {} is not an integer 0-{max}: read as {clamped}", t.text),
                 )?;
                 return Ok(clamped as u8);
             }
@@ -418,10 +412,7 @@ pub fn read_fap_str(text: &str, opts: &ReadOptions) -> Result<FapRead, FapError>
             if info.unidirectional && v < 0.0 {
                 r.warnings.push(ReadNote {
                     line: vl,
-                    message: format!(
-                        "frame {fi}: {} is unidirectional but {v} is negative",
-                        info.name
-                    ),
+                    message: format!("frame {fi}: {} is unidirectional but {v} is negative", info.name),
                 });
             }
             if v.abs() > info.default_range() {
@@ -463,9 +454,7 @@ pub fn read_fap_file(path: &Path, opts: &ReadOptions) -> Result<FapRead, FapErro
     };
     let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
-    file.take(opts.max_file_bytes + 1)
-        .read_to_end(&mut bytes)
-        .map_err(io)?;
+    file.take(opts.max_file_bytes + 1).read_to_end(&mut bytes).map_err(io)?;
     if bytes.len() as u64 > opts.max_file_bytes {
         return Err(FapError::Limit {
             line: 1,
@@ -481,11 +470,7 @@ pub fn read_fap_bytes(bytes: &[u8], opts: &ReadOptions) -> Result<FapRead, FapEr
     match std::str::from_utf8(bytes) {
         Ok(text) => read_fap_str(text, opts),
         Err(e) => {
-            let line = bytes[..e.valid_up_to()]
-                .iter()
-                .filter(|b| **b == b'\n')
-                .count()
-                + 1;
+            let line = bytes[..e.valid_up_to()].iter().filter(|b| **b == b'\n').count() + 1;
             if opts.mode == ReadMode::Strict {
                 return Err(FapError::Parse {
                     line,
@@ -531,17 +516,11 @@ pub fn write_fap(stream: &FapStream) -> String {
     };
     let _ = writeln!(s, "2.1 {name} {fps} {}", stream.frames.len());
     for (n, f) in stream.frames.iter().enumerate() {
-        let flags: Vec<&str> = FapId::all()
-            .map(|id| if f.is_set(id) { "1" } else { "0" })
-            .collect();
+        let flags: Vec<&str> = FapId::all().map(|id| if f.is_set(id) { "1" } else { "0" }).collect();
         let _ = writeln!(s, "{}", flags.join(" "));
         let _ = write!(s, "{n}");
         if let Some(v) = f.viseme {
-            let _ = write!(
-                s,
-                " {} {} {} {}",
-                v.select1, v.select2, v.blend, v.def as u8
-            );
+            let _ = write!(s, " {} {} {} {}", v.select1, v.select2, v.blend, v.def as u8);
         }
         if let Some(e) = f.expression {
             let _ = write!(
@@ -576,9 +555,7 @@ mod tests {
     }
     fn pos(e: FapError) -> (usize, usize) {
         match e {
-            FapError::Parse { line, column, .. } | FapError::Limit { line, column, .. } => {
-                (line, column)
-            }
+            FapError::Parse { line, column, .. } | FapError::Limit { line, column, .. } => (line, column),
             e => panic!("{e}"),
         }
     }
@@ -592,10 +569,7 @@ mod tests {
         );
         let r = strict(&text).unwrap();
         let s = &r.stream;
-        assert_eq!(
-            (s.name.as_str(), s.fps, s.frames.len()),
-            ("viseme test", 25.0, 2)
-        );
+        assert_eq!((s.name.as_str(), s.fps, s.frames.len()), ("viseme test", 25.0, 2));
         let f0 = &s.frames[0];
         assert_eq!(
             f0.viseme,
@@ -642,9 +616,7 @@ mod tests {
         // A negative unidirectional value is flagged, not dropped.
         assert_eq!(r.warnings.len(), 1);
         // Without the 69th flag it is strict-clean: 1-based frames are standard.
-        let text = text
-            .replace(" 0\r\n1 12", "\r\n1 12")
-            .replace(" 0\r\n2 -3", "\r\n2 -3");
+        let text = text.replace(" 0\r\n1 12", "\r\n1 12").replace(" 0\r\n2 -3", "\r\n2 -3");
         assert!(strict(&text).is_ok());
     }
 
@@ -662,10 +634,7 @@ mod tests {
             (format!("2.1 x 25 1\n{m}\n0 1e999\n"), (3, 3)),
             (format!("2.1 x 25 1\n{m}\n0 nan\n"), (3, 3)),
             ("2.1 x 25 1\n0 1\n0 5\n".to_string(), (2, 4)),
-            (
-                format!("2.1 x 25 1\n{}\n0 5\n", m.replacen('0', "2", 1)),
-                (2, 1),
-            ),
+            (format!("2.1 x 25 1\n{}\n0 5\n", m.replacen('0', "2", 1)), (2, 1)),
             (format!("3.0 x 25 1\n{m}\n0 5\n"), (1, 1)),
             (format!("2.1 x 25 1\n{m}\n5 5\n"), (3, 1)),
             (format!("2.1 x 0 1\n{m}\n0 5\n"), (1, 7)),
@@ -705,14 +674,7 @@ mod tests {
             Err(FapError::Limit { line: 1, .. })
         ));
         // A huge declared frame count allocates nothing up front.
-        assert_eq!(
-            lenient("2.1 x 25 99999999999\n")
-                .unwrap()
-                .stream
-                .frames
-                .len(),
-            0
-        );
+        assert_eq!(lenient("2.1 x 25 99999999999\n").unwrap().stream.frames.len(), 0);
     }
 
     #[test]

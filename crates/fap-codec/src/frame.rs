@@ -42,9 +42,7 @@ pub const VISEME_NAMES: [&str; 15] = [
 ];
 
 /// Names of the 7 expression values.
-pub const EXPRESSION_NAMES: [&str; 7] = [
-    "neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise",
-];
+pub const EXPRESSION_NAMES: [&str; 7] = ["neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise"];
 
 /// One frame: which FAPs are set, their values in FAPU, and the high-level viseme and expression.
 #[derive(Clone, Debug, PartialEq)]
@@ -117,9 +115,7 @@ impl FapFrame {
 
     /// Number of FAPs present (FAP 1 and 2 included).
     pub fn count(&self) -> usize {
-        self.mask.count_ones() as usize
-            + self.viseme.is_some() as usize
-            + self.expression.is_some() as usize
+        self.mask.count_ones() as usize + self.viseme.is_some() as usize + self.expression.is_some() as usize
     }
 }
 

@@ -27,8 +27,5 @@ pub use displace::{FaceGeometry, FacePose, fap_value_for_displacement};
 pub use error::FapError;
 pub use fap::{FAP_COUNT, FAP_GROUP_STARTS, FAPS, FapId, FapInfo, FapuKind, PositiveDirection};
 pub use fapu::{AU_RAD, Fapu};
-pub use file::{
-    FapRead, ReadMode, ReadNote, ReadOptions, read_fap_bytes, read_fap_file, read_fap_str,
-    write_fap,
-};
+pub use file::{FapRead, ReadMode, ReadNote, ReadOptions, read_fap_bytes, read_fap_file, read_fap_str, write_fap};
 pub use frame::{EXPRESSION_NAMES, Expression, FapFrame, FapStream, VISEME_NAMES, Viseme};

@@ -1,12 +1,7 @@
 //! Round trips on real `.fap` files written by another MPEG-4 tool (Xface 1.0 sample animations). The files are not
 //! in this repository: they are read from the project's shared reference folder beside the checkout
 //! (`../shared/fixtures/fap/xface`, or `$HYPOFACE_SHARED/fixtures/fap/xface`). Under `CI=true` a missing folder fails.
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::panic,
-    reason = "test code"
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
 
 use std::path::PathBuf;
 
@@ -46,8 +41,7 @@ fn files() -> Vec<PathBuf> {
 #[test]
 fn every_xface_file_reads_strictly_and_round_trips() {
     for path in files() {
-        let read = read_fap_file(&path, &ReadOptions::strict())
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let read = read_fap_file(&path, &ReadOptions::strict()).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let s = &read.stream;
         assert_eq!(s.version, "2.1");
         assert_eq!(s.fps, 25.0);
@@ -118,10 +112,7 @@ fn own_fixture_greta_69_flags_is_lenient_only() {
 fn own_fixture_crlf_one_based_floats() {
     let r = read_fap_file(&own("crlf_1based_floats.fap"), &ReadOptions::strict()).unwrap();
     let s = &r.stream;
-    assert_eq!(
-        (s.version.as_str(), s.fps, s.frames.len()),
-        ("2.0", 10.0, 3)
-    );
+    assert_eq!((s.version.as_str(), s.fps, s.frames.len()), ("2.0", 10.0, 3));
     assert_eq!(s.frames[0].get(FapId::new(20).unwrap()), Some(512.4));
     assert_eq!(s.frames[0].get(FapId::new(48).unwrap()), Some(-1500.0));
     assert_eq!(s.frames[1].get(FapId::new(19).unwrap()), Some(1024.0));
@@ -129,8 +120,5 @@ fn own_fixture_crlf_one_based_floats() {
     let text = write_fap(s);
     assert!(text.starts_with("2.1 crlf_quirks 10 3\n"));
     let back = read_fap_str(&text, &ReadOptions::strict()).unwrap();
-    assert_eq!(
-        back.stream.frames[0].get(FapId::new(20).unwrap()),
-        Some(512.0)
-    );
+    assert_eq!(back.stream.frames[0].get(FapId::new(20).unwrap()), Some(512.0));
 }

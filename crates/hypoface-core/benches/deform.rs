@@ -5,8 +5,7 @@
 
 use divan::Bencher;
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, SyntheticHeadOptions, Vec3,
-    synthetic_head,
+    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, SyntheticHeadOptions, Vec3, synthetic_head,
 };
 
 fn main() {
@@ -50,12 +49,7 @@ fn deform_direct<const T: usize>(bencher: Bencher, n: usize) {
     let pool = pool(T);
     bencher
         .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| {
-            pool.install(|| {
-                d.deform(&moved, DeformForm::Direct, T > 1, &mut out)
-                    .expect("deforms")
-            })
-        });
+        .bench_local(|| pool.install(|| d.deform(&moved, DeformForm::Direct, T > 1, &mut out).expect("deforms")));
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
@@ -65,20 +59,13 @@ fn deform_linear<const T: usize>(bencher: Bencher, n: usize) {
     let pool = pool(T);
     bencher
         .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| {
-            pool.install(|| {
-                d.deform(&moved, DeformForm::Linear, T > 1, &mut out)
-                    .expect("deforms")
-            })
-        });
+        .bench_local(|| pool.install(|| d.deform(&moved, DeformForm::Linear, T > 1, &mut out).expect("deforms")));
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
 fn dense_blendshape52<const T: usize>(bencher: Bencher, n: usize) {
     let base = vec![Vec3::ONE; n];
-    let targets = (0..52)
-        .map(|t| vec![Vec3::splat(t as f32 * 1e-3); n])
-        .collect();
+    let targets = (0..52).map(|t| vec![Vec3::splat(t as f32 * 1e-3); n]).collect();
     let bs = DenseBlendShapes { base, targets };
     let w: Vec<f32> = (0..52).map(|t| 0.01 + t as f32 / 52.0).collect();
     let mut out = vec![Vec3::ZERO; n];

@@ -8,8 +8,7 @@
 #![allow(clippy::expect_used, reason = "example")]
 
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, ResidualFrame, SyntheticHeadOptions, Vec3,
-    synthetic_head,
+    BindOptions, Binding, DeformForm, Deformer, ResidualFrame, SyntheticHeadOptions, Vec3, synthetic_head,
 };
 
 fn main() {
@@ -58,8 +57,7 @@ fn main() {
             .collect();
         let mut d = Deformer::new(head.net.clone(), b);
         let mut out = vec![Vec3::ZERO; head.positions.len()];
-        d.deform(&moved, DeformForm::Direct, true, &mut out)
-            .expect("deforms");
+        d.deform(&moved, DeformForm::Direct, true, &mut out).expect("deforms");
         let errs: Vec<f32> = out
             .iter()
             .zip(&head.positions)
@@ -69,9 +67,6 @@ fn main() {
             .collect();
         let max = errs.iter().copied().fold(0.0, f32::max);
         let mean = errs.iter().sum::<f32>() / errs.len().max(1) as f32;
-        println!(
-            "  {rf:?}: {} vertices, max {max:.4}, mean {mean:.4}",
-            errs.len()
-        );
+        println!("  {rf:?}: {} vertices, max {max:.4}, mean {mean:.4}", errs.len());
     }
 }

@@ -166,6 +166,74 @@ pub fn project_to_patch(
 }
 
 impl Binding {
+    /// Puts an unbound vertex into rigid group `group` (0 = static; g ≥ 1 follows rigid transform g − 1).
+    pub fn set_rigid_group(&mut self, vertex: usize, group: u32) -> Result<(), CoreError> {
+        match self.records.get_mut(vertex) {
+            Some(r) if r.patch == NO_PATCH => {
+                r.first_weight = group;
+                Ok(())
+            }
+            Some(_) => Err(CoreError::InvalidMesh {
+                what: format!("vertex {vertex} is bound to a patch; only unbound vertices join rigid groups"),
+            }),
+            None => Err(CoreError::InvalidMesh {
+                what: format!("vertex {vertex} does not exist"),
+            }),
+        }
+    }
+
+    /// This binding repeated `copies` times, copy k shifted by k·`shift` (its residuals, or rest positions for
+    /// unbound vertices): a large mesh bound to the same net at the cost of a small one, for benchmarks and
+    /// GPU limit tests.
+    pub fn tiled(&self, copies: usize, shift: Vec3) -> Result<Binding, CoreError> {
+        if self.residual_frame == ResidualFrame::Surface {
+            return Err(CoreError::LinearNeedsWorldResiduals);
+        }
+        let n = self
+            .records
+            .len()
+            .checked_mul(copies)
+            .filter(|&n| n <= u32::MAX as usize / 2);
+        let w = self
+            .weights
+            .len()
+            .checked_mul(copies)
+            .filter(|&w| w <= u32::MAX as usize);
+        let (Some(n), Some(_)) = (n, w) else {
+            return Err(CoreError::InvalidMesh {
+                what: "tiled binding too large".into(),
+            });
+        };
+        let mut records = Vec::with_capacity(n);
+        let mut weights = Vec::with_capacity(self.weights.len() * copies);
+        for k in 0..copies {
+            let base = weights.len() as u32;
+            let d = shift * k as f32;
+            records.extend(self.records.iter().map(|r| {
+                let mut r = *r;
+                if r.patch != NO_PATCH {
+                    r.first_weight += base;
+                }
+                r.residual = (Vec3::from_array(r.residual) + d).to_array();
+                r
+            }));
+            weights.extend_from_slice(&self.weights);
+        }
+        let mut report = self.report.clone();
+        report.vertices *= copies;
+        report.bound *= copies;
+        report.unbound *= copies;
+        Ok(Binding {
+            records,
+            weights,
+            unbound: (0..copies)
+                .flat_map(|k| self.unbound.iter().map(move |u| u + (k * self.records.len()) as u32))
+                .collect(),
+            residual_frame: self.residual_frame,
+            report,
+        })
+    }
+
     /// Binds every vertex of a mesh (positions and part labels, same length) to the net at its neutral feature points.
     pub fn new(
         net: &FaceNet,
@@ -179,11 +247,7 @@ impl Binding {
         }
         if positions.len() != parts.len() {
             return Err(CoreError::InvalidMesh {
-                what: format!(
-                    "{} positions but {} part labels",
-                    positions.len(),
-                    parts.len()
-                ),
+                what: format!("{} positions but {} part labels", positions.len(), parts.len()),
             });
         }
         if positions.len() > u32::MAX as usize / 2 {
@@ -202,8 +266,7 @@ impl Binding {
         let seeds: Vec<PatchSeed> = (0..net.patches.len())
             .map(|p| {
                 let mut samples = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
-                let (mut min, mut max) =
-                    (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+                let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
                 for i in 0..=n {
                     for j in 0..=n {
                         let (u, v) = (i as f32 / n as f32, j as f32 / n as f32);
@@ -223,43 +286,35 @@ impl Binding {
             })
             .collect();
 
-        let bind_one =
-            |(k, (&pos, &part)): (usize, (&Vec3, &PartLabel))| -> (usize, f32, f32, f32) {
-                let mut candidates: Vec<(f32, usize)> = net
-                    .patches
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, p)| p.parts.contains(part))
-                    .map(|(i, _)| (aabb_distance_squared(pos, seeds[i].min, seeds[i].max), i))
-                    .collect();
-                candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-                let mut best = (NO_PATCH as usize, 0.0, 0.0, f32::INFINITY);
-                for (lower_bound, p) in candidates {
-                    if lower_bound > best.3 {
-                        break;
-                    }
-                    let mut seed = (0.0, 0.0, f32::INFINITY);
-                    for &(s, u, v) in &seeds[p].samples {
-                        let d2 = (s - pos).length_squared();
-                        if d2 < seed.2 {
-                            seed = (u, v, d2);
-                        }
-                    }
-                    let (u, v, d2) = project_to_patch(
-                        net,
-                        &frame,
-                        p,
-                        pos,
-                        (seed.0, seed.1),
-                        options.max_iterations,
-                    );
-                    if d2 < best.3 {
-                        best = (p, u, v, d2);
+        let bind_one = |(k, (&pos, &part)): (usize, (&Vec3, &PartLabel))| -> (usize, f32, f32, f32) {
+            let mut candidates: Vec<(f32, usize)> = net
+                .patches
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p.parts.contains(part))
+                .map(|(i, _)| (aabb_distance_squared(pos, seeds[i].min, seeds[i].max), i))
+                .collect();
+            candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut best = (NO_PATCH as usize, 0.0, 0.0, f32::INFINITY);
+            for (lower_bound, p) in candidates {
+                if lower_bound > best.3 {
+                    break;
+                }
+                let mut seed = (0.0, 0.0, f32::INFINITY);
+                for &(s, u, v) in &seeds[p].samples {
+                    let d2 = (s - pos).length_squared();
+                    if d2 < seed.2 {
+                        seed = (u, v, d2);
                     }
                 }
-                let _ = k;
-                best
-            };
+                let (u, v, d2) = project_to_patch(net, &frame, p, pos, (seed.0, seed.1), options.max_iterations);
+                if d2 < best.3 {
+                    best = (p, u, v, d2);
+                }
+            }
+            let _ = k;
+            best
+        };
         let max_d2 = options.max_distance * options.max_distance;
         let found: Vec<(usize, f32, f32, f32)> = if options.parallel {
             positions
@@ -269,20 +324,13 @@ impl Binding {
                 .map(bind_one)
                 .collect()
         } else {
-            positions
-                .iter()
-                .zip(parts.iter())
-                .enumerate()
-                .map(bind_one)
-                .collect()
+            positions.iter().zip(parts.iter()).enumerate().map(bind_one).collect()
         };
 
         // Linear weights come from impulse frames: the surface is linear in the feature points.
         let impulse_frames: Vec<SurfaceFrame<f32>> = (0..net.points.len())
             .map(|j| {
-                let e: Vec<f32> = (0..net.points.len())
-                    .map(|i| if i == j { 1.0 } else { 0.0 })
-                    .collect();
+                let e: Vec<f32> = (0..net.points.len()).map(|i| if i == j { 1.0 } else { 0.0 }).collect();
                 net.frame(&e)
             })
             .collect::<Result<_, _>>()?;
@@ -296,9 +344,7 @@ impl Binding {
             ..Default::default()
         };
         for (k, (&(patch, u, v, d2), &pos)) in found.iter().zip(positions).enumerate() {
-            if patch == NO_PATCH as usize
-                || d2.partial_cmp(&max_d2) == Some(std::cmp::Ordering::Greater)
-                || d2.is_nan()
+            if patch == NO_PATCH as usize || d2.partial_cmp(&max_d2) == Some(std::cmp::Ordering::Greater) || d2.is_nan()
             {
                 unbound.push(k as u32);
                 records.push(BindingRecord::unbound(pos));
@@ -420,11 +466,7 @@ mod tests {
         assert_eq!(b.report.vertices, n);
         assert_eq!(b.unbound, vec![n as u32 - 2]);
         let lip = b.records[n - 1];
-        assert!(
-            head.net.patches[lip.patch as usize]
-                .parts
-                .contains(PartLabel::LowerLip)
-        );
+        assert!(head.net.patches[lip.patch as usize].parts.contains(PartLabel::LowerLip));
         assert_eq!(b.report.bound + b.report.unbound, n);
     }
 
@@ -437,14 +479,7 @@ mod tests {
             max_distance: 20.0,
             ..Default::default()
         };
-        let b = Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            &opts,
-        )
-        .unwrap();
+        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &opts).unwrap();
         assert_eq!(b.unbound, vec![head.positions.len() as u32 - 1]);
         assert!(b.report.max_residual <= 20.0);
     }
@@ -458,13 +493,7 @@ mod tests {
             Err(CoreError::EmptyMesh)
         ));
         assert!(matches!(
-            Binding::new(
-                &head.net,
-                &head.neutral_points,
-                &head.positions,
-                &head.parts[1..],
-                &o
-            ),
+            Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts[1..], &o),
             Err(CoreError::InvalidMesh { .. })
         ));
         let mut pos = head.positions.clone();

@@ -109,26 +109,18 @@ impl<C1, C2, C3, C4> CoonsPatch<C1, C2, C3, C4> {
     {
         let [p10, p20, p30, p40] = self.corners();
         let (iu, iv) = (1.0 - u, 1.0 - v);
-        let (b1, b2, b3, b4) = (
-            self.b1.eval(u),
-            self.b2.eval(v),
-            self.b3.eval(u),
-            self.b4.eval(v),
-        );
-        let h = b2 * iu + b4 * u + b1 * iv + b3 * v
-            - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v));
-        let hu = b4 - b2 + self.b1.derivative(u) * iv + self.b3.derivative(u) * v
-            - ((p20 - p10) * iv + (p30 - p40) * v);
-        let hv = self.b2.derivative(v) * iu + self.b4.derivative(v) * u + b3
-            - b1
-            - ((p40 - p10) * iu + (p30 - p20) * u);
+        let (b1, b2, b3, b4) = (self.b1.eval(u), self.b2.eval(v), self.b3.eval(u), self.b4.eval(v));
+        let h =
+            b2 * iu + b4 * u + b1 * iv + b3 * v - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v));
+        let hu =
+            b4 - b2 + self.b1.derivative(u) * iv + self.b3.derivative(u) * v - ((p20 - p10) * iv + (p30 - p40) * v);
+        let hv =
+            self.b2.derivative(v) * iu + self.b4.derivative(v) * u + b3 - b1 - ((p40 - p10) * iu + (p30 - p20) * u);
         (h, hu, hv)
     }
 }
 
-impl<C1: Curve<Vec3>, C2: Curve<Vec3>, C3: Curve<Vec3>, C4: Curve<Vec3>>
-    CoonsPatch<C1, C2, C3, C4>
-{
+impl<C1: Curve<Vec3>, C2: Curve<Vec3>, C3: Curve<Vec3>, C4: Curve<Vec3>> CoonsPatch<C1, C2, C3, C4> {
     /// Position, derivatives and normal at (u, v).
     pub fn surface_point(&self, u: f32, v: f32) -> SurfacePoint {
         let (position, du, dv) = self.eval_with_derivatives(u, v);
@@ -179,10 +171,7 @@ mod tests {
         for i in 0..=6 {
             for j in 0..=6 {
                 let (u, v) = (i as f32 / 6.0, j as f32 / 6.0);
-                let bilinear = p10 * (1.0 - u) * (1.0 - v)
-                    + p20 * u * (1.0 - v)
-                    + p30 * u * v
-                    + p40 * (1.0 - u) * v;
+                let bilinear = p10 * (1.0 - u) * (1.0 - v) + p20 * u * (1.0 - v) + p30 * u * v + p40 * (1.0 - u) * v;
                 assert!((patch.eval(u, v) - bilinear).length() < 1e-6);
             }
         }
@@ -193,21 +182,13 @@ mod tests {
 
     #[test]
     fn patch_reproduces_its_curved_boundaries_and_derivatives_match_differences() {
-        let c1 = owned(vec![
-            Vec3::ZERO,
-            Vec3::new(1.0, -0.2, 0.4),
-            Vec3::new(2.0, 0.0, 0.0),
-        ]);
+        let c1 = owned(vec![Vec3::ZERO, Vec3::new(1.0, -0.2, 0.4), Vec3::new(2.0, 0.0, 0.0)]);
         let c3 = owned(vec![
             Vec3::new(0.0, 2.0, 0.0),
             Vec3::new(1.0, 2.3, 0.6),
             Vec3::new(2.0, 2.0, 0.0),
         ]);
-        let c2 = owned(vec![
-            Vec3::ZERO,
-            Vec3::new(-0.3, 1.0, 0.5),
-            Vec3::new(0.0, 2.0, 0.0),
-        ]);
+        let c2 = owned(vec![Vec3::ZERO, Vec3::new(-0.3, 1.0, 0.5), Vec3::new(0.0, 2.0, 0.0)]);
         let c4 = owned(vec![
             Vec3::new(2.0, 0.0, 0.0),
             Vec3::new(2.2, 0.7, 0.3),
@@ -250,11 +231,7 @@ mod tests {
 
     #[test]
     fn reversed_curve_evaluates_backwards() {
-        let c = owned(vec![
-            Vec3::ZERO,
-            Vec3::new(1.0, 1.0, 0.0),
-            Vec3::new(3.0, 0.0, 1.0),
-        ]);
+        let c = owned(vec![Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0), Vec3::new(3.0, 0.0, 1.0)]);
         let b = BoundaryCurve {
             points: &c.0,
             tangents: &c.1,

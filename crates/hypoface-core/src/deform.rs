@@ -35,13 +35,31 @@ pub struct BindingRecord {
 }
 
 impl BindingRecord {
-    /// The record of an unbound vertex at rest position `p`: it stays where it is.
+    /// The record of an unbound vertex at rest position `p`: it stays where it is (rigid group 0).
     pub fn unbound(p: Vec3) -> Self {
         BindingRecord {
             residual: p.to_array(),
             patch: NO_PATCH,
             ..Default::default()
         }
+    }
+
+    /// For an unbound vertex, its rigid group: 0 stays at rest, g ≥ 1 follows rigid transform g − 1 (lower teeth and
+    /// tongue with the jaw, eyeballs with the eye FAPs). Stored in `first_weight`, which unbound vertices do not use.
+    pub fn rigid_group(&self) -> u32 {
+        if self.patch == NO_PATCH { self.first_weight } else { 0 }
+    }
+}
+
+/// A column-major 4×4 model-space transform for a rigid group (glam's `Mat4::to_cols_array`).
+pub type RigidTransform = [f32; 16];
+
+#[inline]
+fn unbound_position(r: &BindingRecord, rigid: &[RigidTransform]) -> Vec3 {
+    let rest = Vec3::from_array(r.residual);
+    match r.first_weight.checked_sub(1).and_then(|g| rigid.get(g as usize)) {
+        Some(m) => glam::Mat4::from_cols_array(m).transform_point3(rest),
+        None => rest,
     }
 }
 
@@ -77,10 +95,7 @@ pub fn surface_frame_basis(hu: Vec3, hv: Vec3) -> [Vec3; 3] {
     let Some(e3) = n.try_normalize() else {
         return [Vec3::X, Vec3::Y, Vec3::Z];
     };
-    let e1 = hu
-        .try_normalize()
-        .or_else(|| hv.try_normalize())
-        .unwrap_or(Vec3::X);
+    let e1 = hu.try_normalize().or_else(|| hv.try_normalize()).unwrap_or(Vec3::X);
     let e1 = (e1 - e3 * e1.dot(e3)).try_normalize().unwrap_or(Vec3::X);
     [e1, e3.cross(e1), e3]
 }
@@ -90,11 +105,12 @@ fn deform_one_direct(
     net: &FaceNet,
     frame: &SurfaceFrame<Vec3>,
     surface: bool,
+    rigid: &[RigidTransform],
     r: &BindingRecord,
 ) -> Vec3 {
     let residual = Vec3::from_array(r.residual);
     if r.patch == NO_PATCH {
-        return residual;
+        return unbound_position(r, rigid);
     }
     let patch = r.patch as usize;
     if surface {
@@ -107,7 +123,10 @@ fn deform_one_direct(
 }
 
 #[inline]
-fn deform_one_linear(weights: &[WeightEntry], points: &[Vec3], r: &BindingRecord) -> Vec3 {
+fn deform_one_linear(weights: &[WeightEntry], points: &[Vec3], rigid: &[RigidTransform], r: &BindingRecord) -> Vec3 {
+    if r.patch == NO_PATCH {
+        return unbound_position(r, rigid);
+    }
     let mut acc = Vec3::from_array(r.residual);
     let first = r.first_weight as usize;
     let end = first + r.weight_count as usize;
@@ -119,13 +138,16 @@ fn deform_one_linear(weights: &[WeightEntry], points: &[Vec3], r: &BindingRecord
     acc
 }
 
-/// The CPU twin of the WGSL kernel `deform_vertices`: every vertex of `binding` from moved feature `points`,
-/// into `out` (one position per record). `parallel` spreads the work over rayon's pool.
+/// The CPU twin of the WGSL kernel `deform_vertices` (shaders/deform_vertices.wgsl): every vertex of `binding` from
+/// moved feature `points` and the rigid groups' transforms, into `out` (one position per record). `parallel` spreads
+/// the work over rayon's pool.
+#[allow(clippy::too_many_arguments, reason = "mirrors the kernel's bindings one to one")]
 pub fn deform_vertices(
     net: &FaceNet,
     binding: &Binding,
     frame: &SurfaceFrame<Vec3>,
     points: &[Vec3],
+    rigid: &[RigidTransform],
     form: DeformForm,
     parallel: bool,
     out: &mut [Vec3],
@@ -148,7 +170,7 @@ pub fn deform_vertices(
         DeformForm::Direct => {
             let f = |(o, r): (&mut [Vec3], &[BindingRecord])| {
                 for (o, r) in o.iter_mut().zip(r) {
-                    *o = deform_one_direct(net, frame, surface, r);
+                    *o = deform_one_direct(net, frame, surface, rigid, r);
                 }
             };
             if parallel {
@@ -156,9 +178,7 @@ pub fn deform_vertices(
                     .zip(binding.records.par_chunks(CHUNK))
                     .for_each(f);
             } else {
-                out.chunks_mut(CHUNK)
-                    .zip(binding.records.chunks(CHUNK))
-                    .for_each(f);
+                out.chunks_mut(CHUNK).zip(binding.records.chunks(CHUNK)).for_each(f);
             }
         }
         DeformForm::Linear => {
@@ -168,7 +188,7 @@ pub fn deform_vertices(
             let w = &binding.weights;
             let f = |(o, r): (&mut [Vec3], &[BindingRecord])| {
                 for (o, r) in o.iter_mut().zip(r) {
-                    *o = deform_one_linear(w, points, r);
+                    *o = deform_one_linear(w, points, rigid, r);
                 }
             };
             if parallel {
@@ -176,9 +196,7 @@ pub fn deform_vertices(
                     .zip(binding.records.par_chunks(CHUNK))
                     .for_each(f);
             } else {
-                out.chunks_mut(CHUNK)
-                    .zip(binding.records.chunks(CHUNK))
-                    .for_each(f);
+                out.chunks_mut(CHUNK).zip(binding.records.chunks(CHUNK)).for_each(f);
             }
         }
     }
@@ -218,10 +236,22 @@ impl Deformer {
         &self.frame
     }
 
-    /// Deforms the mesh to the moved feature `points` (checked: finite, right count) into `out`.
+    /// Deforms the mesh to the moved feature `points` (checked: finite, right count) into `out`; rigid groups stay.
     pub fn deform(
         &mut self,
         points: &[Vec3],
+        form: DeformForm,
+        parallel: bool,
+        out: &mut [Vec3],
+    ) -> Result<(), CoreError> {
+        self.deform_with_rigid(points, &[], form, parallel, out)
+    }
+
+    /// [`Deformer::deform`] with the rigid groups' transforms (group g ≥ 1 uses `rigid[g − 1]`).
+    pub fn deform_with_rigid(
+        &mut self,
+        points: &[Vec3],
+        rigid: &[RigidTransform],
         form: DeformForm,
         parallel: bool,
         out: &mut [Vec3],
@@ -238,6 +268,7 @@ impl Deformer {
             &self.binding,
             &self.frame,
             points,
+            rigid,
             form,
             parallel,
             out,
@@ -289,14 +320,7 @@ mod tests {
 
     fn bound(opts: &BindOptions) -> (crate::synthetic::SyntheticHead, Binding) {
         let head = synthetic_head(&SyntheticHeadOptions::default());
-        let b = Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            opts,
-        )
-        .unwrap();
+        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, opts).unwrap();
         (head, b)
     }
 
@@ -325,8 +349,7 @@ mod tests {
                 &[DeformForm::Direct]
             };
             for &form in forms {
-                d.deform(&head.neutral_points, form, true, &mut out)
-                    .unwrap();
+                d.deform(&head.neutral_points, form, true, &mut out).unwrap();
                 let err = out
                     .iter()
                     .zip(&head.positions)
@@ -345,24 +368,14 @@ mod tests {
             .neutral_points
             .iter()
             .enumerate()
-            .map(|(i, p)| {
-                *p + Vec3::new(
-                    (i as f32 * 0.7).sin(),
-                    (i as f32 * 1.3).cos(),
-                    (i as f32 * 0.4).sin(),
-                ) * 4.0
-            })
+            .map(|(i, p)| *p + Vec3::new((i as f32 * 0.7).sin(), (i as f32 * 1.3).cos(), (i as f32 * 0.4).sin()) * 4.0)
             .collect();
         let mut d = Deformer::new(head.net.clone(), b);
         let mut a = vec![Vec3::ZERO; head.positions.len()];
         let mut l = a.clone();
         d.deform(&moved, DeformForm::Direct, false, &mut a).unwrap();
         d.deform(&moved, DeformForm::Linear, true, &mut l).unwrap();
-        let err = a
-            .iter()
-            .zip(&l)
-            .map(|(x, y)| (*x - *y).length())
-            .fold(0.0, f32::max);
+        let err = a.iter().zip(&l).map(|(x, y)| (*x - *y).length()).fold(0.0, f32::max);
         assert!(err < 1e-5 * size, "{err}");
         // Something really moved.
         let moved_by = a
@@ -463,8 +476,7 @@ mod tests {
             .unwrap();
             let mut d = Deformer::new(head.net.clone(), b);
             let mut out = vec![Vec3::ZERO; head.positions.len()];
-            d.deform(&moved, DeformForm::Direct, true, &mut out)
-                .unwrap();
+            d.deform(&moved, DeformForm::Direct, true, &mut out).unwrap();
             let err = out
                 .iter()
                 .zip(&head.positions)
@@ -473,12 +485,7 @@ mod tests {
             errs.push(err);
         }
         assert!(errs[1] < 1e-3, "surface frame: {}", errs[1]);
-        assert!(
-            errs[0] > 10.0 * errs[1],
-            "world {} vs surface {}",
-            errs[0],
-            errs[1]
-        );
+        assert!(errs[0] > 10.0 * errs[1], "world {} vs surface {}", errs[0], errs[1]);
     }
 
     #[test]
@@ -506,9 +513,7 @@ mod tests {
     #[test]
     fn dense_blend_shapes_evaluate() {
         let base = vec![Vec3::ONE; 10_000];
-        let targets = (0..3)
-            .map(|t| vec![Vec3::splat(t as f32); 10_000])
-            .collect();
+        let targets = (0..3).map(|t| vec![Vec3::splat(t as f32); 10_000]).collect();
         let bs = DenseBlendShapes { base, targets };
         let mut out = vec![Vec3::ZERO; 10_000];
         bs.eval(&[1.0, 0.5, 0.25], true, &mut out);

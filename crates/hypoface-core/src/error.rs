@@ -162,9 +162,7 @@ pub enum CoreError {
         found: usize,
     },
     /// The linear form cannot apply residuals stored in the surface frame.
-    #[error(
-        "the linear form needs residuals in world axes; this binding stores them in the surface frame"
-    )]
+    #[error("the linear form needs residuals in world axes; this binding stores them in the surface frame")]
     LinearNeedsWorldResiduals,
 }
 
@@ -182,10 +180,7 @@ impl CoreError {
     pub(crate) fn in_file(self, path: &Path) -> Self {
         match self {
             CoreError::Json {
-                line,
-                column,
-                message,
-                ..
+                line, column, message, ..
             } => CoreError::Json {
                 file: Some(path.display().to_string()),
                 line,

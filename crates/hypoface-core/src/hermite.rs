@@ -82,13 +82,7 @@ pub fn locate_segment(n: usize, u: f32) -> (usize, f32) {
 
 /// Catmull–Rom tangents with tension `tension` along a chain of points `p` with optional neighbours before the first
 /// and after the last point: Tᵢ = τ·(Pᵢ₊₁ − Pᵢ₋₁)/2, one-sided Tᵢ = τ·(Pᵢ₊₁ − Pᵢ) at an open end.
-pub fn catmull_rom_tangents<T: Lin>(
-    p: &[T],
-    before: Option<T>,
-    after: Option<T>,
-    tension: f32,
-    out: &mut Vec<T>,
-) {
+pub fn catmull_rom_tangents<T: Lin>(p: &[T], before: Option<T>, after: Option<T>, tension: f32, out: &mut Vec<T>) {
     out.clear();
     let n = p.len();
     if n == 0 {
@@ -203,20 +197,14 @@ mod tests {
         };
         let n = pts.len() - 1;
         for (i, p) in pts.iter().enumerate() {
-            assert!(
-                (c.eval(i as f32 / n as f32) - *p).length() < 1e-6,
-                "point {i}"
-            );
+            assert!((c.eval(i as f32 / n as f32) - *p).length() < 1e-6, "point {i}");
         }
         // The derivative in u is continuous at the interior knots (C¹).
         for i in 1..n {
             let u = i as f32 / n as f32;
             let left = c.derivative(u - 1e-4);
             let right = c.derivative(u + 1e-4);
-            assert!(
-                (left - right).length() < 1e-2,
-                "knot {i}: {left} vs {right}"
-            );
+            assert!((left - right).length() < 1e-2, "knot {i}: {left} vs {right}");
         }
     }
 

@@ -39,6 +39,7 @@ mod error;
 mod feature_point;
 mod hermite;
 mod net;
+mod normals;
 mod part;
 mod synthetic;
 
@@ -47,24 +48,21 @@ use std::ops::{Add, Mul, Sub};
 pub use bind::{BindOptions, BindReport, Binding, ResidualFrame, project_to_patch};
 pub use coons::{CoonsPatch, Curve, Reversed, SurfacePoint};
 pub use deform::{
-    BindingRecord, DeformForm, Deformer, DenseBlendShapes, NO_PATCH, WeightEntry, deform_vertices,
+    BindingRecord, DeformForm, Deformer, DenseBlendShapes, NO_PATCH, RigidTransform, WeightEntry, deform_vertices,
     surface_frame_basis,
 };
 pub use error::CoreError;
 pub use feature_point::{FEATURE_POINT_GROUP_SIZES, FeaturePointId};
 pub use glam::Vec3;
 pub use hermite::{
-    BoundaryCurve, HermiteSegment, catmull_rom_tangents, hermite_basis, hermite_basis_derivative,
-    locate_segment,
+    BoundaryCurve, HermiteSegment, catmull_rom_tangents, hermite_basis, hermite_basis_derivative, locate_segment,
 };
 pub use net::{
-    CurveDef, CurveRef, FaceNet, NET_FORMAT, NetCurve, NetFile, NetPatch, PatchDef, RegionDef,
-    SurfaceFrame,
+    CurveDef, CurveRef, FaceNet, NET_FORMAT, NetCurve, NetFile, NetPatch, PatchDef, RegionDef, SurfaceFrame,
 };
+pub use normals::{MeshVertex, VertexRings, vertex_normals};
 pub use part::{PartLabel, PartMask};
-pub use synthetic::{
-    HeadFile, SyntheticHead, SyntheticHeadOptions, synthetic_head, synthetic_net_file,
-};
+pub use synthetic::{HeadFile, SyntheticHead, SyntheticHeadOptions, synthetic_head, synthetic_net_file};
 
 /// A value the surface equations are linear in: positions (`Vec3`) or scalar weights (`f32`).
 /// Evaluating the same code on unit impulses gives the linear form's weights.

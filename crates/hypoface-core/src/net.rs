@@ -183,26 +183,18 @@ impl FaceNet {
             });
         }
         if file.version != 1 {
-            return Err(CoreError::NetVersion {
-                found: file.version,
-            });
+            return Err(CoreError::NetVersion { found: file.version });
         }
         if !file.tension.is_finite() || file.tension < 0.0 {
             return Err(CoreError::InvalidNet {
-                what: format!(
-                    "tension must be a finite number >= 0, found {}",
-                    file.tension
-                ),
+                what: format!("tension must be a finite number >= 0, found {}", file.tension),
             });
         }
         let mut points = Vec::with_capacity(file.points.len());
         let mut point_index: HashMap<&str, u32> = HashMap::new();
         for name in &file.points {
             let id: FeaturePointId = name.parse()?;
-            if point_index
-                .insert(name.as_str(), points.len() as u32)
-                .is_some()
-            {
+            if point_index.insert(name.as_str(), points.len() as u32).is_some() {
                 return Err(CoreError::DuplicateId {
                     kind: "point",
                     id: name.clone(),
@@ -222,12 +214,10 @@ impl FaceNet {
             }
             let mut idx = Vec::with_capacity(c.points.len());
             for p in &c.points {
-                let &i = point_index
-                    .get(p.as_str())
-                    .ok_or_else(|| CoreError::UnknownPoint {
-                        curve: c.id.clone(),
-                        point: p.clone(),
-                    })?;
+                let &i = point_index.get(p.as_str()).ok_or_else(|| CoreError::UnknownPoint {
+                    curve: c.id.clone(),
+                    point: p.clone(),
+                })?;
                 if idx.last() == Some(&i) {
                     return Err(CoreError::DegenerateCurve {
                         curve: c.id.clone(),
@@ -236,10 +226,7 @@ impl FaceNet {
                 }
                 idx.push(i);
             }
-            if curve_index
-                .insert(c.id.as_str(), curves.len() as u32)
-                .is_some()
-            {
+            if curve_index.insert(c.id.as_str(), curves.len() as u32).is_some() {
                 return Err(CoreError::DuplicateId {
                     kind: "curve",
                     id: c.id.clone(),
@@ -268,11 +255,7 @@ impl FaceNet {
             let p = &curves[r.curve as usize].points;
             let n = p.len();
             let (s, s2, e2, e) = (p[0], p[1.min(n - 1)], p[n.saturating_sub(2)], p[n - 1]);
-            if r.reversed {
-                (e, e2, s2, s)
-            } else {
-                (s, s2, e2, e)
-            }
+            if r.reversed { (e, e2, s2, s) } else { (s, s2, e2, e) }
         };
 
         // Chains: set the neighbours across each joint.
@@ -393,18 +376,13 @@ impl FaceNet {
     }
 
     /// This net's point array from a map of feature-point positions; every net point must be present.
-    pub fn positions_from_map(
-        &self,
-        map: &HashMap<FeaturePointId, Vec3>,
-    ) -> Result<Vec<Vec3>, CoreError> {
+    pub fn positions_from_map(&self, map: &HashMap<FeaturePointId, Vec3>) -> Result<Vec<Vec3>, CoreError> {
         self.points
             .iter()
             .map(|id| {
                 map.get(id)
                     .copied()
-                    .ok_or_else(|| CoreError::MissingFeaturePoint {
-                        point: id.to_string(),
-                    })
+                    .ok_or_else(|| CoreError::MissingFeaturePoint { point: id.to_string() })
             })
             .collect()
     }
@@ -421,9 +399,7 @@ impl FaceNet {
         for c in &self.curves {
             for w in c.points.windows(2) {
                 let (a, b) = (points[w[0] as usize], points[w[1] as usize]);
-                if (a - b).length_squared()
-                    <= f32::EPSILON * f32::EPSILON * (1.0 + a.length_squared())
-                {
+                if (a - b).length_squared() <= f32::EPSILON * f32::EPSILON * (1.0 + a.length_squared()) {
                     return Err(CoreError::CoincidentPoints {
                         curve: c.id.clone(),
                         a: self.points[w[0] as usize].to_string(),
@@ -455,11 +431,7 @@ impl FaceNet {
     }
 
     /// [`FaceNet::frame`] into an existing frame, reusing its allocations.
-    pub fn update_frame<T: Lin>(
-        &self,
-        points: &[T],
-        frame: &mut SurfaceFrame<T>,
-    ) -> Result<(), CoreError> {
+    pub fn update_frame<T: Lin>(&self, points: &[T], frame: &mut SurfaceFrame<T>) -> Result<(), CoreError> {
         self.check_count(points.len())?;
         frame.segments.clear();
         frame.curve_segments.clear();
@@ -483,26 +455,17 @@ impl FaceNet {
                         .push([chain[i], chain[i + 1], tangents[i], tangents[i + 1]]);
                 }
             }
-            frame
-                .curve_segments
-                .push([first, frame.segments.len() as u32 - first]);
+            frame.curve_segments.push([first, frame.segments.len() as u32 - first]);
         }
         frame.corners.clear();
-        frame.corners.extend(
-            self.patches
-                .iter()
-                .map(|p| p.corners.map(|i| points[i as usize])),
-        );
+        frame
+            .corners
+            .extend(self.patches.iter().map(|p| p.corners.map(|i| points[i as usize])));
         Ok(())
     }
 }
 
-fn set_neighbour(
-    curves: &mut [NetCurve],
-    r: CurveRef,
-    at_end: bool,
-    value: u32,
-) -> Result<(), CoreError> {
+fn set_neighbour(curves: &mut [NetCurve], r: CurveRef, at_end: bool, value: u32) -> Result<(), CoreError> {
     let c = &mut curves[r.curve as usize];
     // At the traversal end of a reversed curve sits its stored start.
     let slot = if at_end != r.reversed {
@@ -511,9 +474,7 @@ fn set_neighbour(
         &mut c.before
     };
     match slot {
-        Some(v) if *v != value => Err(CoreError::ChainConflict {
-            curve: c.id.clone(),
-        }),
+        Some(v) if *v != value => Err(CoreError::ChainConflict { curve: c.id.clone() }),
         _ => {
             *slot = Some(value);
             Ok(())
@@ -592,8 +553,7 @@ impl<T: Lin> SurfaceFrame<T> {
         let b3 = self.curve_point(p.sides[2], u);
         let b4 = self.curve_point(p.sides[3], v);
         let (iu, iv) = (1.0 - u, 1.0 - v);
-        b2 * iu + b4 * u + b1 * iv + b3 * v
-            - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
+        b2 * iu + b4 * u + b1 * iv + b3 * v - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
     }
 
     /// (H, ∂H/∂u, ∂H/∂v) on patch `patch`.
@@ -616,8 +576,7 @@ impl<T: Lin> SurfaceFrame<T> {
         } else if u == 1.0 {
             b4
         } else {
-            b2 * iu + b4 * u + b1 * iv + b3 * v
-                - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
+            b2 * iu + b4 * u + b1 * iv + b3 * v - (p10 * (iu * iv) + p20 * (u * iv) + p30 * (u * v) + p40 * (iu * v))
         };
         let hu = b4 - b2 + d1 * iv + d3 * v - ((p20 - p10) * iv + (p30 - p40) * v);
         let hv = d2 * iu + d4 * u + b3 - b1 - ((p40 - p10) * iu + (p30 - p20) * u);
@@ -669,10 +628,7 @@ mod tests {
     #[test]
     fn mismatched_corner_names_patch_and_corner() {
         let mut v = grid_net_json();
-        let b1 = v["regions"][0]["patches"][0]["b1"]
-            .as_str()
-            .unwrap()
-            .to_owned();
+        let b1 = v["regions"][0]["patches"][0]["b1"].as_str().unwrap().to_owned();
         v["regions"][0]["patches"][0]["b1"] = format!("-{}", b1.trim_start_matches('-')).into();
         match expect_err(v) {
             CoreError::CornerMismatch { patch, corner, .. } => {
@@ -704,10 +660,7 @@ mod tests {
         let mut v = grid_net_json();
         let id = v["curves"][0]["id"].clone();
         v["curves"][1]["id"] = id;
-        assert!(matches!(
-            expect_err(v),
-            CoreError::DuplicateId { kind: "curve", .. }
-        ));
+        assert!(matches!(expect_err(v), CoreError::DuplicateId { kind: "curve", .. }));
     }
 
     #[test]
@@ -724,8 +677,7 @@ mod tests {
 
     #[test]
     fn syntax_errors_carry_line_and_column() {
-        let err = FaceNet::from_json_str("{\n  \"format\": \"hypoface-net\",\n  \"version\": x }")
-            .unwrap_err();
+        let err = FaceNet::from_json_str("{\n  \"format\": \"hypoface-net\",\n  \"version\": x }").unwrap_err();
         match err {
             CoreError::Json { line, column, .. } => {
                 assert_eq!(line, 3);
@@ -734,15 +686,11 @@ mod tests {
             e => panic!("{e}"),
         }
         assert!(matches!(
-            FaceNet::from_json_str(
-                r#"{"format":"other","version":1,"points":[],"curves":[],"regions":[]}"#
-            ),
+            FaceNet::from_json_str(r#"{"format":"other","version":1,"points":[],"curves":[],"regions":[]}"#),
             Err(CoreError::NetFormat { .. })
         ));
         assert!(matches!(
-            FaceNet::from_json_str(
-                r#"{"format":"hypoface-net","version":1,"points":[],"curves":[],"regions":[]}"#
-            ),
+            FaceNet::from_json_str(r#"{"format":"hypoface-net","version":1,"points":[],"curves":[],"regions":[]}"#),
             Err(CoreError::InvalidNet { .. })
         ));
     }

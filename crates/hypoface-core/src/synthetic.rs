@@ -7,10 +7,7 @@ use std::collections::HashMap;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::{
-    CoreError, CurveDef, FaceNet, FeaturePointId, NET_FORMAT, NetFile, PartLabel, PatchDef,
-    RegionDef,
-};
+use crate::{CoreError, CurveDef, FaceNet, FeaturePointId, NET_FORMAT, NetFile, PartLabel, PatchDef, RegionDef};
 
 /// Shape of the synthetic head.
 #[derive(Clone, Debug)]
@@ -44,6 +41,8 @@ pub struct SyntheticHead {
     pub positions: Vec<Vec3>,
     /// Their labels (the bottom two rows are lower lip, the rest skin).
     pub parts: Vec<PartLabel>,
+    /// Triangles, counter-clockwise seen from outside.
+    pub triangles: Vec<[u32; 3]>,
 }
 
 const COLS: usize = 8;
@@ -164,11 +163,16 @@ pub fn synthetic_head(options: &SyntheticHeadOptions) -> SyntheticHead {
             let normal = (p / (options.radii * options.radii)).normalize_or_zero();
             let bump = options.bump * (3.0 * a).sin() * (4.0 * e).cos();
             positions.push(p + normal * bump);
-            parts.push(if r < 2.0 {
-                PartLabel::LowerLip
-            } else {
-                PartLabel::Skin
-            });
+            parts.push(if r < 2.0 { PartLabel::LowerLip } else { PartLabel::Skin });
+        }
+    }
+    let mut triangles = Vec::with_capacity((nu - 1) * (nv - 1) * 2);
+    for j in 0..nv - 1 {
+        for i in 0..nu - 1 {
+            let a = (j * nu + i) as u32;
+            let (b, c, d) = (a + 1, a + 1 + nu as u32, a + nu as u32);
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
         }
     }
     SyntheticHead {
@@ -176,6 +180,7 @@ pub fn synthetic_head(options: &SyntheticHeadOptions) -> SyntheticHead {
         neutral_points,
         positions,
         parts,
+        triangles,
     }
 }
 
@@ -196,6 +201,9 @@ pub struct HeadFile {
     pub vertices: Vec<[f32; 3]>,
     /// One label per vertex.
     pub parts: Vec<PartLabel>,
+    /// Triangles (optional).
+    #[serde(default)]
+    pub triangles: Vec<[u32; 3]>,
 }
 
 impl HeadFile {
@@ -205,8 +213,7 @@ impl HeadFile {
             path: path.display().to_string(),
             source,
         })?;
-        let file: HeadFile =
-            serde_json::from_str(&text).map_err(|e| CoreError::json(e).in_file(path))?;
+        let file: HeadFile = serde_json::from_str(&text).map_err(|e| CoreError::json(e).in_file(path))?;
         file.into_head().map_err(|e| e.in_file(path))
     }
 
@@ -224,6 +231,7 @@ impl HeadFile {
             neutral_points,
             positions: self.vertices.into_iter().map(Vec3::from_array).collect(),
             parts: self.parts,
+            triangles: self.triangles,
         })
     }
 }
@@ -262,6 +270,7 @@ mod tests {
                 .collect(),
             vertices: h.positions.iter().map(|p| p.to_array()).collect(),
             parts: h.parts.clone(),
+            triangles: h.triangles.clone(),
         };
         let text = serde_json::to_string(&file).unwrap();
         let back: HeadFile = serde_json::from_str(&text).unwrap();

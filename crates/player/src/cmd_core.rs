@@ -7,8 +7,8 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::{Args, Subcommand};
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead,
-    SyntheticHeadOptions, Vec3, synthetic_head,
+    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead, SyntheticHeadOptions, Vec3,
+    synthetic_head,
 };
 use serde::Serialize;
 
@@ -53,10 +53,7 @@ pub struct BenchDeformArgs {
     json: bool,
 }
 
-fn load_head(
-    path: Option<&PathBuf>,
-    vertices: usize,
-) -> anyhow::Result<(SyntheticHead, &'static str)> {
+fn load_head(path: Option<&PathBuf>, vertices: usize) -> anyhow::Result<(SyntheticHead, &'static str)> {
     Ok(match path {
         Some(p) => (HeadFile::load(p)?, "file"),
         None => (
@@ -119,14 +116,7 @@ pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
     } else {
         println!(
             "{} head: {} vertices, {} bound, {} unbound, {} patches; max residual {:.4}, max neutral error {:.3e}; bound in {:.1} ms",
-            j.head,
-            j.vertices,
-            j.bound,
-            j.unbound,
-            j.patches,
-            j.max_residual,
-            j.max_neutral_error,
-            j.bind_ms
+            j.head, j.vertices, j.bound, j.unbound, j.patches, j.max_residual, j.max_neutral_error, j.bind_ms
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -185,13 +175,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
         head.neutral_points
             .iter()
             .enumerate()
-            .map(|(i, p)| {
-                *p + Vec3::new(
-                    (i as f32 + f as f32 * 0.1).sin(),
-                    (i as f32 * 0.7).cos(),
-                    0.3,
-                ) * 2.0
-            })
+            .map(|(i, p)| *p + Vec3::new((i as f32 + f as f32 * 0.1).sin(), (i as f32 * 0.7).cos(), 0.3) * 2.0)
             .collect()
     };
     let mut time_form = |form: DeformForm| -> anyhow::Result<f64> {
@@ -213,13 +197,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
     let targets: Vec<Vec<Vec3>> = (0..52)
         .map(|t| {
             (0..n)
-                .map(|i| {
-                    Vec3::new(
-                        ((i * 7 + t) % 13) as f32,
-                        ((i + t * 3) % 11) as f32,
-                        (t % 5) as f32,
-                    ) * 1e-2
-                })
+                .map(|i| Vec3::new(((i * 7 + t) % 13) as f32, ((i + t * 3) % 11) as f32, (t % 5) as f32) * 1e-2)
                 .collect()
         })
         .collect();
@@ -229,9 +207,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
     };
     let mut bs_times = Vec::with_capacity(a.frames);
     for f in 0..a.frames + 3 {
-        let w: Vec<f32> = (0..52)
-            .map(|t| 0.01 + ((t + f) % 52) as f32 / 52.0)
-            .collect();
+        let w: Vec<f32> = (0..52).map(|t| 0.01 + ((t + f) % 52) as f32 / 52.0).collect();
         let t0 = Instant::now();
         pool.install(|| bs.eval(&w, parallel, &mut out));
         if f >= 3 {

@@ -96,8 +96,7 @@ pub fn run(cmd: &FapCommand) -> anyhow::Result<ExitCode> {
             }
         },
         FapCommand::Dump(a) => {
-            let r = read_fap_file(&a.file, &options(a.strict))
-                .map_err(|e| anyhow::anyhow!(located(&a.file, &e)))?;
+            let r = read_fap_file(&a.file, &options(a.strict)).map_err(|e| anyhow::anyhow!(located(&a.file, &e)))?;
             let s = r.stream;
             let j = DumpJson {
                 version: s.version,

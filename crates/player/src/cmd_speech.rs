@@ -7,8 +7,8 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::Args;
 use hypoface_speech::{
-    CoarticulationParams, LIP_PARAMETER_NAMES, LipTable, SynthOptions, Timeline, coarticulate,
-    synthesize, synthesize_chunks, voices,
+    CoarticulationParams, LIP_PARAMETER_NAMES, LipTable, SynthOptions, Timeline, coarticulate, synthesize,
+    synthesize_chunks, voices,
 };
 use serde::Serialize;
 
@@ -112,10 +112,7 @@ struct TimelineJson<'a> {
 }
 
 /// The `hypoface phonemes --json` shape (also `timeline.json` of `hypoface say`).
-pub fn timeline_json(
-    tl: &Timeline,
-    tracks: Option<&hypoface_speech::LipTracks>,
-) -> anyhow::Result<String> {
+pub fn timeline_json(tl: &Timeline, tracks: Option<&hypoface_speech::LipTracks>) -> anyhow::Result<String> {
     let j = TimelineJson {
         sample_rate: tl.sample_rate,
         duration_ms: tl.duration_ms,
@@ -129,10 +126,7 @@ pub fn timeline_json(
                 viseme: p.viseme,
                 sapi_viseme: p.sapi_viseme,
                 oculus: p.oculus,
-                word: p
-                    .word
-                    .and_then(|w| tl.words.get(w))
-                    .map(|w| w.text.as_str()),
+                word: p.word.and_then(|w| tl.words.get(w)).map(|w| w.text.as_str()),
             })
             .collect(),
         words: &tl.words,
@@ -172,11 +166,7 @@ pub fn phonemes(a: &PhonemesArgs) -> anyhow::Result<ExitCode> {
                 p.start_ms, p.end_ms, p.symbol, p.viseme, p.oculus
             )?;
         }
-        writeln!(
-            o,
-            "{:.1} ms; unknown: {:?}",
-            u.timeline.duration_ms, u.timeline.unknown
-        )?;
+        writeln!(o, "{:.1} ms; unknown: {:?}", u.timeline.duration_ms, u.timeline.unknown)?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -184,12 +174,7 @@ pub fn phonemes(a: &PhonemesArgs) -> anyhow::Result<ExitCode> {
 /// `hypoface voices`.
 pub fn list_voices() -> anyhow::Result<ExitCode> {
     for v in voices()? {
-        println!(
-            "{:24} {:28} {}",
-            v.identifier,
-            v.name,
-            v.languages.join(",")
-        );
+        println!("{:24} {:28} {}", v.identifier, v.name, v.languages.join(","));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -202,8 +187,7 @@ pub fn write_wav(text: &str, opts: &SynthOptions, path: &Path) -> anyhow::Result
         bits_per_sample: 16,
         sample_format: hound::SampleFormat::Int,
     };
-    let mut w =
-        hound::WavWriter::create(path, spec).with_context(|| format!("{}", path.display()))?;
+    let mut w = hound::WavWriter::create(path, spec).with_context(|| format!("{}", path.display()))?;
     let mut tl = Timeline::default();
     let mut err = None;
     synthesize_chunks(text, opts, |u, offset| {
@@ -219,8 +203,7 @@ pub fn write_wav(text: &str, opts: &SynthOptions, path: &Path) -> anyhow::Result
     if let Some(e) = err {
         return Err(e).with_context(|| format!("{}", path.display()));
     }
-    w.finalize()
-        .with_context(|| format!("{}", path.display()))?;
+    w.finalize().with_context(|| format!("{}", path.display()))?;
     Ok(tl)
 }
 
@@ -307,11 +290,7 @@ pub fn bench_speech(a: &BenchSpeechArgs) -> anyhow::Result<ExitCode> {
         match r {
             Ok(o) if o.status.success() => peer_times.push(t0.elapsed().as_secs_f64() * 1e3),
             Ok(o) => {
-                eprintln!(
-                    "peer {} failed: {}",
-                    a.peer,
-                    String::from_utf8_lossy(&o.stderr)
-                );
+                eprintln!("peer {} failed: {}", a.peer, String::from_utf8_lossy(&o.stderr));
                 break;
             }
             Err(e) => {
@@ -345,9 +324,7 @@ pub fn bench_speech(a: &BenchSpeechArgs) -> anyhow::Result<ExitCode> {
             j.ours_in_process_ms,
             ours_ms,
             a.peer,
-            peer_ms
-                .map(|p| format!("{p:.1}"))
-                .unwrap_or_else(|| "n/a".into()),
+            peer_ms.map(|p| format!("{p:.1}")).unwrap_or_else(|| "n/a".into()),
             j.ratio_process
                 .map(|r| format!("{r:.1}x"))
                 .unwrap_or_else(|| "n/a".into())

@@ -2,6 +2,7 @@
 
 mod cmd_core;
 mod cmd_fap;
+mod cmd_gpu;
 mod cmd_speech;
 
 use std::process::ExitCode;
@@ -34,6 +35,8 @@ enum Command {
     Voices,
     /// Speak text into a WAV file.
     Speak(cmd_speech::SpeakArgs),
+    /// Deform a head on the GPU (lavapipe where no GPU exists) and against the CPU reference; exit 1 when they differ.
+    GpuCheck(cmd_gpu::GpuCheckArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Phonemes(a) => cmd_speech::phonemes(&a),
         Command::Voices => cmd_speech::list_voices(),
         Command::Speak(a) => cmd_speech::speak(&a),
+        Command::GpuCheck(a) => cmd_gpu::gpu_check(&a),
     };
     match result {
         Ok(code) => code,
@@ -65,19 +69,10 @@ fn demo() -> anyhow::Result<ExitCode> {
         ),
         ("MPEG-4 FAP model and .fap files (fap-codec)", true),
         ("the default head (head generator, assets/)", false),
-        (
-            "lip shape -> FAP encoder (fap-codec, the paper's section 4)",
-            false,
-        ),
-        (
-            "speech: espeak-ng audio and phoneme timing (speech crate)",
-            false,
-        ),
-        ("GPU deformer (hypoface-gpu, shaders/)", false),
-        (
-            "the window player and headless video renderer (player)",
-            false,
-        ),
+        ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", false),
+        ("speech: espeak-ng audio and phoneme timing (speech crate)", false),
+        ("GPU deformer (hypoface-gpu, shaders/)", true),
+        ("the window player and headless video renderer (player)", false),
     ];
     println!("hypoface demo: the demo cannot speak yet; this build has:");
     for (what, built) in pieces {

@@ -133,9 +133,7 @@ pub fn coarticulate(
     audio: Option<&[i16]>,
 ) -> Result<LipTracks, SpeechError> {
     if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-        return Err(SpeechError::InvalidArgument(format!(
-            "fps {fps} is not in (0, 1000]"
-        )));
+        return Err(SpeechError::InvalidArgument(format!("fps {fps} is not in (0, 1000]")));
     }
     let segs: Vec<Segment> = timeline
         .phonemes
@@ -190,11 +188,7 @@ pub fn coarticulate(
                 }
             }
             for &j in idx {
-                out[j] = if den > 0.0 {
-                    num[j] / den
-                } else {
-                    segs[i].target[j]
-                };
+                out[j] = if den > 0.0 { num[j] / den } else { segs[i].target[j] };
             }
         }
         // Hard constraints: a raised-cosine weight, 1 over the middle fraction of the segment, 0 at its edges.
@@ -232,9 +226,7 @@ pub fn coarticulate(
             let e = r.get(k).copied().unwrap_or(0.0) / mean_rms;
             out[3] *= (1.0 + params.audio_jaw_gain * (e - 1.0)).clamp(0.25, 2.0);
         }
-        frames.push(LipShape::from_array(
-            out.map(|v| v.round().clamp(0.0, 255.0) as u8),
-        ));
+        frames.push(LipShape::from_array(out.map(|v| v.round().clamp(0.0, 255.0) as u8)));
     }
     Ok(LipTracks { fps, frames })
 }

@@ -19,11 +19,7 @@ pub const MAX_CHUNK_BYTES: usize = 2000;
 static ENGINE: OnceLock<Result<Mutex<Espeak>, String>> = OnceLock::new();
 
 fn engine() -> Result<&'static Mutex<Espeak>, SpeechError> {
-    let e = ENGINE.get_or_init(|| {
-        Espeak::load(ESPEAK_LIBRARY)
-            .map(Mutex::new)
-            .map_err(|e| e.to_string())
-    });
+    let e = ENGINE.get_or_init(|| Espeak::load(ESPEAK_LIBRARY).map(Mutex::new).map_err(|e| e.to_string()));
     e.as_ref().map_err(|why| SpeechError::EspeakMissing {
         library: ESPEAK_LIBRARY.into(),
         why: why.clone(),
@@ -92,8 +88,7 @@ fn chunks(text: &str, max: usize) -> Vec<&str> {
             .or_else(|| window.rfind(char::is_whitespace).map(|i| i + 1))
             .filter(|&i| i > 0)
             .unwrap_or(window.len().max(1));
-        let cut = floor_char_boundary(rest, cut)
-            .max(rest.chars().next().map(char::len_utf8).unwrap_or(1));
+        let cut = floor_char_boundary(rest, cut).max(rest.chars().next().map(char::len_utf8).unwrap_or(1));
         out.push(&rest[..cut]);
         rest = &rest[cut..];
     }
@@ -129,9 +124,7 @@ fn select(e: &Espeak, opts: &SynthOptions) -> Result<(), SpeechError> {
     }
     let pitch = opts.pitch.unwrap_or(50);
     if pitch > 100 {
-        return Err(SpeechError::InvalidArgument(format!(
-            "pitch {pitch} is outside 0-100"
-        )));
+        return Err(SpeechError::InvalidArgument(format!("pitch {pitch} is outside 0-100")));
     }
     e.set_rate_pitch(rate as i32, pitch as i32);
     Ok(())
@@ -169,11 +162,7 @@ fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate:
             }
             event_type::PHONEME => {
                 let pause = is_pause(&e.name);
-                let word = if pause {
-                    None
-                } else {
-                    current_word.map(|w| w.0)
-                };
+                let word = if pause { None } else { current_word.map(|w| w.0) };
                 let s = s.max(starts.last().map(|x| x.0).unwrap_or(0));
                 starts.push((s, e.name.clone(), word));
             }

@@ -1,10 +1,7 @@
 //! The one module with `unsafe`: a hand-written binding to the five-odd functions of libespeak-ng's C API
 //! (`espeak-ng/speak_lib.h`, API revision 12, espeak-ng 1.51), loaded at run time so that a missing library is an
 //! error that says how to install it, not a dynamic-linker failure at start-up.
-#![allow(
-    unsafe_code,
-    reason = "FFI to libespeak-ng; every block carries a SAFETY comment"
-)]
+#![allow(unsafe_code, reason = "FFI to libespeak-ng; every block carries a SAFETY comment")]
 
 use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char, c_int, c_short, c_uint, c_void};
@@ -117,11 +114,7 @@ thread_local! {
     static COLLECT: RefCell<Option<(Vec<i16>, Vec<RawEvent>)>> = const { RefCell::new(None) };
 }
 
-unsafe extern "C" fn synth_callback(
-    wav: *mut c_short,
-    n: c_int,
-    events: *mut EspeakEvent,
-) -> c_int {
+unsafe extern "C" fn synth_callback(wav: *mut c_short, n: c_int, events: *mut EspeakEvent) -> c_int {
     COLLECT.with(|c| {
         let mut guard = c.borrow_mut();
         let Some((samples, evs)) = guard.as_mut() else {
@@ -156,9 +149,7 @@ unsafe extern "C" fn synth_callback(
                         String::new()
                     } else {
                         // SAFETY: non-null, NUL-terminated, valid for this callback.
-                        unsafe { CStr::from_ptr(ptr) }
-                            .to_string_lossy()
-                            .into_owned()
+                        unsafe { CStr::from_ptr(ptr) }.to_string_lossy().into_owned()
                     }
                 }
                 _ => String::new(),
@@ -185,16 +176,7 @@ pub(crate) struct Espeak {
     sample_rate: u32,
     set_voice_by_name: unsafe extern "C" fn(*const c_char) -> c_int,
     set_parameter: unsafe extern "C" fn(c_int, c_int, c_int) -> c_int,
-    synth: unsafe extern "C" fn(
-        *const c_void,
-        usize,
-        c_uint,
-        c_int,
-        c_uint,
-        c_uint,
-        *mut c_uint,
-        *mut c_void,
-    ) -> c_int,
+    synth: unsafe extern "C" fn(*const c_void, usize, c_uint, c_int, c_uint, c_uint, *mut c_uint, *mut c_void) -> c_int,
     synchronize: unsafe extern "C" fn() -> c_int,
     list_voices: unsafe extern "C" fn(*mut EspeakVoice) -> *const *const EspeakVoice,
 }
@@ -251,14 +233,7 @@ impl Espeak {
         };
         // SAFETY: called once per process (the engine guarantees it) with a null data path (the default
         // espeak-ng-data) and DONT_EXIT, so missing data returns -1 instead of exiting.
-        let rate = unsafe {
-            initialize(
-                AUDIO_OUTPUT_SYNCHRONOUS,
-                500,
-                std::ptr::null(),
-                INIT_OPTIONS,
-            )
-        };
+        let rate = unsafe { initialize(AUDIO_OUTPUT_SYNCHRONOUS, 500, std::ptr::null(), INIT_OPTIONS) };
         if rate <= 0 {
             return Err(missing(
                 library,
@@ -350,13 +325,8 @@ impl Espeak {
     }
 
     /// Synthesizes `text` synchronously: all samples and events of this call.
-    pub(crate) fn synth(
-        &self,
-        text: &str,
-        flags: c_uint,
-    ) -> Result<(Vec<i16>, Vec<RawEvent>), SpeechError> {
-        let c = CString::new(text)
-            .map_err(|_| SpeechError::InvalidText("the text contains a NUL character".into()))?;
+    pub(crate) fn synth(&self, text: &str, flags: c_uint) -> Result<(Vec<i16>, Vec<RawEvent>), SpeechError> {
+        let c = CString::new(text).map_err(|_| SpeechError::InvalidText("the text contains a NUL character".into()))?;
         COLLECT.with(|col| *col.borrow_mut() = Some((Vec::new(), Vec::new())));
         // SAFETY: `c` outlives the synchronous call; size includes the NUL; the callback only touches this thread's
         // COLLECT slot, and synchronous mode runs it on this thread before espeak_Synth returns.
@@ -374,13 +344,9 @@ impl Espeak {
         };
         // SAFETY: no arguments; waits for (already finished) synthesis.
         unsafe { (self.synchronize)() };
-        let collected = COLLECT
-            .with(|col| col.borrow_mut().take())
-            .unwrap_or_default();
+        let collected = COLLECT.with(|col| col.borrow_mut().take()).unwrap_or_default();
         if rc != 0 {
-            return Err(SpeechError::Synthesis(format!(
-                "espeak_Synth returned {rc}"
-            )));
+            return Err(SpeechError::Synthesis(format!("espeak_Synth returned {rc}")));
         }
         Ok(collected)
     }

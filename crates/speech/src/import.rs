@@ -3,10 +3,7 @@
 
 use serde::Deserialize;
 
-use crate::{
-    LipShape, OCULUS_NAMES, PhonemeSpan, SpeechError, Timeline, WordSpan, sapi_to_mpeg4,
-    visemes_for_phoneme,
-};
+use crate::{LipShape, OCULUS_NAMES, PhonemeSpan, SpeechError, Timeline, WordSpan, sapi_to_mpeg4, visemes_for_phoneme};
 
 fn err(format: &'static str, line: usize, field: &str, message: impl Into<String>) -> SpeechError {
     SpeechError::Import {
@@ -17,14 +14,7 @@ fn err(format: &'static str, line: usize, field: &str, message: impl Into<String
     }
 }
 
-fn span(
-    symbol: &str,
-    viseme: u8,
-    sapi: Option<u8>,
-    start_ms: f64,
-    end_ms: f64,
-    lips: Option<LipShape>,
-) -> PhonemeSpan {
+fn span(symbol: &str, viseme: u8, sapi: Option<u8>, start_ms: f64, end_ms: f64, lips: Option<LipShape>) -> PhonemeSpan {
     PhonemeSpan {
         symbol: symbol.into(),
         start_ms,
@@ -41,11 +31,7 @@ fn span(
 type Start = (usize, f64, String, u8, Option<u8>, Option<LipShape>);
 
 /// Builds spans from (time, symbol, viseme, sapi, lips) starts: each ends at the next start, the last after `tail_ms`.
-fn from_starts(
-    format: &'static str,
-    starts: Vec<Start>,
-    tail_ms: f64,
-) -> Result<Timeline, SpeechError> {
+fn from_starts(format: &'static str, starts: Vec<Start>, tail_ms: f64) -> Result<Timeline, SpeechError> {
     let mut tl = Timeline::default();
     for (k, (line, t, sym, v, sapi, lips)) in starts.iter().enumerate() {
         if let Some(prev) = k.checked_sub(1).map(|p| starts[p].1)
@@ -59,8 +45,7 @@ fn from_starts(
             ));
         }
         let end = starts.get(k + 1).map(|n| n.1).unwrap_or(t + tail_ms);
-        tl.phonemes
-            .push(span(sym, *v, *sapi, *t, end.max(*t), *lips));
+        tl.phonemes.push(span(sym, *v, *sapi, *t, end.max(*t), *lips));
     }
     tl.duration_ms = tl.phonemes.last().map(|p| p.end_ms).unwrap_or(0.0);
     Ok(tl)
@@ -112,12 +97,7 @@ pub fn import_polly(text: &str) -> Result<Timeline, SpeechError> {
                     "o" | "O" => 13,
                     "u" => 14,
                     other => {
-                        return Err(err(
-                            F,
-                            n,
-                            "value",
-                            format!("{other:?} is not a Polly viseme"),
-                        ));
+                        return Err(err(F, n, "value", format!("{other:?} is not a Polly viseme")));
                     }
                 };
                 starts.push((n, t, m.value, v, None, None));
@@ -129,12 +109,7 @@ pub fn import_polly(text: &str) -> Result<Timeline, SpeechError> {
             }),
             "sentence" | "ssml" => {}
             other => {
-                return Err(err(
-                    F,
-                    n,
-                    "type",
-                    format!("{other:?} is not a speech mark type"),
-                ));
+                return Err(err(F, n, "type", format!("{other:?} is not a speech mark type")));
             }
         }
     }
@@ -152,18 +127,11 @@ pub fn import_azure(text: &str) -> Result<Timeline, SpeechError> {
         audio_offset: u64,
         viseme_id: u8,
     }
-    let evs: Vec<Ev> =
-        serde_json::from_str(text).map_err(|e| err(F, e.line(), "json", e.to_string()))?;
+    let evs: Vec<Ev> = serde_json::from_str(text).map_err(|e| err(F, e.line(), "json", e.to_string()))?;
     let mut starts = Vec::new();
     for (k, e) in evs.iter().enumerate() {
-        let v = sapi_to_mpeg4(e.viseme_id).ok_or_else(|| {
-            err(
-                F,
-                k + 1,
-                "VisemeId",
-                format!("{} is not a viseme id 0-21", e.viseme_id),
-            )
-        })?;
+        let v = sapi_to_mpeg4(e.viseme_id)
+            .ok_or_else(|| err(F, k + 1, "VisemeId", format!("{} is not a viseme id 0-21", e.viseme_id)))?;
         starts.push((
             k + 1,
             e.audio_offset as f64 / 10_000.0,
@@ -219,14 +187,7 @@ pub fn import_rhubarb_tsv(text: &str) -> Result<Timeline, SpeechError> {
             .map_err(|_| err(F, n, "time", format!("{t:?} is not a number")))?;
         let t = finite(F, n, "time", t)? * 1000.0;
         let shape = shape.trim();
-        starts.push((
-            n,
-            t,
-            shape.to_owned(),
-            rhubarb_viseme(F, n, shape)?,
-            None,
-            None,
-        ));
+        starts.push((n, t, shape.to_owned(), rhubarb_viseme(F, n, shape)?, None, None));
     }
     from_starts(F, starts, 0.0)
 }
@@ -248,10 +209,7 @@ pub fn import_rhubarb_json(text: &str) -> Result<Timeline, SpeechError> {
     let d: Doc = serde_json::from_str(text).map_err(|e| err(F, e.line(), "json", e.to_string()))?;
     let mut tl = Timeline::default();
     for (k, c) in d.mouth_cues.iter().enumerate() {
-        let (a, b) = (
-            finite(F, k + 1, "start", c.start)?,
-            finite(F, k + 1, "end", c.end)?,
-        );
+        let (a, b) = (finite(F, k + 1, "start", c.start)?, finite(F, k + 1, "end", c.end)?);
         if b < a {
             return Err(err(F, k + 1, "end", "ends before it starts"));
         }
@@ -388,8 +346,10 @@ mod tests {
         assert_eq!(t.phonemes.len(), 3);
         assert_eq!((t.phonemes[0].viseme, t.phonemes[0].end_ms), (1, 80.0));
         assert_eq!(t.words[0].text, "Bob");
-        let e = import_polly("{\"time\":0,\"type\":\"viseme\",\"value\":\"p\"}\n{\"time\":5,\"type\":\"viseme\",\"value\":\"Z\"}\n")
-            .unwrap_err();
+        let e = import_polly(
+            "{\"time\":0,\"type\":\"viseme\",\"value\":\"p\"}\n{\"time\":5,\"type\":\"viseme\",\"value\":\"Z\"}\n",
+        )
+        .unwrap_err();
         assert!(
             matches!(e, SpeechError::Import { line: 2, ref field, .. } if field == "value"),
             "{e}"
@@ -410,10 +370,7 @@ mod tests {
             import_azure(r#"[{"AudioOffset":0,"VisemeId":30}]"#),
             Err(SpeechError::Import { line: 1, .. })
         ));
-        assert!(
-            import_azure(r#"[{"AudioOffset":10,"VisemeId":3},{"AudioOffset":5,"VisemeId":3}]"#)
-                .is_err()
-        );
+        assert!(import_azure(r#"[{"AudioOffset":10,"VisemeId":3},{"AudioOffset":5,"VisemeId":3}]"#).is_err());
     }
 
     #[test]
@@ -435,18 +392,13 @@ mod tests {
         )
         .unwrap();
         assert_eq!((j.phonemes[1].viseme, j.duration_ms), (2, 500.0));
-        assert!(
-            import_rhubarb_json(r#"{"mouthCues":[{"start":0.3,"end":0.1,"value":"A"}]}"#).is_err()
-        );
+        assert!(import_rhubarb_json(r#"{"mouthCues":[{"start":0.3,"end":0.1,"value":"A"}]}"#).is_err());
     }
 
     #[test]
     fn csv() {
         let t = import_lip_csv("time_ms,mouth_height,mouth_width,mouth_upturn,jaw_open,teeth_upper_visible,teeth_lower_visible,tongue_posn,lip_tension\n0,0,128,128,0,0,0,0,0\n100,243,0,153,32,0,0,0,48\n").unwrap();
-        assert_eq!(
-            t.phonemes[1].lips.unwrap().to_array(),
-            [243, 0, 153, 32, 0, 0, 0, 48]
-        );
+        assert_eq!(t.phonemes[1].lips.unwrap().to_array(), [243, 0, 153, 32, 0, 0, 0, 48]);
         let e = import_lip_csv("0,0,128,128,0,0,0,0,300\n").unwrap_err();
         assert!(
             matches!(e, SpeechError::Import { line: 1, ref field, .. } if field == "lip_tension"),
@@ -457,10 +409,7 @@ mod tests {
 
     #[test]
     fn mbrola() {
-        let t = import_mbrola(
-            "; hello\n_ 50\nh 60 0 120\n@ 70 50 130\nl 60\n@U 150 20 110 80 100\n_ 100\n",
-        )
-        .unwrap();
+        let t = import_mbrola("; hello\n_ 50\nh 60 0 120\n@ 70 50 130\nl 60\n@U 150 20 110 80 100\n_ 100\n").unwrap();
         assert_eq!(t.phonemes.len(), 6);
         assert_eq!(t.duration_ms, 490.0);
         assert_eq!(t.phonemes[4].viseme, 13);

@@ -26,21 +26,14 @@ mod lips;
 mod timeline;
 mod viseme;
 
-pub use coarticulation::{
-    ArticulatorParams, Articulators, CoarticulationParams, Dominance, LipTracks, coarticulate,
-};
+pub use coarticulation::{ArticulatorParams, Articulators, CoarticulationParams, Dominance, LipTracks, coarticulate};
 pub use engine::{
-    ESPEAK_LIBRARY, ESPEAK_SAMPLE_RATE, MAX_CHUNK_BYTES, SynthOptions, Utterance, probe_espeak,
-    synthesize, synthesize_chunks, voices,
+    ESPEAK_LIBRARY, ESPEAK_SAMPLE_RATE, MAX_CHUNK_BYTES, SynthOptions, Utterance, probe_espeak, synthesize,
+    synthesize_chunks, voices,
 };
 pub use error::SpeechError;
 pub use ffi::VoiceInfo;
-pub use import::{
-    import_azure, import_lip_csv, import_mbrola, import_polly, import_rhubarb_json,
-    import_rhubarb_tsv,
-};
+pub use import::{import_azure, import_lip_csv, import_mbrola, import_polly, import_rhubarb_json, import_rhubarb_tsv};
 pub use lips::{LIP_PARAMETER_NAMES, LipShape, LipTable};
 pub use timeline::{Mark, PhonemeSpan, Timeline, WordSpan};
-pub use viseme::{
-    ENGLISH_PHONEMES, OCULUS_NAMES, VisemeIds, is_pause, sapi_to_mpeg4, visemes_for_phoneme,
-};
+pub use viseme::{ENGLISH_PHONEMES, OCULUS_NAMES, VisemeIds, is_pause, sapi_to_mpeg4, visemes_for_phoneme};

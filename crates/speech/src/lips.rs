@@ -119,13 +119,11 @@ impl LipTable {
         })?;
         let mut shapes = [None; 15];
         for r in f.visemes {
-            let slot = shapes
-                .get_mut(r.viseme as usize)
-                .ok_or_else(|| SpeechError::Data {
-                    what: "viseme lip table".into(),
-                    line: 0,
-                    message: format!("viseme {} is outside 0-14", r.viseme),
-                })?;
+            let slot = shapes.get_mut(r.viseme as usize).ok_or_else(|| SpeechError::Data {
+                what: "viseme lip table".into(),
+                line: 0,
+                message: format!("viseme {} is outside 0-14", r.viseme),
+            })?;
             if slot.replace(r.shape).is_some() {
                 return Err(SpeechError::Data {
                     what: "viseme lip table".into(),
@@ -147,10 +145,7 @@ impl LipTable {
 
     /// The shape of viseme `v` (neutral outside 0–14).
     pub fn shape(&self, v: u8) -> LipShape {
-        self.shapes
-            .get(v as usize)
-            .copied()
-            .unwrap_or(LipShape::NEUTRAL)
+        self.shapes.get(v as usize).copied().unwrap_or(LipShape::NEUTRAL)
     }
 }
 
@@ -170,8 +165,7 @@ mod tests {
     fn bad_tables_are_typed_errors() {
         assert!(LipTable::from_json("{").is_err());
         assert!(LipTable::from_json(r#"{"about":"","visemes":[]}"#).is_err());
-        let dup =
-            include_str!("../data/viseme_lips.json").replace("\"viseme\": 13", "\"viseme\": 12");
+        let dup = include_str!("../data/viseme_lips.json").replace("\"viseme\": 13", "\"viseme\": 12");
         assert!(LipTable::from_json(&dup).is_err());
     }
 }

@@ -67,8 +67,7 @@ impl Timeline {
     /// The span at time `t_ms` (the last one at or after the end).
     pub fn span_at(&self, t_ms: f64) -> Option<&PhonemeSpan> {
         let i = self.phonemes.partition_point(|p| p.end_ms <= t_ms);
-        self.phonemes
-            .get(i.min(self.phonemes.len().saturating_sub(1)))
+        self.phonemes.get(i.min(self.phonemes.len().saturating_sub(1)))
     }
 
     /// Appends `other`, shifted to start at this timeline's end.

@@ -1,15 +1,10 @@
 //! Real espeak-ng: audio, sample-exact phoneme events, visemes, coarticulated tracks. Needs libespeak-ng1 and
 //! espeak-ng-data (`./run test` installs them).
-#![allow(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::panic,
-    reason = "test code"
-)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
 
 use hypoface_speech::{
-    CoarticulationParams, LipTable, SpeechError, SynthOptions, Timeline, coarticulate,
-    probe_espeak, synthesize, synthesize_chunks, voices,
+    CoarticulationParams, LipTable, SpeechError, SynthOptions, Timeline, coarticulate, probe_espeak, synthesize,
+    synthesize_chunks, voices,
 };
 
 /// Sentences that together use every English phoneme espeak-ng's `en` voice produces.
@@ -26,11 +21,7 @@ fn check_contiguous(tl: &Timeline) {
     assert!(!tl.phonemes.is_empty());
     assert_eq!(tl.phonemes[0].start_ms, 0.0);
     for w in tl.phonemes.windows(2) {
-        assert_eq!(
-            w[0].end_ms, w[1].start_ms,
-            "gap or overlap at {}",
-            w[0].end_ms
-        );
+        assert_eq!(w[0].end_ms, w[1].start_ms, "gap or overlap at {}", w[0].end_ms);
         assert!(w[0].start_ms <= w[0].end_ms);
     }
     assert!((tl.phonemes.last().unwrap().end_ms - tl.duration_ms).abs() < 1e-9);
@@ -38,21 +29,14 @@ fn check_contiguous(tl: &Timeline) {
 
 #[test]
 fn timeline_covers_the_whole_audio_in_order() {
-    let u = synthesize(
-        "Hello world, this is a talking head.",
-        &SynthOptions::default(),
-    )
-    .unwrap();
+    let u = synthesize("Hello world, this is a talking head.", &SynthOptions::default()).unwrap();
     assert_eq!(u.timeline.sample_rate, 22050);
     let audio_ms = u.samples.len() as f64 * 1000.0 / 22050.0;
     assert!((u.timeline.duration_ms - audio_ms).abs() < 1e-6);
     assert!(audio_ms > 1500.0 && audio_ms < 3000.0, "{audio_ms}");
     check_contiguous(&u.timeline);
     let words: Vec<&str> = u.timeline.words.iter().map(|w| w.text.as_str()).collect();
-    assert_eq!(
-        words,
-        ["Hello", "world", "this", "is", "a", "talking", "head"]
-    );
+    assert_eq!(words, ["Hello", "world", "this", "is", "a", "talking", "head"]);
     // Some audio is not silence.
     assert!(u.samples.iter().any(|s| s.unsigned_abs() > 1000));
 }
@@ -62,11 +46,7 @@ fn every_english_phoneme_is_known() {
     let mut seen = std::collections::BTreeSet::new();
     for s in COVERAGE {
         let u = synthesize(s, &SynthOptions::default()).unwrap();
-        assert!(
-            u.timeline.unknown.is_empty(),
-            "{s}: unknown {:?}",
-            u.timeline.unknown
-        );
+        assert!(u.timeline.unknown.is_empty(), "{s}: unknown {:?}", u.timeline.unknown);
         check_contiguous(&u.timeline);
         seen.extend(u.timeline.phonemes.iter().map(|p| p.symbol.clone()));
     }
@@ -126,11 +106,7 @@ fn bad_input_is_a_typed_error_or_handled() {
         Err(SpeechError::InvalidText(_))
     ));
     // Emoji and control characters: spoken around, nothing lost or crashed.
-    let u = synthesize(
-        "Hello \u{1F600} there\u{7}\u{1b}[0m friend.",
-        &SynthOptions::default(),
-    )
-    .unwrap();
+    let u = synthesize("Hello \u{1F600} there\u{7}\u{1b}[0m friend.", &SynthOptions::default()).unwrap();
     check_contiguous(&u.timeline);
     assert!(u.timeline.words.iter().any(|w| w.text == "friend"));
     // NUL bytes are control characters too.
@@ -192,8 +168,5 @@ fn long_text_is_spoken_sentence_by_sentence() {
 fn voices_are_listed() {
     let v = voices().unwrap();
     assert!(v.len() > 50);
-    assert!(
-        v.iter()
-            .any(|v| v.languages.iter().any(|l| l.starts_with("en")))
-    );
+    assert!(v.iter().any(|v| v.languages.iter().any(|l| l.starts_with("en"))));
 }

@@ -1,0 +1,35 @@
+//! The hypothetical face's deformation on the GPU: WGSL compute kernels (`shaders/deform_vertices.wgsl`,
+//! `shaders/vertex_normals.wgsl`, each the twin of a CPU function in hypoface-core with the same name and bindings)
+//! and a wgpu engine that takes the caller's `&Device`/`&Queue` (eframe's, an application's, or [`HeadlessGpu`]'s).
+//!
+//! Per frame only the feature points and rigid transforms travel (a few kilobytes); the output buffer is both STORAGE
+//! and VERTEX, so a renderer draws it without a readback. Meshes larger than one storage binding (128 MiB on
+//! lavapipe) are split into chunks bound by ranges.
+//!
+//! # Example
+//! ```no_run
+//! use hypoface_core::{Binding, BindOptions, VertexRings, synthetic_head, SyntheticHeadOptions};
+//! use hypoface_gpu::{GpuDeformer, HeadlessGpu};
+//!
+//! let head = synthetic_head(&SyntheticHeadOptions::default());
+//! let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+//! let rings = VertexRings::from_triangles(head.positions.len(), &head.triangles)?;
+//! let gpu = HeadlessGpu::new()?;
+//! let deformer = GpuDeformer::new(&gpu.device, &binding, &rings, head.neutral_points.len(), 0)?;
+//! deformer.run_frame(&gpu.device, &gpu.queue, &head.neutral_points, &[])?;
+//! let vertices = deformer.read_vertices(&gpu.device, &gpu.queue)?;
+//! assert_eq!(vertices.len(), head.positions.len());
+//! # Ok::<(), hypoface_gpu::GpuError>(())
+//! ```
+
+mod deformer;
+mod device;
+mod error;
+mod harness;
+mod shaders;
+
+pub use deformer::{GpuDeformer, RECORD_SIZE};
+pub use device::HeadlessGpu;
+pub use error::GpuError;
+pub use harness::{GpuCheckReport, Scene, compare, motion, scene};
+pub use shaders::{DEFORM_VERTICES_WGSL, DeformParams, NormalParams, SHADERS, VERTEX_NORMALS_WGSL};
