@@ -157,3 +157,41 @@ fn speak_writes_a_wav_and_voices_lists() {
     assert_ne!(code, 0);
     assert!(err.contains("empty"), "{err}");
 }
+
+#[test]
+fn lips_to_fap_reproduces_figure_9_and_rejects_bad_parameters() {
+    let (code, out, err) = hypoface(&[
+        "lips-to-fap",
+        "--mouth-width",
+        "0",
+        "--mouth-height",
+        "243",
+        "--mouth-upturn",
+        "153",
+        "--jaw-open",
+        "32",
+        "--teeth-upper",
+        "0",
+        "--teeth-lower",
+        "0",
+        "--tongue",
+        "0",
+        "--lip-tension",
+        "48",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let depth = v["intermediate"]["lip_depth_mw"].as_f64().unwrap();
+    assert!((depth - 75.66).abs() < 0.01, "{depth}");
+    let fapu = &v["fapu"];
+    let mw0 = fapu["MW0"].as_f64().unwrap();
+    let mns0 = fapu["MNS0"].as_f64().unwrap();
+    let push_t = v["faps"].as_array().unwrap().iter().find(|f| f["id"] == 17).unwrap();
+    assert_eq!(push_t["name"], "push_t_lip");
+    assert_eq!(push_t["unit"], "MNS");
+    assert!((push_t["value"].as_f64().unwrap() - depth * mw0 / mns0).abs() < 0.05);
+    let (code, _, err) = hypoface(&["lips-to-fap", "--jaw-open", "256"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--jaw-open 256"), "{err}");
+}

@@ -20,6 +20,30 @@ pub struct FaceGeometry {
     pub right_eye_center: Vec3,
     /// Centre of head rotation (7.1, top of the spine).
     pub head_pivot: Vec3,
+    /// The jaw's hinge (the condyles' axis, parallel to x): open_jaw rotates the jaw about it.
+    pub jaw_hinge: Vec3,
+}
+
+/// Feature points carried by the jaw: chin and jaw line, the lower lip, lower teeth and tongue. open_jaw rotates them
+/// about the hinge; the lower-lip FAPs then move the lip relative to where the jaw put it.
+pub const JAW_POINTS: [&str; 18] = [
+    "2.1", "2.3", "2.8", "2.9", "2.10", "2.11", "2.12", "2.13", "2.14", "8.2", "8.7", "8.8", "9.9", "9.11", "6.1",
+    "6.2", "6.3", "6.4",
+];
+
+/// The jaw angle θ (radians, opening positive, about +x) that drops `chin` (relative to the hinge) by `drop` along −y.
+pub fn jaw_angle_for_drop(chin_from_hinge: Vec3, drop: f32) -> f32 {
+    let (qy, qz) = (chin_from_hinge.y, chin_from_hinge.z);
+    let f = |t: f32| qy * (1.0 - t.cos()) + qz * t.sin() - drop;
+    // The drop grows with θ up to the angle where the chin passes straight below the hinge: bisect below it; a drop
+    // beyond the largest possible saturates there.
+    let peak = qz.atan2(-qy).clamp(0.05, 1.5);
+    let (mut lo, mut hi) = (-0.5f32.min(peak), peak);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 { hi = mid } else { lo = mid }
+    }
+    0.5 * (lo + hi)
 }
 
 /// The face after a frame's FAPs: moved feature points, plus the rigid rotations a renderer applies to the parts.
@@ -39,6 +63,8 @@ pub struct FacePose {
     pub right_eye_offset: Vec3,
     /// Pupil scale factors (FAPs 29, 30): 1 + value·IRISD/IRISD0.
     pub pupil_scale: [f32; 2],
+    /// The jaw's opening angle about [`FaceGeometry::jaw_hinge`] (radians, about +x), from open_jaw.
+    pub jaw_rotation_rad: f32,
 }
 
 fn fp(s: &str) -> FeaturePointId {
@@ -72,7 +98,17 @@ impl FaceGeometry {
                 Vec3::new((l.x + r.x) * 0.5, chin_y, (l.z + r.z) * 0.5 - 1.5 * fapu.ES0)
             }
         };
+        let jaw_hinge = match (
+            points.get(&fp("2.13")),
+            points.get(&fp("2.14")),
+            points.get(&fp("9.15")),
+        ) {
+            // The condyles sit in front of the ears at about the height of the nose base, above the jaw angles.
+            (Some(a), Some(b), Some(n)) => Vec3::new(0.0, n.y, (a.z + b.z) * 0.5),
+            _ => Vec3::new(0.0, (l.y + r.y) * 0.5 - fapu.ENS0, (l.z + r.z) * 0.5 - 1.1 * fapu.ES0),
+        };
         Ok(FaceGeometry {
+            jaw_hinge,
             left_eye_center: l - back,
             right_eye_center: r - back,
             head_pivot,
@@ -81,7 +117,8 @@ impl FaceGeometry {
         })
     }
 
-    /// Applies a frame's low-level FAPs. Translation FAPs move their feature point along the FAP's positive
+    /// Applies a frame's low-level FAPs. open_jaw (FAP 3, the chin's drop in MNS) turns the jaw about its hinge,
+    /// carrying [`JAW_POINTS`]; the other translation FAPs then move their feature point along the FAP's positive
     /// direction by value × FAPU; eyeball yaw/pitch rotate the pupils about the eyeball centres; tongue roll raises
     /// 6.3 and 6.4 by the angle × half the tongue width; head pitch/yaw/roll (R = yaw·pitch·roll) turn everything
     /// about the head pivot last. Viseme and expression (FAP 1, 2) need a face's own shape tables and are not applied
@@ -90,8 +127,21 @@ impl FaceGeometry {
         let mut pts = self.points.clone();
         let value = |n: u8| FapId::new(n).and_then(|id| frame.get(id)).unwrap_or(0.0);
         let unit = |k: FapuKind| self.fapu.unit(k);
+        // The jaw first: open_jaw is the chin's drop; the jaw turns about its hinge and carries its points.
+        let jaw = self.jaw_rotation(value(3));
+        if jaw != 0.0 {
+            let q = Quat::from_rotation_x(jaw);
+            for n in JAW_POINTS {
+                if let Some(p) = pts.get_mut(&fp(n)) {
+                    *p = self.jaw_hinge + q * (*p - self.jaw_hinge);
+                }
+            }
+        }
         for (id, v) in frame.iter() {
             let info = id.info();
+            if id.get() == 3 {
+                continue;
+            }
             let Some(name) = info.feature_point else {
                 continue;
             };
@@ -145,6 +195,7 @@ impl FaceGeometry {
         }
         let irisd = unit(FapuKind::Irisd) / self.fapu.IRISD0;
         FacePose {
+            jaw_rotation_rad: jaw,
             points: pts,
             head_rotation: head,
             left_eye_rotation: lq,
@@ -153,6 +204,19 @@ impl FaceGeometry {
             right_eye_offset: ro,
             pupil_scale: [1.0 + value(29) * irisd, 1.0 + value(30) * irisd],
         }
+    }
+}
+
+impl FaceGeometry {
+    /// The jaw angle for an open_jaw value (MNS units of chin drop).
+    pub fn jaw_rotation(&self, open_jaw: f32) -> f32 {
+        if open_jaw == 0.0 {
+            return 0.0;
+        }
+        let Some(chin) = self.points.get(&fp("2.1")) else {
+            return 0.0;
+        };
+        jaw_angle_for_drop(*chin - self.jaw_hinge, open_jaw * self.fapu.unit(FapuKind::Mns))
     }
 }
 
@@ -207,15 +271,17 @@ mod tests {
     fn translations_move_along_their_axis_and_invert() {
         let g = FaceGeometry::new(toy_face()).unwrap();
         let mut f = FapFrame::new();
-        f.set(FapId::new(3).unwrap(), 1024.0).unwrap(); // open_jaw by one MNS0, down
+        f.set(FapId::new(3).unwrap(), 1024.0).unwrap(); // open_jaw: the chin drops one MNS0
         f.set(FapId::new(53).unwrap(), 512.0).unwrap(); // stretch_l_cornerlip_o by MW0/2, to the face's left
         f.set(FapId::new(54).unwrap(), 512.0).unwrap();
         let pose = g.apply(&f);
         let d = |n: &str| pose.points[&n.parse().unwrap()] - g.points[&n.parse().unwrap()];
-        assert!((d("2.1") - Vec3::new(0.0, -30.0, 0.0)).length() < 1e-4);
+        // The jaw turns: the chin drops by MNS0 and moves back a little.
+        assert!((d("2.1").y + 30.0).abs() < 1e-3, "{}", d("2.1"));
+        assert!(d("2.1").z < 0.0 && pose.jaw_rotation_rad > 0.0);
         assert!((d("8.3") - Vec3::new(25.0, 0.0, 0.0)).length() < 1e-4);
         assert!((d("8.4") - Vec3::new(-25.0, 0.0, 0.0)).length() < 1e-4);
-        assert!((fap_value_for_displacement(FapId::new(3).unwrap(), d("2.1"), &g.fapu) - 1024.0).abs() < 1e-2);
+        assert!((fap_value_for_displacement(FapId::new(3).unwrap(), d("2.1"), &g.fapu) - 1024.0).abs() < 0.1);
         assert!((fap_value_for_displacement(FapId::new(54).unwrap(), d("8.4"), &g.fapu) - 512.0).abs() < 1e-2);
     }
 

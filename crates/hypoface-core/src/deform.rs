@@ -511,6 +511,42 @@ mod tests {
     }
 
     #[test]
+    fn rigid_groups_follow_their_transform_in_both_forms() {
+        let mut head = synthetic_head(&SyntheticHeadOptions::default());
+        let tooth = Vec3::new(3.0, -40.0, 60.0);
+        head.positions.push(tooth);
+        head.parts.push(crate::PartLabel::LowerTeeth);
+        let mut b = Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &head.positions,
+            &head.parts,
+            &Default::default(),
+        )
+        .unwrap();
+        let k = head.positions.len() - 1;
+        b.set_rigid_group(k, 1).unwrap();
+        assert!(
+            b.set_rigid_group(0, 1).is_err(),
+            "a bound vertex cannot join a rigid group"
+        );
+        let m = glam::Mat4::from_rotation_x(0.4) * glam::Mat4::from_translation(Vec3::new(0.0, -5.0, 0.0));
+        let mut d = Deformer::new(head.net.clone(), b);
+        let mut out = vec![Vec3::ZERO; head.positions.len()];
+        for form in [DeformForm::Direct, DeformForm::Linear] {
+            d.deform_with_rigid(&head.neutral_points, &[m.to_cols_array()], form, false, &mut out)
+                .unwrap();
+            assert!((out[k] - m.transform_point3(tooth)).length() < 1e-4);
+            // Without transforms it stays.
+            d.deform(&head.neutral_points, form, false, &mut out).unwrap();
+            assert_eq!(out[k], tooth);
+        }
+        let tiled = d.binding().tiled(3, Vec3::X).unwrap();
+        assert_eq!(tiled.records.len(), 3 * head.positions.len());
+        assert_eq!(tiled.records[2 * head.positions.len() + k].rigid_group(), 1);
+    }
+
+    #[test]
     fn dense_blend_shapes_evaluate() {
         let base = vec![Vec3::ONE; 10_000];
         let targets = (0..3).map(|t| vec![Vec3::splat(t as f32); 10_000]).collect();

@@ -3,6 +3,7 @@
 mod cmd_core;
 mod cmd_fap;
 mod cmd_gpu;
+mod cmd_lips;
 mod cmd_speech;
 
 use std::process::ExitCode;
@@ -35,6 +36,8 @@ enum Command {
     Voices,
     /// Speak text into a WAV file.
     Speak(cmd_speech::SpeakArgs),
+    /// Encode eight SAPI-4 lip-shape parameters as MPEG-4 FAPs (the paper's section 4).
+    LipsToFap(cmd_lips::LipsArgs),
     /// Deform a head on the GPU (lavapipe where no GPU exists) and against the CPU reference; exit 1 when they differ.
     GpuCheck(cmd_gpu::GpuCheckArgs),
 }
@@ -50,6 +53,7 @@ fn main() -> ExitCode {
         Command::Voices => cmd_speech::list_voices(),
         Command::Speak(a) => cmd_speech::speak(&a),
         Command::GpuCheck(a) => cmd_gpu::gpu_check(&a),
+        Command::LipsToFap(a) => cmd_lips::lips_to_fap(&a),
     };
     match result {
         Ok(code) => code,
@@ -69,7 +73,7 @@ fn demo() -> anyhow::Result<ExitCode> {
         ),
         ("MPEG-4 FAP model and .fap files (fap-codec)", true),
         ("the default head (head generator, assets/)", false),
-        ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", false),
+        ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", true),
         ("speech: espeak-ng audio and phoneme timing (speech crate)", false),
         ("GPU deformer (hypoface-gpu, shaders/)", true),
         ("the window player and headless video renderer (player)", false),
