@@ -163,7 +163,7 @@ fn fp(s: &str) -> FeaturePointId {
 
 /// Eq. 7: Δz ≈ ½·lp·√((l/lp)^(2α) − 1), as a fraction of l, for lp/l = `ratio`.
 pub fn extrusion_depth_ratio(ratio: f32, alpha: f32) -> f32 {
-    if !(ratio > 0.0) || ratio >= 1.0 {
+    if ratio.is_nan() || ratio <= 0.0 || ratio >= 1.0 {
         return 0.0;
     }
     0.5 * ratio * ((1.0 / ratio).powf(2.0 * alpha) - 1.0).max(0.0).sqrt()
