@@ -107,6 +107,7 @@ struct TimelineJson<'a> {
     words: &'a [hypoface_speech::WordSpan],
     marks: &'a [hypoface_speech::Mark],
     unknown: &'a [String],
+    approximated: &'a [String],
     #[serde(skip_serializing_if = "Option::is_none")]
     tracks: Option<TracksJson>,
 }
@@ -132,6 +133,7 @@ pub fn timeline_json(tl: &Timeline, tracks: Option<&hypoface_speech::LipTracks>)
         words: &tl.words,
         marks: &tl.marks,
         unknown: &tl.unknown,
+        approximated: &tl.approximated,
         tracks: tracks.map(|t| TracksJson {
             fps: t.fps,
             parameters: LIP_PARAMETER_NAMES,

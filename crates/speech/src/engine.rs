@@ -4,7 +4,7 @@
 use std::sync::{Mutex, OnceLock};
 
 use crate::ffi::{self, Espeak, RawEvent, VoiceInfo, event_type};
-use crate::{Mark, PhonemeSpan, SpeechError, Timeline, WordSpan, is_pause, visemes_for_phoneme};
+use crate::{Mark, PhonemeSpan, SpeechError, Timeline, WordSpan, is_pause, visemes_for_any_phoneme};
 
 /// The shared library loaded at run time.
 pub const ESPEAK_LIBRARY: &str = "libespeak-ng.so.1";
@@ -183,11 +183,13 @@ fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate:
     }
     for (k, (s, symbol, word)) in starts.iter().enumerate() {
         let end = starts.get(k + 1).map(|n| n.0).unwrap_or(total);
-        let v = visemes_for_phoneme(symbol);
-        if v.is_none() && !tl.unknown.contains(symbol) {
-            tl.unknown.push(symbol.clone());
+        let found = visemes_for_any_phoneme(symbol);
+        match found {
+            None if !tl.unknown.contains(symbol) => tl.unknown.push(symbol.clone()),
+            Some((_, true)) if !tl.approximated.contains(symbol) => tl.approximated.push(symbol.clone()),
+            _ => {}
         }
-        let v = v.unwrap_or(crate::VisemeIds {
+        let v = found.map(|f| f.0).unwrap_or(crate::VisemeIds {
             mpeg4: 0,
             sapi: 0,
             oculus: "sil",

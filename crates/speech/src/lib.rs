@@ -36,4 +36,6 @@ pub use ffi::VoiceInfo;
 pub use import::{import_azure, import_lip_csv, import_mbrola, import_polly, import_rhubarb_json, import_rhubarb_tsv};
 pub use lips::{LIP_PARAMETER_NAMES, LipShape, LipTable};
 pub use timeline::{Mark, PhonemeSpan, Timeline, WordSpan};
-pub use viseme::{ENGLISH_PHONEMES, OCULUS_NAMES, VisemeIds, is_pause, sapi_to_mpeg4, visemes_for_phoneme};
+pub use viseme::{
+    ENGLISH_PHONEMES, OCULUS_NAMES, VisemeIds, is_pause, sapi_to_mpeg4, visemes_for_any_phoneme, visemes_for_phoneme,
+};

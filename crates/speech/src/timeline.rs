@@ -61,6 +61,8 @@ pub struct Timeline {
     pub marks: Vec<Mark>,
     /// Symbols the viseme table does not know (mapped to viseme 0, never dropped silently).
     pub unknown: Vec<String>,
+    /// Symbols of other languages mapped by approximation ([`crate::visemes_for_any_phoneme`]).
+    pub approximated: Vec<String>,
 }
 
 impl Timeline {
@@ -89,6 +91,11 @@ impl Timeline {
         for u in other.unknown {
             if !self.unknown.contains(&u) {
                 self.unknown.push(u);
+            }
+        }
+        for u in other.approximated {
+            if !self.approximated.contains(&u) {
+                self.approximated.push(u);
             }
         }
         self.phonemes.extend(other.phonemes);

@@ -117,6 +117,51 @@ pub fn visemes_for_phoneme(symbol: &str) -> Option<VisemeIds> {
         })
 }
 
+/// Visemes for a mnemonic of any espeak-ng language: the English table first; otherwise the symbol without its
+/// length, stress, nasal and variant marks (`: ; ~ - # ^ 2 3 …`) looked up again; otherwise by its first letter in
+/// espeak's ASCII phoneme alphabet (Kirshenbaum-style: `a e i o u y` vowels, `C x G` velar/palatal fricatives, …).
+/// Returns the visemes and whether they are such an approximation; `None` when nothing fits.
+pub fn visemes_for_any_phoneme(symbol: &str) -> Option<(VisemeIds, bool)> {
+    if let Some(v) = visemes_for_phoneme(symbol) {
+        return Some((v, false));
+    }
+    let base = symbol.trim_end_matches([
+        ':', ';', '~', '-', '#', '^', '\'', ',', '!', '|', '2', '3', '4', '5', '6', '7',
+    ]);
+    if !base.is_empty()
+        && let Some(v) = visemes_for_phoneme(base)
+    {
+        return Some((v, true));
+    }
+    let first = symbol.trim_start_matches(['_', '|', '\'', ',']).chars().next();
+    let (mpeg4, sapi) = match first? {
+        'a' | 'A' | 'V' | '&' => (10, 2),
+        'e' | 'E' | '@' => (11, 4),
+        'i' | 'I' | 'j' => (12, 6),
+        'o' | 'O' | '0' | 'W' | 'Q' => (13, 8),
+        'u' | 'U' | 'y' | 'Y' | 'w' => (14, 7),
+        'p' | 'b' | 'm' => (1, 21),
+        'f' | 'v' | 'B' => (2, 18),
+        'T' | 'D' => (3, 17),
+        't' | 'd' => (4, 19),
+        'k' | 'g' | 'N' | 'x' | 'C' | 'G' | 'q' | 'c' => (5, 20),
+        'S' | 'Z' => (6, 16),
+        's' | 'z' => (7, 15),
+        'n' | 'l' | 'L' | 'J' => (8, 19),
+        'r' | 'R' => (9, 13),
+        'h' => (11, 12),
+        _ => return None,
+    };
+    Some((
+        VisemeIds {
+            mpeg4,
+            sapi,
+            oculus: OCULUS_NAMES[mpeg4 as usize],
+        },
+        true,
+    ))
+}
+
 /// Whether an espeak mnemonic is a pause.
 pub fn is_pause(symbol: &str) -> bool {
     symbol.is_empty() || symbol.starts_with('_')
@@ -145,6 +190,19 @@ mod tests {
             assert_eq!(visemes_for_phoneme(p).unwrap().oculus, "FF");
         }
         assert!(visemes_for_phoneme("xyz").is_none());
+    }
+
+    #[test]
+    fn other_languages_approximate() {
+        assert_eq!(
+            visemes_for_any_phoneme("p").unwrap(),
+            (visemes_for_phoneme("p").unwrap(), false)
+        );
+        assert_eq!(visemes_for_any_phoneme("e:").unwrap().0.mpeg4, 11);
+        assert_eq!(visemes_for_any_phoneme("O~").unwrap().0.mpeg4, 13);
+        assert_eq!(visemes_for_any_phoneme("C").unwrap().0.mpeg4, 5);
+        assert!(visemes_for_any_phoneme("Y:").unwrap().1);
+        assert!(visemes_for_any_phoneme("\u{1F600}").is_none());
     }
 
     #[test]

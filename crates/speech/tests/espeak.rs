@@ -165,6 +165,30 @@ fn long_text_is_spoken_sentence_by_sentence() {
 }
 
 #[test]
+fn other_languages_map_by_approximation_and_list_what_they_approximate() {
+    for (voice, text) in [
+        ("de", "Guten Morgen, schöne Grüße aus München."),
+        ("fr", "Bonjour, je voudrais un café."),
+    ] {
+        let u = synthesize(
+            text,
+            &SynthOptions {
+                voice: Some(voice.into()),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        check_contiguous(&u.timeline);
+        assert!(u.timeline.unknown.is_empty(), "{voice}: {:?}", u.timeline.unknown);
+        assert!(!u.timeline.approximated.is_empty(), "{voice}");
+        assert!(u.timeline.phonemes.iter().any(|p| p.viseme == 1), "{voice}: a bilabial");
+    }
+    // English needs no approximation.
+    let u = synthesize("Bob met Pam by the map.", &SynthOptions::default()).unwrap();
+    assert!(u.timeline.approximated.is_empty(), "{:?}", u.timeline.approximated);
+}
+
+#[test]
 fn voices_are_listed() {
     let v = voices().unwrap();
     assert!(v.len() > 50);
