@@ -138,6 +138,26 @@ fn deform_one_linear(weights: &[WeightEntry], points: &[Vec3], rigid: &[RigidTra
     acc
 }
 
+/// `out[k] = f(records[k])`, in chunks, on rayon's pool when `parallel`.
+fn for_each_vertex(
+    out: &mut [Vec3],
+    records: &[BindingRecord],
+    parallel: bool,
+    f: impl Fn(&BindingRecord) -> Vec3 + Sync,
+) {
+    const CHUNK: usize = 4096;
+    let run = |(o, r): (&mut [Vec3], &[BindingRecord])| {
+        for (o, r) in o.iter_mut().zip(r) {
+            *o = f(r);
+        }
+    };
+    if parallel {
+        out.par_chunks_mut(CHUNK).zip(records.par_chunks(CHUNK)).for_each(run);
+    } else {
+        out.chunks_mut(CHUNK).zip(records.chunks(CHUNK)).for_each(run);
+    }
+}
+
 /// The CPU twin of the WGSL kernel `deform_vertices` (shaders/deform_vertices.wgsl): every vertex of `binding` from
 /// moved feature `points` and the rigid groups' transforms, into `out` (one position per record). `parallel` spreads
 /// the work over rayon's pool.
@@ -165,39 +185,18 @@ pub fn deform_vertices(
         });
     }
     let surface = binding.residual_frame == ResidualFrame::Surface;
-    const CHUNK: usize = 4096;
     match form {
-        DeformForm::Direct => {
-            let f = |(o, r): (&mut [Vec3], &[BindingRecord])| {
-                for (o, r) in o.iter_mut().zip(r) {
-                    *o = deform_one_direct(net, frame, surface, rigid, r);
-                }
-            };
-            if parallel {
-                out.par_chunks_mut(CHUNK)
-                    .zip(binding.records.par_chunks(CHUNK))
-                    .for_each(f);
-            } else {
-                out.chunks_mut(CHUNK).zip(binding.records.chunks(CHUNK)).for_each(f);
-            }
-        }
+        DeformForm::Direct => for_each_vertex(out, &binding.records, parallel, |r| {
+            deform_one_direct(net, frame, surface, rigid, r)
+        }),
         DeformForm::Linear => {
             if surface {
                 return Err(CoreError::LinearNeedsWorldResiduals);
             }
             let w = &binding.weights;
-            let f = |(o, r): (&mut [Vec3], &[BindingRecord])| {
-                for (o, r) in o.iter_mut().zip(r) {
-                    *o = deform_one_linear(w, points, rigid, r);
-                }
-            };
-            if parallel {
-                out.par_chunks_mut(CHUNK)
-                    .zip(binding.records.par_chunks(CHUNK))
-                    .for_each(f);
-            } else {
-                out.chunks_mut(CHUNK).zip(binding.records.chunks(CHUNK)).for_each(f);
-            }
+            for_each_vertex(out, &binding.records, parallel, |r| {
+                deform_one_linear(w, points, rigid, r)
+            });
         }
     }
     Ok(())
