@@ -1,0 +1,158 @@
+//! The procedural default head of hypoface, built in code from named anthropometric parameters ([`HeadParams`]):
+//! skin with separate upper and lower lips and lids, a closed mouth cavity, teeth and gums, tongue, eyeballs with
+//! iris and pupil; every MPEG-4 feature point known by construction; FAPU; and the hypothetical-face net.
+//!
+//! Coordinates: MPEG-4 — x the face's own left, y up, z out of the face; millimetres; origin between the pupils.
+//!
+//! # Example
+//! ```no_run
+//! let head = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default())?;
+//! assert!(head.mesh.positions.len() > 10_000);
+//! # Ok::<(), hypoface_head_gen::HeadError>(())
+//! ```
+
+mod assets;
+mod features;
+mod glb;
+mod mesh;
+mod net;
+mod params;
+mod parts;
+pub mod render;
+mod sdf;
+mod skin;
+
+pub use assets::{ASSET_FILES, asset_bytes, write_assets};
+pub use features::{FeaturePoint, feature_points};
+pub use glb::write_glb;
+pub use mesh::{HeadMesh, Submesh};
+pub use net::{mirror_point, net_file};
+pub use params::HeadParams;
+pub use parts::{JAW_GROUP, LEFT_EYE_GROUP, PartsLayout, RIGHT_EYE_GROUP, build_parts};
+pub use sdf::HeadSdf;
+pub use skin::{COLUMNS, SkinLayout, build_skin, column_angle};
+
+use glam::Vec3;
+
+/// Errors of the head generator.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum HeadError {
+    /// The surface model rejected the head (a bug in the generator or parameters far outside human ranges).
+    #[error(transparent)]
+    Core(#[from] hypoface_core::CoreError),
+    /// Feature points or FAPU.
+    #[error(transparent)]
+    Fap(#[from] fap_codec::FapError),
+    /// Files.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// A generated head.
+#[derive(Clone, Debug)]
+pub struct Head {
+    /// The parameters it was made from.
+    pub params: HeadParams,
+    /// Geometry.
+    pub mesh: HeadMesh,
+    /// Skin layout.
+    pub skin: SkinLayout,
+    /// Parts layout.
+    pub parts: PartsLayout,
+    /// Every MPEG-4 feature point of the head.
+    pub feature_points: std::collections::BTreeMap<hypoface_core::FeaturePointId, FeaturePoint>,
+    /// The hypothetical-face net.
+    pub net: hypoface_core::FaceNet,
+}
+
+/// Generates the head.
+pub fn generate(params: &HeadParams) -> Result<Head, HeadError> {
+    let mut mesh = HeadMesh::default();
+    let skin = build_skin(params, &mut mesh);
+    let parts = build_parts(params, &mut mesh);
+    let feature_points = feature_points(&mesh, &skin, &parts);
+    let net = hypoface_core::FaceNet::from_file(net_file())?;
+    Ok(Head {
+        params: *params,
+        mesh,
+        skin,
+        parts,
+        feature_points,
+        net,
+    })
+}
+
+impl Head {
+    /// Neutral feature-point positions by name.
+    pub fn feature_point_positions(&self) -> std::collections::HashMap<hypoface_core::FeaturePointId, Vec3> {
+        self.feature_points.iter().map(|(k, v)| (*k, v.position)).collect()
+    }
+
+    /// The net's neutral point array.
+    pub fn neutral_points(&self) -> Result<Vec<Vec3>, HeadError> {
+        Ok(self.net.positions_from_map(&self.feature_point_positions())?)
+    }
+
+    /// Binds the whole head to its net; the parts no patch takes get their rigid groups.
+    pub fn bind(&self) -> Result<hypoface_core::Binding, HeadError> {
+        let mut b = hypoface_core::Binding::new(
+            &self.net,
+            &self.neutral_points()?,
+            &self.mesh.positions,
+            &self.mesh.parts,
+            &hypoface_core::BindOptions::default(),
+        )?;
+        for v in b.unbound.clone() {
+            b.set_rigid_group(v as usize, self.mesh.rigid_groups[v as usize])?;
+        }
+        Ok(b)
+    }
+
+    /// Smooth per-vertex normals (area-weighted, the core's `vertex_normals`).
+    pub fn normals(&self) -> Result<Vec<Vec3>, HeadError> {
+        let rings = hypoface_core::VertexRings::from_triangles(self.mesh.positions.len(), &self.mesh.all_triangles())?;
+        let mut out = vec![hypoface_core::MeshVertex::default(); self.mesh.positions.len()];
+        hypoface_core::vertex_normals(&self.mesh.positions, &rings, &mut out)?;
+        Ok(out.iter().map(|v| Vec3::from_array(v.normal)).collect())
+    }
+
+    /// The display colour of every vertex (linear RGB), from its material and part.
+    pub fn colors(&self) -> Vec<Vec3> {
+        use hypoface_core::PartLabel as P;
+        let mut c: Vec<Vec3> = self
+            .mesh
+            .parts
+            .iter()
+            .map(|p| match p {
+                P::UpperLip | P::LowerLip => Vec3::new(0.62, 0.27, 0.26),
+                _ => Vec3::new(0.80, 0.55, 0.42),
+            })
+            .collect();
+        for s in &self.mesh.submeshes {
+            let col = match s.material {
+                "eye_white" => Vec3::new(0.92, 0.92, 0.90),
+                "iris" => Vec3::new(0.22, 0.32, 0.45),
+                "pupil" => Vec3::new(0.02, 0.02, 0.02),
+                "teeth" => Vec3::new(0.92, 0.90, 0.82),
+                "gums" => Vec3::new(0.75, 0.30, 0.32),
+                "tongue" => Vec3::new(0.72, 0.30, 0.30),
+                "mouth" => Vec3::new(0.35, 0.08, 0.08),
+                _ => continue,
+            };
+            for t in &s.triangles {
+                for &v in t {
+                    if s.material != "mouth" || self.mesh.parts[v as usize] == P::MouthCavity {
+                        c[v as usize] = col;
+                    }
+                }
+            }
+        }
+        c
+    }
+}

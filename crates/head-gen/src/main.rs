@@ -1,0 +1,54 @@
+//! `hypoface-head-gen`: writes the default head's assets (`assets DIR`) or renders views of it (`render DIR
+//! [--overlay]`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use hypoface_head_gen::{HeadError, HeadParams, generate, render::render_views, write_assets};
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let result = match args.first().map(String::as_str) {
+        Some("assets") => run_assets(&PathBuf::from(args.get(1).map(String::as_str).unwrap_or("assets"))),
+        Some("render") => run_render(
+            &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("out/head")),
+            args.iter().any(|a| a == "--overlay"),
+        ),
+        _ => {
+            eprintln!("usage: hypoface-head-gen assets [DIR] | render [DIR] [--overlay]");
+            return ExitCode::from(64);
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("hypoface-head-gen: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run_assets(dir: &std::path::Path) -> Result<(), HeadError> {
+    let head = generate(&HeadParams::default())?;
+    write_assets(&head, dir)?;
+    let b = head.bind()?;
+    println!(
+        "{}: {} vertices, {} feature points, {} patches in {} regions; {} bound, {} unbound (rigid parts)",
+        dir.display(),
+        head.mesh.positions.len(),
+        head.feature_points.len(),
+        head.net.patches.len(),
+        head.net.regions.len(),
+        b.report.bound,
+        b.report.unbound
+    );
+    Ok(())
+}
+
+fn run_render(dir: &std::path::Path, overlay: bool) -> Result<(), HeadError> {
+    let head = generate(&HeadParams::default())?;
+    for p in render_views(&head, dir, overlay)? {
+        println!("{}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,198 @@
+//! The default head: regenerated assets match the committed bytes, and the head is a sound, bindable MPEG-4 face.
+//! `HYPOFACE_UPDATE_ASSETS=1 cargo test -p hypoface-head-gen` rewrites `assets/` after a deliberate change.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
+
+use std::collections::{HashMap, HashSet};
+
+use glam::Vec3;
+use hypoface_core::{DeformForm, Deformer, FeaturePointId, PartLabel};
+use hypoface_head_gen::{ASSET_FILES, Head, HeadParams, HeadSdf, asset_bytes, generate, mirror_point};
+
+fn head() -> Head {
+    generate(&HeadParams::default()).unwrap()
+}
+
+fn fp(h: &Head, n: &str) -> Vec3 {
+    h.feature_points[&n.parse::<FeaturePointId>().unwrap()].position
+}
+
+#[test]
+fn committed_assets_are_what_the_generator_makes() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let bytes = asset_bytes(&head()).unwrap();
+    let update = std::env::var("HYPOFACE_UPDATE_ASSETS").as_deref() == Ok("1");
+    for (name, b) in ASSET_FILES.iter().zip(bytes.iter()) {
+        let p = dir.join(name);
+        if update {
+            std::fs::write(&p, b).unwrap();
+            continue;
+        }
+        let committed =
+            std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e} (HYPOFACE_UPDATE_ASSETS=1 writes it)", p.display()));
+        assert!(
+            committed == *b,
+            "{name} differs from the generator's output (HYPOFACE_UPDATE_ASSETS=1 rewrites it)"
+        );
+    }
+    // Same input, same bytes.
+    assert_eq!(asset_bytes(&head()).unwrap()[0], bytes[0]);
+}
+
+#[test]
+fn skin_is_manifold_and_mirror_symmetric() {
+    let h = head();
+    let skin = &h.mesh.submeshes.iter().find(|s| s.name == "skin").unwrap().triangles;
+    let mut edges: HashMap<(u32, u32), usize> = HashMap::new();
+    for t in skin {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    assert!(
+        edges.values().all(|&n| n <= 2),
+        "an edge is shared by more than two triangles"
+    );
+    let key = |p: Vec3| {
+        (
+            (p.x * 100.0).round() as i64,
+            (p.y * 100.0).round() as i64,
+            (p.z * 100.0).round() as i64,
+        )
+    };
+    let used: HashSet<u32> = skin.iter().flatten().copied().collect();
+    let all: HashSet<_> = used.iter().map(|&v| key(h.mesh.positions[v as usize])).collect();
+    let asym = used.iter().filter(|&&v| {
+        let p = h.mesh.positions[v as usize];
+        !all.contains(&key(Vec3::new(-p.x, p.y, p.z)))
+    });
+    assert_eq!(asym.count(), 0);
+}
+
+#[test]
+fn feature_points_are_all_there_and_on_the_right_side() {
+    let h = head();
+    // Every point some FAP moves, and the FAPU points.
+    let mut needed: Vec<String> = fap_codec::FAPS
+        .iter()
+        .filter_map(|f| f.feature_point.map(String::from))
+        .collect();
+    needed.extend(["3.1", "3.3", "3.5", "3.6", "9.15", "2.2", "8.3", "8.4"].map(String::from));
+    for n in &needed {
+        assert!(h.feature_points.contains_key(&n.parse().unwrap()), "{n} missing");
+    }
+    assert!(h.feature_points.len() >= 80, "{}", h.feature_points.len());
+    for id in h.feature_points.keys() {
+        let name = id.to_string();
+        let m = mirror_point(&name);
+        let p = fp(&h, &name);
+        if m == name {
+            assert!(p.x.abs() < 1e-3, "{name} should be on the midline: {p}");
+        } else if let Some(q) = h.feature_points.get(&m.parse().unwrap()) {
+            assert!(
+                (p.x + q.position.x).abs() < 1e-3 && (p.y - q.position.y).abs() < 1e-3,
+                "{name}/{m} not mirrored"
+            );
+        }
+    }
+    // The face's own left is +x.
+    for (l, r) in [
+        ("3.5", "3.6"),
+        ("8.3", "8.4"),
+        ("2.4", "2.5"),
+        ("4.5", "4.6"),
+        ("5.1", "5.2"),
+        ("10.1", "10.2"),
+    ] {
+        assert!(fp(&h, l).x > 0.0 && fp(&h, r).x < 0.0, "{l}/{r}");
+    }
+}
+
+#[test]
+fn fapu_is_plausible_for_a_human_face() {
+    let f = fap_codec::Fapu::measure(&h_points()).unwrap();
+    assert!(f.IRISD0 > 9.0 && f.IRISD0 < 14.0, "{f:?}");
+    assert!((f.ES0 / f.MW0) < 1.5 && (f.MW0 / f.ES0) < 1.5, "{f:?}");
+    assert!(f.MNS0 < f.ENS0, "{f:?}");
+    assert!(f.MNS0 > 10.0 && f.ENS0 > 30.0, "{f:?}");
+}
+
+fn h_points() -> HashMap<FeaturePointId, Vec3> {
+    head().feature_point_positions()
+}
+
+#[test]
+fn neutral_face_lips_teeth_and_eyes_sit_right() {
+    let h = head();
+    let p = &h.params;
+    // Mouth closed: the inner lips touch; upper lip above the lower.
+    assert!((fp(&h, "2.2") - fp(&h, "2.3")).length() < 1e-4);
+    assert!(fp(&h, "8.1").y > fp(&h, "2.2").y && fp(&h, "8.2").y < fp(&h, "2.3").y);
+    for (i, v) in h.mesh.positions.iter().enumerate() {
+        match h.mesh.parts[i] {
+            PartLabel::UpperLip if v.z > 60.0 => {
+                assert!(v.y >= p.lip_y() - 1e-3, "upper lip vertex {i} below the lip line")
+            }
+            PartLabel::LowerLip if v.z > 60.0 => {
+                assert!(v.y <= p.lip_y() + 1e-3, "lower lip vertex {i} above the lip line")
+            }
+            _ => {}
+        }
+    }
+    // Teeth touching, behind the lips.
+    assert!((fp(&h, "9.10").y - fp(&h, "9.11").y).abs() < 1e-4);
+    assert!(fp(&h, "9.10").z < fp(&h, "2.2").z - 2.0);
+    // Eyeballs inside their sockets: the pupil behind the lid margins, the centre inside the head.
+    let sdf = HeadSdf::new(p);
+    for (pupil, lid) in [("3.5", "3.1"), ("3.6", "3.2")] {
+        assert!(fp(&h, pupil).z < fp(&h, lid).z, "{pupil}");
+        assert!(sdf.eval(fp(&h, pupil) - Vec3::Z * p.eyeball_diameter * 0.5) < 0.0);
+    }
+    // Lids tangent to the iris: the opening at the pupil is the iris diameter.
+    assert!(((fp(&h, "3.1").y - fp(&h, "3.3").y) - p.iris_diameter).abs() < 0.3);
+}
+
+#[test]
+fn the_whole_skin_binds_and_returns_with_neutral_points() {
+    let h = head();
+    let b = h.bind().unwrap();
+    for &v in &b.unbound {
+        let part = h.mesh.parts[v as usize];
+        assert!(
+            !matches!(
+                part,
+                PartLabel::Skin
+                    | PartLabel::UpperLip
+                    | PartLabel::LowerLip
+                    | PartLabel::UpperEyelid
+                    | PartLabel::LowerEyelid
+            ),
+            "skin vertex {v} ({part:?}) unbound"
+        );
+    }
+    let n = h.mesh.positions.len();
+    let neutral = h.neutral_points().unwrap();
+    let mut d = Deformer::new(h.net.clone(), b);
+    let mut out = vec![Vec3::ZERO; n];
+    d.deform(&neutral, DeformForm::Linear, true, &mut out).unwrap();
+    let err = out
+        .iter()
+        .zip(&h.mesh.positions)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f32::max);
+    assert!(err < 1e-5 * 250.0, "{err}");
+}
+
+#[test]
+fn a_variant_head_is_one_parameter_away() {
+    let wide = generate(&HeadParams {
+        mouth_width: 56.0,
+        pupil_distance: 66.0,
+        ..HeadParams::default()
+    })
+    .unwrap();
+    let f = fap_codec::Fapu::measure(&wide.feature_point_positions()).unwrap();
+    assert!((f.ES0 - 66.0).abs() < 1.0, "{f:?}");
+    assert!(f.MW0 > 52.0, "{f:?}");
+    assert!(wide.bind().is_ok());
+}
