@@ -22,12 +22,14 @@ fn hypoface(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn bind_reports_json_and_the_neutral_face_returns() {
-    let (code, out, err) = hypoface(&["bind", "--vertices", "5000", "--json"]);
+    let (code, out, err) = hypoface(&["bind", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["unbound"], 0);
     assert_eq!(v["bound"], v["vertices"]);
-    assert!(v["vertices"].as_u64().unwrap() > 4000);
+    assert_eq!(v["head"], "default");
+    assert!(v["vertices"].as_u64().unwrap() > 20_000);
+    assert_eq!(v["patches"], 50);
     assert!(v["max_neutral_error"].as_f64().unwrap() < 1e-5 * 200.0);
     assert!(v["bind_ms"].as_f64().unwrap() > 0.0);
 }

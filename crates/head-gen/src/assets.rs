@@ -36,7 +36,7 @@ pub fn asset_bytes(head: &Head) -> Result<[Vec<u8>; 3], HeadError> {
         "vertex_count": head.mesh.positions.len(),
         "parts": head.mesh.parts,
         "rigid_groups": head.mesh.rigid_groups,
-        "rigid_group_names": ["static", "jaw", "left_eye", "right_eye"],
+        "rigid_group_names": ["static", "jaw", "left_eye", "right_eye", "skull"],
     });
     let mut side = serde_json::to_vec(&sidecar).map_err(|e| HeadError::Io {
         path: "head.json".into(),

@@ -13,22 +13,26 @@
 
 mod assets;
 mod features;
+mod figures;
 mod glb;
 mod mesh;
 mod net;
 mod params;
 mod parts;
 pub mod render;
+mod rig;
 mod sdf;
 mod skin;
 
 pub use assets::{ASSET_FILES, asset_bytes, write_assets};
 pub use features::{FeaturePoint, feature_points};
+pub use figures::{H_SHAPE, W_SHAPE, encode_frame, render_lip_figures};
 pub use glb::write_glb;
 pub use mesh::{HeadMesh, Submesh};
 pub use net::{mirror_point, net_file};
 pub use params::HeadParams;
-pub use parts::{JAW_GROUP, LEFT_EYE_GROUP, PartsLayout, RIGHT_EYE_GROUP, build_parts};
+pub use parts::{JAW_GROUP, LEFT_EYE_GROUP, PartsLayout, RIGHT_EYE_GROUP, SKULL_GROUP, build_parts};
+pub use rig::HeadRig;
 pub use sdf::HeadSdf;
 pub use skin::{COLUMNS, SkinLayout, build_skin, column_angle};
 
@@ -134,6 +138,13 @@ impl Head {
                 _ => Vec3::new(0.80, 0.55, 0.42),
             })
             .collect();
+        let skin: std::collections::HashSet<u32> = self
+            .mesh
+            .submeshes
+            .iter()
+            .filter(|s| s.name == "skin")
+            .flat_map(|s| s.triangles.iter().flatten().copied())
+            .collect();
         for s in &self.mesh.submeshes {
             let col = match s.material {
                 "eye_white" => Vec3::new(0.92, 0.92, 0.90),
@@ -147,7 +158,7 @@ impl Head {
             };
             for t in &s.triangles {
                 for &v in t {
-                    if s.material != "mouth" || self.mesh.parts[v as usize] == P::MouthCavity {
+                    if s.material != "mouth" || !skin.contains(&v) {
                         c[v as usize] = col;
                     }
                 }

@@ -50,5 +50,9 @@ fn run_render(dir: &std::path::Path, overlay: bool) -> Result<(), HeadError> {
     for p in render_views(&head, dir, overlay)? {
         println!("{}", p.display());
     }
+    let rig = hypoface_head_gen::HeadRig::new(head)?;
+    for p in hypoface_head_gen::render_lip_figures(&rig, dir)? {
+        println!("{}", p.display());
+    }
     Ok(())
 }

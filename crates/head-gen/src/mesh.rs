@@ -23,7 +23,7 @@ pub struct HeadMesh {
     pub uvs: Vec<[f32; 2]>,
     /// Part label per vertex.
     pub parts: Vec<PartLabel>,
-    /// Rigid group per vertex for the parts no patch takes: 0 static, 1 jaw, 2 left eye, 3 right eye.
+    /// Rigid group per vertex for the parts no patch takes: 0 static, 1 jaw, 2 left eye, 3 right eye, 4 skull.
     pub rigid_groups: Vec<u32>,
     /// Triangle groups.
     pub submeshes: Vec<Submesh>,

@@ -17,7 +17,7 @@ struct P {
     mirrored: bool,
 }
 
-use PartLabel::{LowerEyelid as LE, LowerLip as LL, Skin as S, UpperEyelid as UE, UpperLip as UL};
+use PartLabel::{LowerEyelid as LE, LowerLip as LL, MouthCavity as MC, Skin as S, UpperEyelid as UE, UpperLip as UL};
 
 const PATCHES: &[P] = &[
     // Forehead.
@@ -212,7 +212,7 @@ const PATCHES: &[P] = &[
             &["8.1", "8.10", "8.5", "8.3"],
             &["2.4", "8.3"],
         ],
-        parts: &[UL],
+        parts: &[UL, MC],
         mirrored: true,
     },
     P {
@@ -237,7 +237,7 @@ const PATCHES: &[P] = &[
             &["2.3", "2.8", "2.4"],
             &["8.3", "2.4"],
         ],
-        parts: &[LL],
+        parts: &[LL, MC],
         mirrored: true,
     },
     P {

@@ -5,12 +5,14 @@ use hypoface_core::PartLabel;
 
 use crate::{HeadMesh, HeadParams};
 
-/// Rigid groups: 0 static, 1 the jaw, 2 the left eye, 3 the right eye.
+/// Rigid groups: 0 static, 1 the jaw, 2 the left eye, 3 the right eye, 4 the skull.
 pub const JAW_GROUP: u32 = 1;
 /// The left eyeball's group.
 pub const LEFT_EYE_GROUP: u32 = 2;
 /// The right eyeball's group.
 pub const RIGHT_EYE_GROUP: u32 = 3;
+/// Parts fixed to the skull (upper teeth and gums, the mouth's roof): they turn with the head only.
+pub const SKULL_GROUP: u32 = 4;
 
 /// Indices of the special vertices of the parts.
 #[derive(Clone, Debug, Default)]
@@ -194,7 +196,7 @@ pub fn build_parts(p: &HeadParams, mesh: &mut HeadMesh) -> PartsLayout {
         edge + p.incisor_height - 0.5,
         8.5,
         PartLabel::UpperGums,
-        0,
+        SKULL_GROUP,
     );
     arch_band(
         mesh,

@@ -311,12 +311,9 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             let lift = if upper > 0.0 { 10.0 } else { 14.0 };
             let dy = upper * lift * w * (std::f32::consts::FRAC_PI_2 * k).sin();
             let pos = Vec3::new(lip.x * spread, lip.y + dy, lip.z - depth * k);
-            let part = match s {
-                0..=2 => PartLabel::UpperLip,
-                _ if s + 2 >= strip_rows => PartLabel::LowerLip,
-                _ => PartLabel::MouthCavity,
-            };
-            let rigid = u32::from(s > k_sheet + m_wall / 2 && part == PartLabel::MouthCavity);
+            // The inside of the mouth follows the lips it hangs from: only the red lips' patches take it.
+            let part = PartLabel::MouthCavity;
+            let rigid = 0;
             (pos, part, rigid)
         };
         col.push(top);

@@ -15,13 +15,12 @@ use serde::Serialize;
 /// Arguments of `hypoface bind`.
 #[derive(Args)]
 pub struct BindArgs {
-    /// A head file (JSON: net, feature points, vertices, parts). Default: the built-in synthetic test head, until the
-    /// default head exists.
+    /// A head file (JSON: net, feature points, vertices, parts). Default: the default head.
     #[arg(long)]
     head: Option<PathBuf>,
-    /// Vertices of the synthetic head.
-    #[arg(long, default_value_t = 20_000)]
-    vertices: usize,
+    /// Bind the synthetic test head (a patch grid over an ellipsoid) with this many vertices instead.
+    #[arg(long)]
+    synthetic: Option<usize>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -53,16 +52,29 @@ pub struct BenchDeformArgs {
     json: bool,
 }
 
-fn load_head(path: Option<&PathBuf>, vertices: usize) -> anyhow::Result<(SyntheticHead, &'static str)> {
-    Ok(match path {
-        Some(p) => (HeadFile::load(p)?, "file"),
-        None => (
+fn load_head(path: Option<&PathBuf>, synthetic: Option<usize>) -> anyhow::Result<(SyntheticHead, &'static str)> {
+    Ok(match (path, synthetic) {
+        (Some(p), _) => (HeadFile::load(p)?, "file"),
+        (None, Some(vertices)) => (
             synthetic_head(&SyntheticHeadOptions {
                 vertices,
                 ..Default::default()
             }),
             "synthetic",
         ),
+        (None, None) => (default_head()?, "default"),
+    })
+}
+
+/// The default head as a bindable head.
+pub fn default_head() -> anyhow::Result<SyntheticHead> {
+    let head = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default())?;
+    Ok(SyntheticHead {
+        neutral_points: head.neutral_points()?,
+        positions: head.mesh.positions.clone(),
+        parts: head.mesh.parts.clone(),
+        triangles: head.mesh.all_triangles(),
+        net: head.net,
     })
 }
 
@@ -80,7 +92,7 @@ struct BindJson {
 
 /// `hypoface bind`.
 pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
-    let (head, kind) = load_head(args.head.as_ref(), args.vertices)?;
+    let (head, kind) = load_head(args.head.as_ref(), args.synthetic)?;
     let t0 = Instant::now();
     let binding = Binding::new(
         &head.net,
@@ -159,7 +171,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
         .num_threads(a.threads)
         .build()
         .context("thread pool")?;
-    let (head, _) = load_head(None, a.vertices)?;
+    let (head, _) = load_head(None, Some(a.vertices))?;
     let n = head.positions.len();
     let binding = Binding::new(
         &head.net,
