@@ -25,11 +25,17 @@ fn bind_reports_json_and_the_neutral_face_returns() {
     let (code, out, err) = hypoface(&["bind", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["unbound"], 0);
-    assert_eq!(v["bound"], v["vertices"]);
     assert_eq!(v["head"], "default");
     assert!(v["vertices"].as_u64().unwrap() > 20_000);
     assert_eq!(v["patches"], 50);
+    // The rigid parts (teeth, gums, tongue, eyes) stay unbound; the skin binds.
+    let unbound = v["unbound"].as_u64().unwrap();
+    assert!(unbound > 0 && unbound < v["vertices"].as_u64().unwrap() / 10);
+    let (code, out, _) = hypoface(&["bind", "--synthetic", "5000", "--json"]);
+    assert_eq!(code, 0);
+    let s: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(s["unbound"], 0);
+    assert_eq!(s["bound"], s["vertices"]);
     assert!(v["max_neutral_error"].as_f64().unwrap() < 1e-5 * 200.0);
     assert!(v["bind_ms"].as_f64().unwrap() > 0.0);
 }
@@ -196,4 +202,39 @@ fn lips_to_fap_reproduces_figure_9_and_rejects_bad_parameters() {
     let (code, _, err) = hypoface(&["lips-to-fap", "--jaw-open", "256"]);
     assert_ne!(code, 0);
     assert!(err.contains("--jaw-open 256"), "{err}");
+}
+
+#[test]
+fn head_render_writes_the_views_and_figures() {
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-head-{}", std::process::id()));
+    let (code, out, err) = hypoface(&["head", "render", "--out", dir.to_str().unwrap(), "--overlay"]);
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "front.png",
+        "three_quarter.png",
+        "side.png",
+        "fig10_front_stretch.png",
+        "fig11_w_side.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}: {out}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn gpu_check_on_the_default_head() {
+    let (code, out, err) = hypoface(&["gpu-check", "--frames", "6", "--json"]);
+    if code == 3 {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true and no GPU adapter: {err}"
+        );
+        eprintln!("skipping: no GPU adapter: {err}");
+        return;
+    }
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["head"], "default");
+    assert!(v["max_rel_err"].as_f64().unwrap() <= 1e-5);
+    assert!(v["vertices"].as_u64().unwrap() > 20_000);
 }

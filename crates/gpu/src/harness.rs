@@ -127,14 +127,34 @@ fn median(mut v: Vec<f64>) -> f64 {
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
-/// Deforms `scene` over `frames` frames on `gpu` and with the CPU twins; compares and times.
+/// Deforms `scene` over `frames` frames of [`motion`] on `gpu` and with the CPU twins; compares and times.
 pub fn compare(scene: &mut Scene, gpu: &HeadlessGpu, frames: usize) -> Result<GpuCheckReport, GpuError> {
+    let points = scene.points.clone();
+    compare_with(scene, gpu, frames, |f| Ok(motion(&points, f)))
+}
+
+/// [`compare`] with the caller's motion: frame f → (feature points, rigid transforms).
+pub fn compare_with(
+    scene: &mut Scene,
+    gpu: &HeadlessGpu,
+    frames: usize,
+    mut frame_pose: impl FnMut(usize) -> Result<(Vec<Vec3>, Vec<RigidTransform>), GpuError>,
+) -> Result<GpuCheckReport, GpuError> {
+    // One rigid transform per group the binding uses.
+    let rigid_groups = scene
+        .deformer
+        .binding()
+        .records
+        .iter()
+        .map(|r| r.rigid_group())
+        .max()
+        .unwrap_or(0) as usize;
     let d = GpuDeformer::new(
         &gpu.device,
         scene.deformer.binding(),
         &scene.rings,
         scene.points.len(),
-        1,
+        rigid_groups.max(1),
     )?;
     let n = scene.deformer.binding().records.len();
     let (mut cpu, mut cpu_v) = (vec![Vec3::ZERO; n], vec![MeshVertex::default(); n]);
@@ -151,7 +171,7 @@ pub fn compare(scene: &mut Scene, gpu: &HeadlessGpu, frames: usize) -> Result<Gp
     // One warm-up frame compiles the kernels (llvmpipe JITs on first dispatch).
     d.run_frame(&gpu.device, &gpu.queue, &scene.points, &[])?;
     for f in 0..frames {
-        let (pts, rigid) = motion(&scene.points, f);
+        let (pts, rigid) = frame_pose(f)?;
         let t0 = Instant::now();
         scene
             .deformer

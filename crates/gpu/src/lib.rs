@@ -31,5 +31,5 @@ mod shaders;
 pub use deformer::{GpuDeformer, RECORD_SIZE};
 pub use device::HeadlessGpu;
 pub use error::GpuError;
-pub use harness::{GpuCheckReport, Scene, compare, motion, scene};
+pub use harness::{GpuCheckReport, Scene, compare, compare_with, motion, scene};
 pub use shaders::{DEFORM_VERTICES_WGSL, DeformParams, NormalParams, SHADERS, VERTEX_NORMALS_WGSL};

@@ -196,3 +196,44 @@ fn a_variant_head_is_one_parameter_away() {
     assert!(f.MW0 > 52.0, "{f:?}");
     assert!(wide.bind().is_ok());
 }
+
+#[test]
+fn lip_encoder_round_trips_on_the_default_head_and_the_figures_render() {
+    use hypoface_head_gen::{H_SHAPE, HeadRig, W_SHAPE, encode_frame, render_lip_figures};
+    let rig = HeadRig::new(head()).unwrap();
+    for shape in [W_SHAPE, H_SHAPE] {
+        let (frame, e) = encode_frame(&rig, &shape, 0.075).unwrap();
+        // Fig. 9's depth term does not depend on the face; FAP 17 is that depth in this face's MNS.
+        if shape == W_SHAPE {
+            assert!((e.intermediate.lip_depth_mw - 75.66).abs() < 0.01);
+            assert!((e.fap(17) - e.intermediate.lip_depth_mw * e.fapu.MW0 / e.fapu.MNS0).abs() < 1e-2);
+        }
+        let pose = rig.face.apply(&frame);
+        for f in &e.faps {
+            let info = f.id.info();
+            let Some(name) = info.feature_point else { continue };
+            let id: FeaturePointId = name.parse().unwrap();
+            let Some(want) = e.displacements.get(&id) else { continue };
+            let axis = Vec3::from_array(info.direction.vector());
+            let got = pose.points[&id] - rig.face.points[&id];
+            assert!(
+                (got.dot(axis) - want.dot(axis)).abs() <= e.fapu_unit(f.id),
+                "FAP {} on {name}",
+                f.id
+            );
+        }
+        // The deformed head moves its lips and stays finite.
+        let moved = rig.deform(&frame).unwrap();
+        assert!(moved.iter().all(|p| p.is_finite()));
+        let v = rig.head.feature_points[&"2.3".parse().unwrap()].vertex.unwrap() as usize;
+        assert!((moved[v] - rig.head.mesh.positions[v]).length() > 0.5);
+    }
+    let dir = std::env::temp_dir().join(format!("hypoface-fig-{}", std::process::id()));
+    let files = render_lip_figures(&rig, &dir).unwrap();
+    assert_eq!(files.len(), 4);
+    // With and without the extrusion the side views differ.
+    let a = image::open(dir.join("fig11_w_side_extruded.png")).unwrap().to_rgb8();
+    let b = image::open(dir.join("fig11_w_side_flat.png")).unwrap().to_rgb8();
+    assert_ne!(a.as_raw(), b.as_raw());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,13 +3,15 @@
 use std::process::ExitCode;
 
 use clap::Args;
-use hypoface_gpu::{HeadlessGpu, compare, scene};
+use fap_codec::{FapFrame, FapId};
+use hypoface_core::{Deformer, Vec3, VertexRings};
+use hypoface_gpu::{GpuError, HeadlessGpu, Scene, compare_with};
 use serde::Serialize;
 
 /// Arguments of `hypoface gpu-check`.
 #[derive(Args)]
 pub struct GpuCheckArgs {
-    /// Deform a large mesh of at least this many vertices (the head's binding tiled) instead of the head alone.
+    /// Deform a large mesh of at least this many vertices (the default head's binding tiled) instead of the head.
     #[arg(long)]
     vertices: Option<usize>,
     /// Frames compared and timed.
@@ -37,6 +39,38 @@ struct Json {
     cpu_ms_per_frame: f64,
 }
 
+/// Frame `f` of the check's FAP stream: the jaw opens and closes, the lips push and stretch, the corners smile, the
+/// eyes blink every 12 frames, the head nods and turns.
+pub fn fap_stream_frame(f: usize) -> FapFrame {
+    let t = f as f32 * 0.2;
+    let mut fr = FapFrame::new();
+    let mut set = |n: u8, v: f32| {
+        if let Some(id) = FapId::new(n) {
+            let _ = fr.set(id, v);
+        }
+    };
+    set(3, 400.0 * t.sin().abs());
+    set(16, 120.0 * (0.7 * t).sin());
+    set(17, 120.0 * (0.7 * t).sin());
+    for n in [6, 7, 53, 54] {
+        set(n, 150.0 * (0.5 * t).sin());
+    }
+    for n in [12, 13, 59, 60] {
+        set(n, 120.0 * (0.5 * t).sin().max(0.0));
+    }
+    let blink = if f % 12 < 3 { 1024.0 } else { 0.0 };
+    for n in [19, 20] {
+        set(n, blink);
+    }
+    for n in [21, 22] {
+        set(n, blink * 0.2);
+    }
+    set(48, 8000.0 * (0.3 * t).sin());
+    set(49, 15000.0 * (0.2 * t).sin());
+    set(50, 3000.0 * (0.25 * t).cos());
+    fr
+}
+
 /// Relative error above which the check fails.
 const MAX_REL_ERR: f32 = 1e-5;
 
@@ -50,13 +84,41 @@ pub fn gpu_check(a: &GpuCheckArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(3));
         }
     };
-    let mut s = scene(20_000, a.vertices.unwrap_or(0))?;
-    let r = compare(&mut s, &gpu, a.frames)?;
+    let rig = hypoface_head_gen::HeadRig::default_head()?;
+    let n = rig.head.mesh.positions.len();
+    let copies = a.vertices.unwrap_or(0).div_ceil(n).max(1);
+    let binding = if copies > 1 {
+        rig.binding.tiled(copies, Vec3::new(0.0, 0.0, 0.01))?
+    } else {
+        rig.binding.clone()
+    };
+    let tris = rig.head.mesh.all_triangles();
+    let all: Vec<[u32; 3]> = (0..copies as u32)
+        .flat_map(|k| tris.iter().map(move |t| t.map(|v| v + k * n as u32)))
+        .collect();
+    let rings = VertexRings::from_triangles(binding.records.len(), &all)?;
+    let neutral = rig.head.neutral_points()?;
+    let (lo, hi) = rig
+        .head
+        .mesh
+        .positions
+        .iter()
+        .fold((Vec3::MAX, Vec3::MIN), |(l, h), p| (l.min(*p), h.max(*p)));
+    let mut s = Scene {
+        deformer: Deformer::new(rig.head.net.clone(), binding),
+        rings,
+        points: neutral,
+        size: (hi - lo).max_element(),
+    };
+    let r = compare_with(&mut s, &gpu, a.frames, |f| {
+        rig.pose(&fap_stream_frame(f))
+            .map_err(|e| GpuError::TooLarge(e.to_string()))
+    })?;
     let j = Json {
         adapter: r.adapter,
         backend: r.backend,
         device_type: r.device_type,
-        head: "synthetic",
+        head: "default",
         vertices: r.vertices,
         frames: r.frames,
         chunks: r.chunks,

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use fap_codec::{FaceGeometry, LipEncoder, LipMapping, LipShape, MuscleModel, reference_face_points};
+use fap_codec::{FaceGeometry, LipEncoder, LipMapping, LipShape, MuscleModel};
 use serde::Serialize;
 
 /// Arguments of `hypoface lips-to-fap` (each parameter 0-255, SAPI-4 mouth semantics).
@@ -37,8 +37,7 @@ pub struct LipsArgs {
     /// Eq. 7's α.
     #[arg(long, default_value_t = 0.075)]
     alpha: f32,
-    /// A head file (JSON with "feature_points"); default: the reference face at adult mean proportions, until the
-    /// default head exists.
+    /// A head file (JSON with "feature_points", e.g. assets/head.json); default: the default head.
     #[arg(long)]
     head: Option<PathBuf>,
     /// Print JSON.
@@ -90,7 +89,14 @@ fn byte(name: &str, v: u32) -> anyhow::Result<u8> {
 
 #[derive(serde::Deserialize)]
 struct PointsOnly {
-    feature_points: std::collections::HashMap<hypoface_core::FeaturePointId, [f32; 3]>,
+    feature_points: std::collections::HashMap<hypoface_core::FeaturePointId, PointJson>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum PointJson {
+    Plain([f32; 3]),
+    WithVertex { position: [f32; 3] },
 }
 
 /// `hypoface lips-to-fap`.
@@ -109,15 +115,18 @@ pub fn lips_to_fap(a: &LipsArgs) -> anyhow::Result<ExitCode> {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
             let f: PointsOnly = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
-            (
-                f.feature_points
-                    .into_iter()
-                    .map(|(k, v)| (k, hypoface_core::Vec3::from_array(v)))
-                    .collect(),
-                "file",
-            )
+            let pts = f.feature_points.into_iter().map(|(k, v)| {
+                let p = match v {
+                    PointJson::Plain(p) | PointJson::WithVertex { position: p } => p,
+                };
+                (k, hypoface_core::Vec3::from_array(p))
+            });
+            (pts.collect(), "file")
         }
-        None => (reference_face_points(), "reference"),
+        None => {
+            let head = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default())?;
+            (head.feature_point_positions(), "default")
+        }
     };
     let mapping = LipMapping {
         alpha: a.alpha,

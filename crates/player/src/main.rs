@@ -3,6 +3,7 @@
 mod cmd_core;
 mod cmd_fap;
 mod cmd_gpu;
+mod cmd_head;
 mod cmd_lips;
 mod cmd_speech;
 
@@ -36,6 +37,9 @@ enum Command {
     Voices,
     /// Speak text into a WAV file.
     Speak(cmd_speech::SpeakArgs),
+    /// The default head.
+    #[command(subcommand)]
+    Head(cmd_head::HeadCommand),
     /// Encode eight SAPI-4 lip-shape parameters as MPEG-4 FAPs (the paper's section 4).
     LipsToFap(cmd_lips::LipsArgs),
     /// Deform a head on the GPU (lavapipe where no GPU exists) and against the CPU reference; exit 1 when they differ.
@@ -54,6 +58,7 @@ fn main() -> ExitCode {
         Command::Speak(a) => cmd_speech::speak(&a),
         Command::GpuCheck(a) => cmd_gpu::gpu_check(&a),
         Command::LipsToFap(a) => cmd_lips::lips_to_fap(&a),
+        Command::Head(h) => cmd_head::run(&h),
     };
     match result {
         Ok(code) => code,
@@ -72,7 +77,7 @@ fn demo() -> anyhow::Result<ExitCode> {
             true,
         ),
         ("MPEG-4 FAP model and .fap files (fap-codec)", true),
-        ("the default head (head generator, assets/)", false),
+        ("the default head (hypoface-head-gen, assets/)", true),
         ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", true),
         ("speech: espeak-ng audio and phoneme timing (speech crate)", false),
         ("GPU deformer (hypoface-gpu, shaders/)", true),
