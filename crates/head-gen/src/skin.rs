@@ -307,7 +307,8 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             } else {
                 (1.0, 1.0 - 2.0 * (s - k_sheet) as f32 / m_wall as f32)
             };
-            let spread = 1.0 + 0.35 * k;
+            // Slightly inwards first (so the bag stays inside the cheeks at the corners), wider at the back.
+            let spread = 1.0 - 0.25 * k + 0.45 * k * k;
             let lift = if upper > 0.0 { 10.0 } else { 14.0 };
             let dy = upper * lift * w * (std::f32::consts::FRAC_PI_2 * k).sin();
             let pos = Vec3::new(lip.x * spread, lip.y + dy, lip.z - depth * k);
