@@ -67,13 +67,6 @@ fn a_missing_head_file_is_a_clear_error() {
     assert!(err.contains("/nonexistent/head.json"), "{err}");
 }
 
-#[test]
-fn the_demo_says_what_is_missing_instead_of_faking_output() {
-    let (code, out, _) = hypoface(&["demo"]);
-    assert_eq!(code, 2);
-    assert!(out.contains("[ ]"), "{out}");
-}
-
 fn shared_fixture(name: &str) -> Option<std::path::PathBuf> {
     let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/fixtures/fap/xface")
@@ -237,4 +230,77 @@ fn gpu_check_on_the_default_head() {
     assert_eq!(v["head"], "default");
     assert!(v["max_rel_err"].as_f64().unwrap() <= 1e-5);
     assert!(v["vertices"].as_u64().unwrap() > 20_000);
+}
+
+#[test]
+fn say_writes_every_output_in_sync_and_the_lips_close_on_bilabials() {
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-say-{}", std::process::id()));
+    let d = dir.to_str().unwrap();
+    let (code, out, err) = hypoface(&[
+        "say",
+        "Bob met Pam by the map.",
+        "--out",
+        d,
+        "--size",
+        "160x90",
+        "--png",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("feature_points.json"), "{out}");
+    let fps = 30.0;
+    // Audio.
+    let wav = hound::WavReader::open(dir.join("speech.wav")).unwrap();
+    let audio_ms = wav.duration() as f64 * 1000.0 / wav.spec().sample_rate as f64;
+    // Timeline.
+    let tl: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("timeline.json")).unwrap()).unwrap();
+    let tl_ms = tl["duration_ms"].as_f64().unwrap();
+    // FAP file, read strictly by our own reader (as `hypoface fap check --strict` does).
+    let (code, _, err) = hypoface(&["fap", "check", dir.join("speech.fap").to_str().unwrap(), "--strict"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, dump, _) = hypoface(&["fap", "dump", dir.join("speech.fap").to_str().unwrap(), "--json"]);
+    let fap: serde_json::Value = serde_json::from_str(&dump).unwrap();
+    let fap_ms = fap["frames"].as_array().unwrap().len() as f64 * 1000.0 / fps;
+    // Video frames.
+    let pngs = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().ends_with(".png"))
+        .count();
+    let video_ms = pngs as f64 * 1000.0 / fps;
+    let frame_ms = 1000.0 / fps;
+    for (what, ms) in [("timeline", tl_ms), ("fap", fap_ms), ("video", video_ms)] {
+        assert!(
+            (ms - audio_ms).abs() <= frame_ms,
+            "{what} {ms} ms vs audio {audio_ms} ms"
+        );
+    }
+    // Feature points: lips closed at the centre of each p/b/m, open on the vowels.
+    let fp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("feature_points.json")).unwrap()).unwrap();
+    let frames = fp["frames"].as_array().unwrap();
+    let gap = |t_ms: f64| {
+        let k = ((t_ms / frame_ms).round() as usize).min(frames.len() - 1);
+        let p = &frames[k]["points"];
+        p["2.2"][1].as_f64().unwrap() - p["2.3"][1].as_f64().unwrap()
+    };
+    let mut closed = 0;
+    for p in tl["phonemes"].as_array().unwrap() {
+        let centre = (p["start_ms"].as_f64().unwrap() + p["end_ms"].as_f64().unwrap()) / 2.0;
+        let len = p["end_ms"].as_f64().unwrap() - p["start_ms"].as_f64().unwrap();
+        match p["viseme"].as_u64().unwrap() {
+            1 if len >= 25.0 => {
+                assert!(
+                    gap(centre).abs() < 0.5,
+                    "{} at {centre} ms: gap {}",
+                    p["symbol"],
+                    gap(centre)
+                );
+                closed += 1;
+            }
+            10..=14 if len >= 60.0 => assert!(gap(centre) > 2.0, "{} at {centre} ms: gap {}", p["symbol"], gap(centre)),
+            _ => {}
+        }
+    }
+    assert!(closed >= 5, "{closed}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

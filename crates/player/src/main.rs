@@ -5,6 +5,7 @@ mod cmd_fap;
 mod cmd_gpu;
 mod cmd_head;
 mod cmd_lips;
+mod cmd_say;
 mod cmd_speech;
 
 use std::process::ExitCode;
@@ -40,6 +41,8 @@ enum Command {
     /// The default head.
     #[command(subcommand)]
     Head(cmd_head::HeadCommand),
+    /// Speak text with the default head, headless: WAV, FAP, timeline, feature points and a video (or PNG frames).
+    Say(cmd_say::SayArgs),
     /// Encode eight SAPI-4 lip-shape parameters as MPEG-4 FAPs (the paper's section 4).
     LipsToFap(cmd_lips::LipsArgs),
     /// Deform a head on the GPU (lavapipe where no GPU exists) and against the CPU reference; exit 1 when they differ.
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
         Command::GpuCheck(a) => cmd_gpu::gpu_check(&a),
         Command::LipsToFap(a) => cmd_lips::lips_to_fap(&a),
         Command::Head(h) => cmd_head::run(&h),
+        Command::Say(a) => cmd_say::say(&a),
     };
     match result {
         Ok(code) => code,
@@ -69,24 +73,20 @@ fn main() -> ExitCode {
     }
 }
 
-/// What the demo needs, and which of it exists in this build.
+/// The default sentence.
+const DEMO_SENTENCE: &str = "Hello! I am hypoface, a talking head built on MPEG-4 facial animation.";
+
+/// Speaks the default sentence with the default head. The window player does not exist yet, so the demo always
+/// renders headless to a video file (PNG frames and a WAV without ffmpeg) and says where, and that the window is missing.
 fn demo() -> anyhow::Result<ExitCode> {
-    let pieces = [
-        (
-            "hypothetical-face surfaces, binding, CPU deformation (hypoface-core)",
-            true,
-        ),
-        ("MPEG-4 FAP model and .fap files (fap-codec)", true),
-        ("the default head (hypoface-head-gen, assets/)", true),
-        ("lip shape -> FAP encoder (fap-codec, the paper's section 4)", true),
-        ("speech: espeak-ng audio and phoneme timing (speech crate)", false),
-        ("GPU deformer (hypoface-gpu, shaders/)", true),
-        ("the window player and headless video renderer (player)", false),
-    ];
-    println!("hypoface demo: the demo cannot speak yet; this build has:");
-    for (what, built) in pieces {
-        println!("  [{}] {what}", if built { "x" } else { " " });
+    if std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some() {
+        println!("hypoface demo: the window player is not built yet; rendering headless instead.");
     }
-    println!("Missing pieces are tracked as open issues; nothing was rendered or spoken.");
-    Ok(ExitCode::from(2))
+    let out = cmd_say::demo_out();
+    let code = cmd_say::say_text(DEMO_SENTENCE, out)?;
+    println!(
+        "hypoface demo: open {} (speech.mp4, or the PNG frames and speech.wav)",
+        out.display()
+    );
+    Ok(code)
 }

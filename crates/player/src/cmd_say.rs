@@ -1,0 +1,243 @@
+//! `hypoface say TEXT --out DIR`: the whole pipeline headless — speech, coarticulated lip shapes, the lip encoder's
+//! FAPs, the deformed default head rendered frame by frame — written as files other tools read.
+
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode, Stdio};
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::Args;
+use fap_codec::{FapFrame, FapId, FapStream, LipEncoder, LipMapping, MuscleModel, write_fap};
+use hypoface_core::{MeshVertex, Vec3, VertexRings, vertex_normals};
+use hypoface_head_gen::HeadRig;
+use hypoface_head_gen::render::{View, render};
+use hypoface_speech::{CoarticulationParams, LipTable, SynthOptions, coarticulate};
+use serde::Serialize;
+
+use crate::cmd_speech::{timeline_json, write_wav};
+
+/// Arguments of `hypoface say`.
+#[derive(Args)]
+pub struct SayArgs {
+    /// The text to speak.
+    text: String,
+    /// Output folder.
+    #[arg(long)]
+    out: PathBuf,
+    /// Frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    fps: f64,
+    /// Video size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Voice name, identifier or language.
+    #[arg(long)]
+    voice: Option<String>,
+    /// Write numbered PNG frames even when ffmpeg is installed.
+    #[arg(long)]
+    png: bool,
+}
+
+#[derive(Serialize)]
+struct FrameJson {
+    t_ms: f64,
+    points: BTreeMap<String, [f32; 3]>,
+}
+
+#[derive(Serialize)]
+struct PointsJson {
+    fps: f64,
+    frames: Vec<FrameJson>,
+}
+
+fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+    let (w, h) = s.split_once('x').context("--size is WIDTHxHEIGHT, e.g. 1280x720")?;
+    let (w, h): (u32, u32) = (w.parse()?, h.parse()?);
+    anyhow::ensure!(
+        (16..=7680).contains(&w) && (16..=4320).contains(&h),
+        "--size {s} is out of range"
+    );
+    Ok((w & !1, h & !1))
+}
+
+fn ffmpeg_available() -> bool {
+    Command::new("ffmpeg")
+        .arg("-version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Runs the pipeline and writes speech.wav, speech.fap, timeline.json, feature_points.json and speech.mp4 (or PNGs).
+pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
+    anyhow::ensure!(a.fps > 0.0 && a.fps <= 240.0, "--fps must be in (0, 240]");
+    let size = parse_size(&a.size)?;
+    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
+    let t_start = Instant::now();
+    let opts = SynthOptions {
+        voice: a.voice.clone(),
+        ..Default::default()
+    };
+    let wav = a.out.join("speech.wav");
+    let timeline = write_wav(&a.text, &opts, &wav)?;
+    std::fs::write(a.out.join("timeline.json"), timeline_json(&timeline, None)?)?;
+    let tracks = coarticulate(
+        &timeline,
+        &LipTable::builtin(),
+        &CoarticulationParams::builtin(),
+        a.fps,
+        None,
+    )?;
+
+    let rig = HeadRig::default_head()?;
+    let encoder = LipEncoder::new(rig.face.clone(), LipMapping::default(), MuscleModel::default())?;
+    let mut stream = FapStream::new("hypoface say", a.fps as f32)?;
+    let n_frames = ((timeline.duration_ms * a.fps / 1000.0).round() as usize).max(1);
+    for k in 0..n_frames {
+        let shape = tracks.frames.get(k).copied().unwrap_or_default();
+        let e = encoder.encode(&shape);
+        let mut f = FapFrame::new();
+        for x in &e.faps {
+            f.set(x.id, x.value.round())?;
+        }
+        // A blink every 3.2 s (FAPs 19-22), so the eyes live a little.
+        let t = k as f64 / a.fps;
+        let phase = (t % 3.2) / 0.15;
+        if phase < 1.0 {
+            let close = (1.0 - (2.0 * phase - 1.0).abs()) as f32 * 1024.0;
+            for (n, v) in [(19, close), (20, close), (21, close * 0.2), (22, close * 0.2)] {
+                if let Some(id) = FapId::new(n) {
+                    f.set(id, v.round())?;
+                }
+            }
+        }
+        stream.frames.push(f);
+    }
+    std::fs::write(a.out.join("speech.fap"), write_fap(&stream))?;
+
+    // Frames: deform, record the feature points, render.
+    let tris = rig.head.mesh.all_triangles();
+    let rings = VertexRings::from_triangles(rig.head.mesh.positions.len(), &tris)?;
+    let colors = rig.head.colors();
+    let view = View {
+        target: Vec3::new(0.0, -25.0, 30.0),
+        distance: 620.0,
+        ..View::head(15.0, size)
+    };
+    let use_ffmpeg = !a.png && ffmpeg_available();
+    let mut ffmpeg = if use_ffmpeg {
+        let child = Command::new("ffmpeg")
+            .args(["-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s"])
+            .arg(format!("{}x{}", size.0, size.1))
+            .args(["-r", &format!("{}", a.fps), "-i", "-", "-i"])
+            .arg(&wav)
+            .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-c:a", "aac", "-shortest"])
+            .arg(a.out.join("speech.mp4"))
+            .stdin(Stdio::piped())
+            .spawn()
+            .context("starting ffmpeg")?;
+        Some(child)
+    } else {
+        None
+    };
+    let mut points_json = PointsJson {
+        fps: a.fps,
+        frames: Vec::with_capacity(n_frames),
+    };
+    let mut mv = vec![MeshVertex::default(); rig.head.mesh.positions.len()];
+    let mut deformer = hypoface_core::Deformer::new(rig.head.net.clone(), rig.binding.clone());
+    let mut positions = vec![Vec3::ZERO; rig.head.mesh.positions.len()];
+    let progress = n_frames as f64 / a.fps > 1.0;
+    for (k, frame) in stream.frames.iter().enumerate() {
+        let (pose_points, rigid) = rig.pose(frame)?;
+        deformer.deform_with_rigid(
+            &pose_points,
+            &rigid,
+            hypoface_core::DeformForm::Linear,
+            true,
+            &mut positions,
+        )?;
+        let mut points = BTreeMap::new();
+        for (id, fp) in &rig.head.feature_points {
+            let p = match fp.vertex {
+                Some(v) => positions[v as usize],
+                None => rig
+                    .head
+                    .net
+                    .point_index(*id)
+                    .map(|i| pose_points[i])
+                    .unwrap_or(fp.position),
+            };
+            points.insert(id.to_string(), p.to_array());
+        }
+        points_json.frames.push(FrameJson {
+            t_ms: k as f64 * 1000.0 / a.fps,
+            points,
+        });
+        vertex_normals(&positions, &rings, &mut mv)?;
+        let normals: Vec<Vec3> = mv.iter().map(|v| Vec3::from_array(v.normal)).collect();
+        let (img, _) = render(&view, &positions, &normals, &colors, &tris);
+        match ffmpeg.as_mut().and_then(|c| c.stdin.as_mut()) {
+            Some(stdin) => stdin.write_all(img.as_raw()).context("writing to ffmpeg")?,
+            None => img
+                .save(a.out.join(format!("frame_{k:05}.png")))
+                .context("writing a frame")?,
+        }
+        if progress {
+            let done = (k + 1) * 40 / n_frames;
+            eprint!(
+                "\r[{}{}] {}/{} frames",
+                "#".repeat(done),
+                " ".repeat(40 - done),
+                k + 1,
+                n_frames
+            );
+        }
+    }
+    if progress {
+        eprintln!();
+    }
+    if let Some(mut c) = ffmpeg {
+        drop(c.stdin.take());
+        let status = c.wait()?;
+        anyhow::ensure!(status.success(), "ffmpeg failed: {status}");
+    }
+    std::fs::write(a.out.join("feature_points.json"), serde_json::to_string(&points_json)?)?;
+    let video = if use_ffmpeg {
+        "speech.mp4".to_string()
+    } else {
+        format!("frame_00000.png … frame_{:05}.png", n_frames - 1)
+    };
+    let elapsed = t_start.elapsed().as_secs_f64();
+    println!(
+        "{}: speech.wav ({:.2} s), speech.fap, timeline.json, feature_points.json, {video} ({n_frames} frames at {} fps, {}x{}) in {:.1} s ({:.2}x real time)",
+        a.out.display(),
+        timeline.duration_ms / 1000.0,
+        a.fps,
+        size.0,
+        size.1,
+        elapsed,
+        timeline.duration_ms / 1000.0 / elapsed
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `say` with the defaults, for the demo.
+pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
+    say(&SayArgs {
+        text: text.into(),
+        out: out.to_path_buf(),
+        fps: 30.0,
+        size: "1280x720".into(),
+        voice: None,
+        png: false,
+    })
+}
+
+/// The demo's output folder.
+pub fn demo_out() -> &'static Path {
+    Path::new("out/demo")
+}
