@@ -72,7 +72,7 @@ pub fn write_glb(head: &Head, normals: &[Vec3]) -> Vec<u8> {
     // Mesh name → (material → triangles), in a fixed order.
     let mut groups: BTreeMap<&str, BTreeMap<&str, Vec<[u32; 3]>>> = BTreeMap::new();
     for s in &m.submeshes {
-        for t in &s.triangles {
+        for t in &s.triangles() {
             let lip = t.iter().all(|&v| {
                 matches!(
                     m.parts[v as usize],

@@ -23,6 +23,7 @@ pub mod render;
 mod rig;
 mod sdf;
 mod skin;
+mod subdivide;
 
 pub use assets::{ASSET_FILES, asset_bytes, write_assets};
 pub use features::{FeaturePoint, feature_points};
@@ -35,6 +36,7 @@ pub use parts::{JAW_GROUP, LEFT_EYE_GROUP, PartsLayout, RIGHT_EYE_GROUP, SKULL_G
 pub use rig::HeadRig;
 pub use sdf::HeadSdf;
 pub use skin::{COLUMNS, SkinLayout, build_skin, column_angle};
+pub use subdivide::catmull_clark;
 
 use glam::Vec3;
 
@@ -75,10 +77,36 @@ pub struct Head {
     pub net: hypoface_core::FaceNet,
 }
 
+/// The neutral mouth is closed (MPEG-4): after smoothing, the two sides of the lip line (the upper lip's vertices and
+/// the lower lip's copies, and the new vertices between them) are put back together, on their average.
+fn close_mouth(mesh: &mut HeadMesh, skin: &SkinLayout, edge_points: &std::collections::BTreeMap<(u32, u32), u32>) {
+    let (r, (a, b)) = (skin.lip_row, skin.mouth);
+    let upper = |i: usize| skin.grid[r][i];
+    let lower = |i: usize| skin.lower.get(&(r, i)).copied().unwrap_or(skin.grid[r][i]);
+    let edge = |x: u32, y: u32| edge_points.get(&(x.min(y), x.max(y))).copied();
+    let mut pairs = Vec::new();
+    for i in a..=b {
+        pairs.push((upper(i), lower(i)));
+        if i < b
+            && let (Some(u), Some(l)) = (edge(upper(i), upper(i + 1)), edge(lower(i), lower(i + 1)))
+        {
+            pairs.push((u, l));
+        }
+    }
+    for (u, l) in pairs {
+        let m = (mesh.positions[u as usize] + mesh.positions[l as usize]) * 0.5;
+        mesh.positions[u as usize] = m;
+        mesh.positions[l as usize] = m;
+    }
+}
+
 /// Generates the head.
 pub fn generate(params: &HeadParams) -> Result<Head, HeadError> {
     let mut mesh = HeadMesh::default();
     let skin = build_skin(params, &mut mesh);
+    // The ray grid is the control cage: one Catmull–Clark level smooths it; cage vertices keep their indices.
+    let edge_points = catmull_clark(&mut mesh, &["skin", "mouth"]);
+    close_mouth(&mut mesh, &skin, &edge_points);
     let parts = build_parts(params, &mut mesh);
     let feature_points = feature_points(&mesh, &skin, &parts);
     let net = hypoface_core::FaceNet::from_file(net_file())?;
@@ -135,6 +163,7 @@ impl Head {
             .iter()
             .map(|p| match p {
                 P::UpperLip | P::LowerLip => Vec3::new(0.62, 0.27, 0.26),
+                P::MouthCavity => Vec3::new(0.35, 0.08, 0.08),
                 _ => Vec3::new(0.80, 0.55, 0.42),
             })
             .collect();
@@ -143,7 +172,7 @@ impl Head {
             .submeshes
             .iter()
             .filter(|s| s.name == "skin")
-            .flat_map(|s| s.triangles.iter().flatten().copied())
+            .flat_map(|s| s.faces.iter().flatten().copied())
             .collect();
         for s in &self.mesh.submeshes {
             let col = match s.material {
@@ -156,7 +185,7 @@ impl Head {
                 "mouth" => Vec3::new(0.35, 0.08, 0.08),
                 _ => continue,
             };
-            for t in &s.triangles {
+            for t in &s.faces {
                 for &v in t {
                     if s.material != "mouth" || !skin.contains(&v) {
                         c[v as usize] = col;

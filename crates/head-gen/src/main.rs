@@ -10,6 +10,9 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("assets") => run_assets(&PathBuf::from(args.get(1).map(String::as_str).unwrap_or("assets"))),
+        Some("zoom") => run_zoom(&PathBuf::from(
+            args.get(1).map(String::as_str).unwrap_or("out/zoom.png"),
+        )),
         Some("render") => run_render(
             &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("out/head")),
             args.iter().any(|a| a == "--overlay"),
@@ -55,4 +58,24 @@ fn run_render(dir: &std::path::Path, overlay: bool) -> Result<(), HeadError> {
         println!("{}", p.display());
     }
     Ok(())
+}
+
+fn run_zoom(path: &std::path::Path) -> Result<(), HeadError> {
+    let head = generate(&HeadParams::default())?;
+    let view = hypoface_head_gen::render::View {
+        target: glam::Vec3::new(0.0, -69.0, 80.0),
+        distance: 160.0,
+        ..hypoface_head_gen::render::View::head(20.0, (640, 480))
+    };
+    let (img, _) = hypoface_head_gen::render::render(
+        &view,
+        &head.mesh.positions,
+        &head.normals()?,
+        &head.colors(),
+        &head.mesh.all_triangles(),
+    );
+    img.save(path).map_err(|e| HeadError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
 }

@@ -10,8 +10,21 @@ pub struct Submesh {
     pub name: &'static str,
     /// Material name.
     pub material: &'static str,
-    /// Triangles into [`HeadMesh::positions`], counter-clockwise seen from outside.
-    pub triangles: Vec<[u32; 3]>,
+    /// Polygons (quads and triangles) into [`HeadMesh::positions`], counter-clockwise seen from outside.
+    pub faces: Vec<Vec<u32>>,
+}
+
+impl Submesh {
+    /// The faces as triangles (quads split along their first diagonal).
+    pub fn triangles(&self) -> Vec<[u32; 3]> {
+        let mut out = Vec::with_capacity(self.faces.len() * 2);
+        for f in &self.faces {
+            for k in 1..f.len().saturating_sub(1) {
+                out.push([f[0], f[k], f[k + 1]]);
+            }
+        }
+        out
+    }
 }
 
 /// The head's geometry.
@@ -39,34 +52,47 @@ impl HeadMesh {
         self.positions.len() as u32 - 1
     }
 
-    /// The triangle list of submesh `name`, created with `material` if new.
-    pub fn submesh(&mut self, name: &'static str, material: &'static str) -> &mut Vec<[u32; 3]> {
+    /// The face list of submesh `name`, created with `material` if new.
+    pub fn submesh(&mut self, name: &'static str, material: &'static str) -> &mut Vec<Vec<u32>> {
         let i = match self.submeshes.iter().position(|s| s.name == name) {
             Some(i) => i,
             None => {
                 self.submeshes.push(Submesh {
                     name,
                     material,
-                    triangles: Vec::new(),
+                    faces: Vec::new(),
                 });
                 self.submeshes.len() - 1
             }
         };
-        &mut self.submeshes[i].triangles
+        &mut self.submeshes[i].faces
     }
 
     /// Adds triangle (a, b, c) unless it repeats a vertex.
-    pub fn tri(list: &mut Vec<[u32; 3]>, a: u32, b: u32, c: u32) {
+    pub fn tri(list: &mut Vec<Vec<u32>>, a: u32, b: u32, c: u32) {
         if a != b && b != c && a != c {
-            list.push([a, b, c]);
+            list.push(vec![a, b, c]);
+        }
+    }
+
+    /// Adds quad (a, b, c, d); a quad with a repeated vertex becomes a triangle, a fully degenerate one is dropped.
+    pub fn quad(list: &mut Vec<Vec<u32>>, a: u32, b: u32, c: u32, d: u32) {
+        let mut f: Vec<u32> = Vec::with_capacity(4);
+        for v in [a, b, c, d] {
+            if f.last() != Some(&v) {
+                f.push(v);
+            }
+        }
+        if f.len() > 1 && f.first() == f.last() {
+            f.pop();
+        }
+        if f.len() >= 3 {
+            list.push(f);
         }
     }
 
     /// Every triangle of every submesh.
     pub fn all_triangles(&self) -> Vec<[u32; 3]> {
-        self.submeshes
-            .iter()
-            .flat_map(|s| s.triangles.iter().copied())
-            .collect()
+        self.submeshes.iter().flat_map(|s| s.triangles()).collect()
     }
 }

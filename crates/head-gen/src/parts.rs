@@ -63,8 +63,7 @@ fn sphere_cap(
         for s in 0..segs {
             let t = (s + 1) % segs;
             let (a, b, c2, d) = (ring_idx[k][s], ring_idx[k + 1][s], ring_idx[k + 1][t], ring_idx[k][t]);
-            HeadMesh::tri(list, a, b, c2);
-            HeadMesh::tri(list, a, c2, d);
+            HeadMesh::quad(list, a, b, c2, d);
         }
     }
     pole
@@ -114,8 +113,7 @@ fn arch_band(
         for e in 0..4 {
             let f = (e + 1) % 4;
             let (a, b, c, d) = (sections[k][e], sections[k][f], sections[k + 1][f], sections[k + 1][e]);
-            HeadMesh::tri(list, a, b, c);
-            HeadMesh::tri(list, a, c, d);
+            HeadMesh::quad(list, a, b, c, d);
         }
     }
     for (sec, flip) in [(sections[0], true), (sections[n], false)] {
@@ -158,7 +156,7 @@ pub fn build_parts(p: &HeadParams, mesh: &mut HeadMesh) -> PartsLayout {
     }
     // Teeth touch at the lip line's height, a little behind the lips.
     let lip = p.lip_y();
-    let front_z = 81.0;
+    let front_z = 78.0;
     let edge = lip - 0.5;
     let up = arch_band(
         mesh,
@@ -236,8 +234,7 @@ pub fn build_parts(p: &HeadParams, mesh: &mut HeadMesh) -> PartsLayout {
         for s in 0..segs {
             let t = (s + 1) % segs;
             let g = |k: usize, s: usize| grid[k][s.min(grid[k].len() - 1)];
-            HeadMesh::tri(list, g(k, s), g(k + 1, s), g(k + 1, t));
-            HeadMesh::tri(list, g(k, s), g(k + 1, t), g(k, t));
+            HeadMesh::quad(list, g(k, s), g(k + 1, s), g(k + 1, t), g(k, t));
         }
     }
     // Tip = the +z pole; centre top = the ring at the middle, straight up; borders = the middle ring at ±x.

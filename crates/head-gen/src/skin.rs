@@ -10,11 +10,11 @@ use crate::sdf::HeadSdf;
 use crate::{HeadMesh, HeadParams};
 
 /// Columns around the head (even; denser at the front).
-pub const COLUMNS: usize = 160;
+pub const COLUMNS: usize = 80;
 /// Rows of the polar cap.
-pub const CAP_ROWS: usize = 24;
+pub const CAP_ROWS: usize = 12;
 /// Row spacing of the horizontal rows (mm).
-pub const ROW_STEP: f32 = 1.5;
+pub const ROW_STEP: f32 = 3.0;
 /// The cap's centre height (mm): chosen so that the eye row (y = 0) and the lip line are rows.
 pub const CAP_Y: f32 = 54.0;
 /// Lowest row (mm).
@@ -195,7 +195,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
     }
 
     // Part labels of the lips and lids around the slits.
-    let half_mouth = p.mouth_width * 0.5 + 6.0;
+
     for (r, row) in lay.grid.iter().enumerate() {
         let Some(y) = lay.row_y[r] else { continue };
         for &v in row {
@@ -204,10 +204,11 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
                 continue;
             }
             let (dy_lip, ax) = (y - p.lip_y(), q.x.abs());
-            // Red lips: where the skin lies on a lip's own surface.
-            if ax < half_mouth && dy_lip > 0.0 && sdf.upper_lip(q) < 0.6 {
+            // Red lips: a lens over the lip line, as tall as each red lip at the middle, closing at the corners.
+            let lens = (1.0 - (ax / (p.mouth_width * 0.5 + 1.0)).powi(2)).max(0.0).sqrt();
+            if dy_lip > 0.0 && dy_lip <= p.upper_lip_height * lens + 0.5 {
                 mesh.parts[v as usize] = PartLabel::UpperLip;
-            } else if ax < half_mouth && dy_lip < 0.0 && sdf.lower_lip(q) < 0.6 {
+            } else if dy_lip < 0.0 && -dy_lip <= p.lower_lip_height * lens + 0.5 {
                 mesh.parts[v as usize] = PartLabel::LowerLip;
             } else if eye_band(y) && (ax - cx).abs() < hw + 2.0 && r != r_e {
                 mesh.parts[v as usize] = if y > 0.0 {
@@ -232,8 +233,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
                 let top = |c: usize| lay.lower.get(&(r, c)).copied().unwrap_or(lay.grid[r][c]);
                 let (a, d) = (top(i), top(j));
                 let (b, c) = (lay.grid[r + 1][i], lay.grid[r + 1][j]);
-                HeadMesh::tri(&mut t, a, b, c);
-                HeadMesh::tri(&mut t, a, c, d);
+                HeadMesh::quad(&mut t, a, b, c, d);
             }
         }
         t
@@ -275,11 +275,9 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
                 let k = |i: usize| (i, upper && i != a && i != b);
                 let (n0, n1) = (inner[&k(i)], inner[&k(i + 1)]);
                 if upper {
-                    HeadMesh::tri(list, m0, n0, n1);
-                    HeadMesh::tri(list, m0, n1, m1);
+                    HeadMesh::quad(list, m0, n0, n1, m1);
                 } else {
-                    HeadMesh::tri(list, m0, m1, n1);
-                    HeadMesh::tri(list, m0, n1, n0);
+                    HeadMesh::quad(list, m0, m1, n1, n0);
                 }
             }
         }
@@ -337,8 +335,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
         for s in 0..strip_rows {
             let (a, b) = (lay.cavity[c][s], lay.cavity[c][s + 1]);
             let (d, e) = (lay.cavity[c + 1][s], lay.cavity[c + 1][s + 1]);
-            HeadMesh::tri(list, a, d, e);
-            HeadMesh::tri(list, a, e, b);
+            HeadMesh::quad(list, a, d, e, b);
         }
     }
     lay

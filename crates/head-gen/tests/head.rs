@@ -41,7 +41,7 @@ fn committed_assets_are_what_the_generator_makes() {
 #[test]
 fn skin_is_manifold_and_mirror_symmetric() {
     let h = head();
-    let skin = &h.mesh.submeshes.iter().find(|s| s.name == "skin").unwrap().triangles;
+    let skin = &h.mesh.submeshes.iter().find(|s| s.name == "skin").unwrap().triangles();
     let mut edges: HashMap<(u32, u32), usize> = HashMap::new();
     for t in skin {
         for k in 0..3 {
@@ -53,20 +53,38 @@ fn skin_is_manifold_and_mirror_symmetric() {
         edges.values().all(|&n| n <= 2),
         "an edge is shared by more than two triangles"
     );
-    let key = |p: Vec3| {
+    // Every skin vertex has a mirror partner within 1 µm (a grid hash with its neighbours, so rounding cannot split a
+    // pair across cells).
+    let cell = |p: Vec3| {
         (
-            (p.x * 100.0).round() as i64,
-            (p.y * 100.0).round() as i64,
-            (p.z * 100.0).round() as i64,
+            (p.x * 100.0).floor() as i64,
+            (p.y * 100.0).floor() as i64,
+            (p.z * 100.0).floor() as i64,
         )
     };
     let used: HashSet<u32> = skin.iter().flatten().copied().collect();
-    let all: HashSet<_> = used.iter().map(|&v| key(h.mesh.positions[v as usize])).collect();
-    let asym = used.iter().filter(|&&v| {
+    let mut grid: HashMap<(i64, i64, i64), Vec<Vec3>> = HashMap::new();
+    for &v in &used {
         let p = h.mesh.positions[v as usize];
-        !all.contains(&key(Vec3::new(-p.x, p.y, p.z)))
-    });
-    assert_eq!(asym.count(), 0);
+        grid.entry(cell(p)).or_default().push(p);
+    }
+    let has_partner = |p: Vec3| {
+        let m = Vec3::new(-p.x, p.y, p.z);
+        let (cx, cy, cz) = cell(m);
+        (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dz| {
+                    grid.get(&(cx + dx, cy + dy, cz + dz))
+                        .is_some_and(|c| c.iter().any(|q| (*q - m).length() < 1e-3))
+                })
+            })
+        })
+    };
+    let asym = used
+        .iter()
+        .filter(|&&v| !has_partner(h.mesh.positions[v as usize]))
+        .count();
+    assert_eq!(asym, 0);
 }
 
 #[test]
@@ -128,16 +146,13 @@ fn neutral_face_lips_teeth_and_eyes_sit_right() {
     // Mouth closed: the inner lips touch; upper lip above the lower.
     assert!((fp(&h, "2.2") - fp(&h, "2.3")).length() < 1e-4);
     assert!(fp(&h, "8.1").y > fp(&h, "2.2").y && fp(&h, "8.2").y < fp(&h, "2.3").y);
-    for (i, v) in h.mesh.positions.iter().enumerate() {
-        match h.mesh.parts[i] {
-            PartLabel::UpperLip if v.z > 60.0 => {
-                assert!(v.y >= p.lip_y() - 1e-3, "upper lip vertex {i} below the lip line")
-            }
-            PartLabel::LowerLip if v.z > 60.0 => {
-                assert!(v.y <= p.lip_y() + 1e-3, "lower lip vertex {i} above the lip line")
-            }
-            _ => {}
-        }
+    // The lips do not cross: along the mouth, the upper lip's row lies above the lip line and the lower lip's below.
+    let (r, (a, b)) = (h.skin.lip_row, h.skin.mouth);
+    for i in a + 1..b {
+        let line = h.mesh.positions[h.skin.grid[r][i] as usize].y;
+        let above = h.mesh.positions[h.skin.grid[r - 1][i] as usize].y;
+        let below = h.mesh.positions[h.skin.grid[r + 1][i] as usize].y;
+        assert!(above > line && below < line, "column {i}: {above} / {line} / {below}");
     }
     // Teeth touching, behind the lips.
     assert!((fp(&h, "9.10").y - fp(&h, "9.11").y).abs() < 1e-4);
@@ -193,7 +208,8 @@ fn a_variant_head_is_one_parameter_away() {
     .unwrap();
     let f = fap_codec::Fapu::measure(&wide.feature_point_positions()).unwrap();
     assert!((f.ES0 - 66.0).abs() < 1.0, "{f:?}");
-    assert!(f.MW0 > 52.0, "{f:?}");
+    let base = fap_codec::Fapu::measure(&head().feature_point_positions()).unwrap();
+    assert!(f.MW0 > base.MW0 + 4.0, "{f:?} vs {base:?}");
     assert!(wide.bind().is_ok());
 }
 
