@@ -26,10 +26,14 @@ mod deformer;
 mod device;
 mod error;
 mod harness;
+mod renderer;
 mod shaders;
 
 pub use deformer::{GpuDeformer, RECORD_SIZE};
 pub use device::HeadlessGpu;
 pub use error::GpuError;
 pub use harness::{GpuCheckReport, Scene, compare, compare_with, motion, scene};
-pub use shaders::{DEFORM_VERTICES_WGSL, DeformParams, NormalParams, SHADERS, VERTEX_NORMALS_WGSL};
+pub use renderer::{FaceRenderer, RenderCamera};
+pub use shaders::{
+    CameraUniform, DEFORM_VERTICES_WGSL, DeformParams, NormalParams, RENDER_FACE_WGSL, SHADERS, VERTEX_NORMALS_WGSL,
+};

@@ -76,3 +76,39 @@ fn bad_updates_are_typed_errors() {
     let wrong_rings = hypoface_core::VertexRings::default();
     assert!(GpuDeformer::new(&gpu.device, s.deformer.binding(), &wrong_rings, s.points.len(), 1).is_err());
 }
+
+#[test]
+fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
+    let Some(gpu) = gpu() else { return };
+    let s = scene(4_000, 0).unwrap();
+    let b = s.deformer.binding();
+    let d = GpuDeformer::new(&gpu.device, b, &s.rings, s.points.len(), 1).unwrap();
+    // The synthetic head's grid triangles, from its rings' pairs: rebuild them from the scene's mesh.
+    let head = hypoface_core::synthetic_head(&hypoface_core::SyntheticHeadOptions {
+        vertices: 4_000,
+        ..Default::default()
+    });
+    let colors = vec![[0.8f32, 0.55, 0.42, 1.0]; b.records.len()];
+    let r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &head.triangles, (160, 120)).unwrap();
+    let cam = hypoface_gpu::RenderCamera {
+        yaw_deg: 0.0,
+        target: hypoface_core::Vec3::new(0.0, 0.0, 0.0),
+        distance: 600.0,
+        fov_deg: 30.0,
+    };
+    r.set_camera(&gpu.queue, &cam);
+    let rgb = r.frame_rgb(&gpu.device, &gpu.queue, &d, &s.points, &[]).unwrap();
+    assert_eq!(rgb.len(), 160 * 120 * 3);
+    let px = |x: usize, y: usize| &rgb[(y * 160 + x) * 3..(y * 160 + x) * 3 + 3];
+    // The face covers the centre; the corner shows the background.
+    assert_ne!(px(80, 60), px(0, 0), "nothing drawn");
+    assert!(px(80, 60)[0] > 100, "{:?}", px(80, 60));
+    assert!(FaceRendererSize::bad(&gpu));
+}
+
+struct FaceRendererSize;
+impl FaceRendererSize {
+    fn bad(gpu: &HeadlessGpu) -> bool {
+        hypoface_gpu::FaceRenderer::new(&gpu.device, &[[1.0; 4]], &[[0, 0, 0]], (0, 10)).is_err()
+    }
+}

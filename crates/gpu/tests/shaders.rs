@@ -5,7 +5,7 @@
 use std::mem::offset_of;
 
 use hypoface_core::{BindingRecord, MeshVertex, WeightEntry};
-use hypoface_gpu::{DeformParams, NormalParams, SHADERS};
+use hypoface_gpu::{CameraUniform, DeformParams, NormalParams, SHADERS};
 
 fn shader_dir() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shaders")
@@ -118,6 +118,19 @@ fn rust_structs_match_the_wgsl_structs() {
             ("vertex_count", offset_of!(NormalParams, vertex_count)),
             ("pair_base", offset_of!(NormalParams, pair_base)),
             ("_pad", offset_of!(NormalParams, _pad)),
+        ],
+    );
+    let render = validate(hypoface_gpu::RENDER_FACE_WGSL).0;
+    check(
+        &render,
+        "Camera",
+        size_of::<CameraUniform>(),
+        &[
+            ("clip_from_model", offset_of!(CameraUniform, clip_from_model)),
+            ("eye_in_model", offset_of!(CameraUniform, eye_in_model)),
+            ("key_dir", offset_of!(CameraUniform, key_dir)),
+            ("fill_dir", offset_of!(CameraUniform, fill_dir)),
+            ("rim_dir", offset_of!(CameraUniform, rim_dir)),
         ],
     );
     check(

@@ -138,6 +138,15 @@ fn deform_one_linear(weights: &[WeightEntry], points: &[Vec3], rigid: &[RigidTra
     acc
 }
 
+/// One vertex of `binding` in the linear form (world residuals), for callers that need a few vertices only (a renderer
+/// that deforms on the GPU but reports the feature points). None for an index out of range.
+pub fn deform_vertex(binding: &Binding, points: &[Vec3], rigid: &[RigidTransform], k: usize) -> Option<Vec3> {
+    binding
+        .records
+        .get(k)
+        .map(|r| deform_one_linear(&binding.weights, points, rigid, r))
+}
+
 /// `out[k] = f(records[k])`, in chunks, on rayon's pool when `parallel`.
 fn for_each_vertex(
     out: &mut [Vec3],

@@ -48,8 +48,8 @@ use std::ops::{Add, Mul, Sub};
 pub use bind::{BindOptions, BindReport, Binding, ResidualFrame, project_to_patch};
 pub use coons::{CoonsPatch, Curve, Reversed, SurfacePoint};
 pub use deform::{
-    BindingRecord, DeformForm, Deformer, DenseBlendShapes, NO_PATCH, RigidTransform, WeightEntry, deform_vertices,
-    surface_frame_basis,
+    BindingRecord, DeformForm, Deformer, DenseBlendShapes, NO_PATCH, RigidTransform, WeightEntry, deform_vertex,
+    deform_vertices, surface_frame_basis,
 };
 pub use error::CoreError;
 pub use feature_point::{FEATURE_POINT_GROUP_SIZES, FeaturePointId};

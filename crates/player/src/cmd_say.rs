@@ -38,6 +38,9 @@ pub struct SayArgs {
     /// Write numbered PNG frames even when ffmpeg is installed.
     #[arg(long)]
     png: bool,
+    /// Deform and render on the CPU even when a GPU (or lavapipe) is available.
+    #[arg(long)]
+    cpu: bool,
 }
 
 #[derive(Serialize)]
@@ -150,20 +153,61 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     let mut mv = vec![MeshVertex::default(); rig.head.mesh.positions.len()];
     let mut deformer = hypoface_core::Deformer::new(rig.head.net.clone(), rig.binding.clone());
     let mut positions = vec![Vec3::ZERO; rig.head.mesh.positions.len()];
+    // The GPU path: deform (compute) and draw on the device, read back only the pixels.
+    let gpu = if a.cpu {
+        None
+    } else {
+        hypoface_gpu::HeadlessGpu::new().ok()
+    };
+    let gpu_parts = match &gpu {
+        Some(g) => {
+            let d = hypoface_gpu::GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
+            let rgba: Vec<[f32; 4]> = colors.iter().map(|c| [c.x, c.y, c.z, 1.0]).collect();
+            let r = hypoface_gpu::FaceRenderer::new(&g.device, &rgba, &tris, size)?;
+            r.set_camera(
+                &g.queue,
+                &hypoface_gpu::RenderCamera {
+                    yaw_deg: view.yaw_deg,
+                    target: view.target,
+                    distance: view.distance,
+                    fov_deg: view.fov_deg,
+                },
+            );
+            Some((d, r))
+        }
+        None => None,
+    };
+    let renderer_name = match &gpu {
+        Some(g) => format!("GPU ({})", g.info.name),
+        None => "CPU rasterizer".to_string(),
+    };
     let progress = n_frames as f64 / a.fps > 1.0;
+    let (mut render_ms, mut output_ms) = (Vec::with_capacity(n_frames), Vec::with_capacity(n_frames));
+    let loop_start = Instant::now();
     for (k, frame) in stream.frames.iter().enumerate() {
+        let t_frame = Instant::now();
         let (pose_points, rigid) = rig.pose(frame)?;
-        deformer.deform_with_rigid(
-            &pose_points,
-            &rigid,
-            hypoface_core::DeformForm::Linear,
-            true,
-            &mut positions,
-        )?;
+        let rgb: Vec<u8> = match (&gpu, &gpu_parts) {
+            (Some(g), Some((d, r))) => r.frame_rgb(&g.device, &g.queue, d, &pose_points, &rigid)?,
+            _ => {
+                deformer.deform_with_rigid(
+                    &pose_points,
+                    &rigid,
+                    hypoface_core::DeformForm::Linear,
+                    true,
+                    &mut positions,
+                )?;
+                vertex_normals(&positions, &rings, &mut mv)?;
+                let normals: Vec<Vec3> = mv.iter().map(|v| Vec3::from_array(v.normal)).collect();
+                render(&view, &positions, &normals, &colors, &tris).0.into_raw()
+            }
+        };
         let mut points = BTreeMap::new();
         for (id, fp) in &rig.head.feature_points {
             let p = match fp.vertex {
-                Some(v) => positions[v as usize],
+                Some(v) => {
+                    hypoface_core::deform_vertex(&rig.binding, &pose_points, &rigid, v as usize).unwrap_or(fp.position)
+                }
                 None => rig
                     .head
                     .net
@@ -177,15 +221,16 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
             t_ms: k as f64 * 1000.0 / a.fps,
             points,
         });
-        vertex_normals(&positions, &rings, &mut mv)?;
-        let normals: Vec<Vec3> = mv.iter().map(|v| Vec3::from_array(v.normal)).collect();
-        let (img, _) = render(&view, &positions, &normals, &colors, &tris);
+        render_ms.push(t_frame.elapsed().as_secs_f64() * 1e3);
+        let t_out = Instant::now();
         match ffmpeg.as_mut().and_then(|c| c.stdin.as_mut()) {
-            Some(stdin) => stdin.write_all(img.as_raw()).context("writing to ffmpeg")?,
-            None => img
+            Some(stdin) => stdin.write_all(&rgb).context("writing to ffmpeg")?,
+            None => image::RgbImage::from_raw(size.0, size.1, rgb)
+                .context("frame size")?
                 .save(a.out.join(format!("frame_{k:05}.png")))
                 .context("writing a frame")?,
         }
+        output_ms.push(t_out.elapsed().as_secs_f64() * 1e3);
         if progress {
             let done = (k + 1) * 40 / n_frames;
             eprint!(
@@ -212,8 +257,14 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         format!("frame_00000.png … frame_{:05}.png", n_frames - 1)
     };
     let elapsed = t_start.elapsed().as_secs_f64();
+    let frames_s = loop_start.elapsed().as_secs_f64();
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(0.0)
+    };
+    let (rm, om) = (median(render_ms), median(output_ms));
     println!(
-        "{}: speech.wav ({:.2} s), speech.fap, timeline.json, feature_points.json, {video} ({n_frames} frames at {} fps, {}x{}) in {:.1} s ({:.2}x real time)",
+        "{}: speech.wav ({:.2} s), speech.fap, timeline.json, feature_points.json, {video} ({n_frames} frames at {} fps, {}x{}, {renderer_name}) in {:.1} s ({:.2}x real time)",
         a.out.display(),
         timeline.duration_ms / 1000.0,
         a.fps,
@@ -221,6 +272,10 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         size.1,
         elapsed,
         timeline.duration_ms / 1000.0 / elapsed
+    );
+    println!(
+        "frames: {frames_s:.2} s for {n_frames} frames ({:.2}x real time); median per frame: pose + deform + draw {rm:.1} ms, output {om:.1} ms",
+        timeline.duration_ms / 1000.0 / frames_s
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -234,6 +289,7 @@ pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
         size: "1280x720".into(),
         voice: None,
         png: false,
+        cpu: false,
     })
 }
 
