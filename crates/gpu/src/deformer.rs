@@ -455,16 +455,7 @@ impl GpuDeformer {
         encoder.copy_buffer_to_buffer(&self.vertices, 0, &staging, 0, size);
         queue.submit([encoder.finish()]);
         let slice = staging.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        map_for_reading(device, &slice)?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -474,6 +465,20 @@ impl GpuDeformer {
         staging.unmap();
         Ok(out)
     }
+}
+
+/// Maps `slice` for reading and waits until it is mapped.
+pub(crate) fn map_for_reading(device: &wgpu::Device, slice: &wgpu::BufferSlice<'_>) -> Result<(), GpuError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| GpuError::Readback(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| GpuError::Readback(e.to_string()))?
+        .map_err(|e| GpuError::Readback(e.to_string()))
 }
 
 /// The record layout the shader reads, for the reflection test.

@@ -281,16 +281,7 @@ impl FaceRenderer {
         self.encode(&mut encoder, deformer);
         queue.submit([encoder.finish()]);
         let slice = self.readback.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        crate::deformer::map_for_reading(device, &slice)?;
         let (w, h) = self.size;
         let mut out = Vec::with_capacity((w * h * 3) as usize);
         {

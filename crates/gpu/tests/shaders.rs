@@ -27,13 +27,14 @@ fn every_wgsl_file_validates() {
         if p.extension().is_some_and(|x| x == "wgsl") {
             let src = std::fs::read_to_string(&p).unwrap();
             let (m, _) = validate(&src);
-            // Each kernel's entry point is named after its file (and its CPU twin).
+            // Each compute kernel's entry point is named after its file (and its CPU twin); a render shader's vertex
+            // and fragment stages are `<file>_vs` and `<file>_fs`.
             let stem = p.file_stem().unwrap().to_str().unwrap();
-            assert!(
-                m.entry_points.iter().any(|ep| ep.name == stem),
-                "{}: no entry point {stem}",
-                p.display()
-            );
+            let names: Vec<&str> = m.entry_points.iter().map(|ep| ep.name.as_str()).collect();
+            let kernel = names.contains(&stem);
+            let render =
+                names.contains(&format!("{stem}_vs").as_str()) && names.contains(&format!("{stem}_fs").as_str());
+            assert!(kernel || render, "{}: entry points {names:?}", p.display());
             // The crate embeds exactly these files.
             assert!(
                 SHADERS
