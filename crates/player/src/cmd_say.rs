@@ -137,7 +137,17 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
             .arg(format!("{}x{}", size.0, size.1))
             .args(["-r", &format!("{}", a.fps), "-i", "-", "-i"])
             .arg(&wav)
-            .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-c:a", "aac", "-shortest"])
+            .args([
+                "-c:v",
+                "libx264",
+                "-preset",
+                "veryfast",
+                "-pix_fmt",
+                "yuv420p",
+                "-c:a",
+                "aac",
+                "-shortest",
+            ])
             .arg(a.out.join("speech.mp4"))
             .stdin(Stdio::piped())
             .spawn()
@@ -181,7 +191,8 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         Some(g) => format!("GPU ({})", g.info.name),
         None => "CPU rasterizer".to_string(),
     };
-    let progress = n_frames as f64 / a.fps > 1.0;
+    // A progress bar for renders longer than a second, on a terminal.
+    let progress = n_frames as f64 / a.fps > 1.0 && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let (mut render_ms, mut output_ms) = (Vec::with_capacity(n_frames), Vec::with_capacity(n_frames));
     let loop_start = Instant::now();
     for (k, frame) in stream.frames.iter().enumerate() {
