@@ -304,3 +304,37 @@ fn say_writes_every_output_in_sync_and_the_lips_close_on_bilabials() {
     assert!(closed >= 5, "{closed}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn say_adds_blinks_nods_and_a_brow_raise_on_questions_unless_switched_off() {
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-behave-{}", std::process::id()));
+    let faps_of = |extra: &[&str]| -> Vec<serde_json::Value> {
+        let mut args = vec![
+            "say",
+            "Do you see what I mean?",
+            "--out",
+            dir.to_str().unwrap(),
+            "--size",
+            "64x48",
+            "--png",
+        ];
+        args.extend_from_slice(extra);
+        let (code, _, err) = hypoface(&args);
+        assert_eq!(code, 0, "{err}");
+        let (_, dump, _) = hypoface(&["fap", "dump", dir.join("speech.fap").to_str().unwrap(), "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&dump).unwrap();
+        v["frames"].as_array().unwrap().clone()
+    };
+    let uses = |frames: &[serde_json::Value], fap: &str| {
+        frames.iter().any(|f| f["faps"][fap].as_f64().is_some_and(|v| v != 0.0))
+    };
+    let on = faps_of(&[]);
+    for fap in ["31", "33", "48", "23", "19"] {
+        assert!(uses(&on, fap), "FAP {fap} never moves");
+    }
+    let off = faps_of(&["--no-behaviour"]);
+    for fap in ["31", "48", "23", "19"] {
+        assert!(!uses(&off, fap), "FAP {fap} moves with --no-behaviour");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -41,6 +41,9 @@ pub struct SayArgs {
     /// Deform and render on the CPU even when a GPU (or lavapipe) is available.
     #[arg(long)]
     cpu: bool,
+    /// Speech only: no blinks, nods, brow raises, breathing or gaze.
+    #[arg(long)]
+    no_behaviour: bool,
 }
 
 #[derive(Serialize)]
@@ -98,6 +101,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     let rig = HeadRig::default_head()?;
     let encoder = LipEncoder::new(rig.face.clone(), LipMapping::default(), MuscleModel::default())?;
     let mut stream = FapStream::new("hypoface say", a.fps as f32)?;
+    let behaviour = (!a.no_behaviour).then(|| crate::behaviour::Behaviour::plan(&a.text, &timeline));
     let n_frames = ((timeline.duration_ms * a.fps / 1000.0).round() as usize).max(1);
     for k in 0..n_frames {
         let shape = tracks.frames.get(k).copied().unwrap_or_default();
@@ -106,12 +110,8 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         for x in &e.faps {
             f.set(x.id, x.value.round())?;
         }
-        // A blink every 3.2 s (FAPs 19-22), so the eyes live a little.
-        let t = k as f64 / a.fps;
-        let phase = (t % 3.2) / 0.15;
-        if phase < 1.0 {
-            let close = (1.0 - (2.0 * phase - 1.0).abs()) as f32 * 1024.0;
-            for (n, v) in [(19, close), (20, close), (21, close * 0.2), (22, close * 0.2)] {
+        if let Some(b) = &behaviour {
+            for (n, v) in b.faps(k as f64 / a.fps) {
                 if let Some(id) = FapId::new(n) {
                     f.set(id, v.round())?;
                 }
@@ -301,6 +301,7 @@ pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
         voice: None,
         png: false,
         cpu: false,
+        no_behaviour: false,
     })
 }
 

@@ -1,5 +1,6 @@
 //! `hypoface`: the text-driven MPEG-4 talking head. See `hypoface --help`.
 
+mod behaviour;
 mod cmd_core;
 mod cmd_fap;
 mod cmd_gpu;
