@@ -5,6 +5,7 @@ use std::collections::HashMap;
 use glam::{Quat, Vec3};
 use hypoface_core::FeaturePointId;
 
+use crate::fapu::fp;
 use crate::{AU_RAD, FapError, FapFrame, FapId, Fapu, FapuKind, PositiveDirection};
 
 /// A neutral face as the FAPs see it: feature points, FAPU and the rotation pivots.
@@ -65,13 +66,6 @@ pub struct FacePose {
     pub pupil_scale: [f32; 2],
     /// The jaw's opening angle about [`FaceGeometry::jaw_hinge`] (radians, about +x), from open_jaw.
     pub jaw_rotation_rad: f32,
-}
-
-fn fp(s: &str) -> FeaturePointId {
-    match s.parse() {
-        Ok(p) => p,
-        Err(_) => unreachable!("fixed feature point name {s}"),
-    }
 }
 
 impl FaceGeometry {

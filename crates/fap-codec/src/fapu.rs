@@ -26,7 +26,8 @@ pub struct Fapu {
     pub MW0: f32,
 }
 
-fn fp(s: &str) -> FeaturePointId {
+/// A feature point named in this crate's own tables (always valid).
+pub(crate) fn fp(s: &str) -> FeaturePointId {
     match s.parse() {
         Ok(p) => p,
         Err(_) => unreachable!("fixed feature point name {s}"),

@@ -18,6 +18,7 @@ use glam::{Quat, Vec3};
 use hypoface_core::FeaturePointId;
 use serde::{Deserialize, Serialize};
 
+use crate::fapu::fp;
 use crate::{FaceGeometry, FapError, FapId, Fapu, LipShape, fap_value_for_displacement};
 
 /// How each lip-shape parameter drives the virtual lip object: the one table of the mapping (all lengths relative to
@@ -151,13 +152,6 @@ impl LipEncoding {
             .find(|f| f.id.get() == n)
             .map(|f| f.value)
             .unwrap_or(0.0)
-    }
-}
-
-fn fp(s: &str) -> FeaturePointId {
-    match s.parse() {
-        Ok(p) => p,
-        Err(_) => unreachable!("fixed feature point name {s}"),
     }
 }
 

@@ -74,54 +74,17 @@ const LEFT_AND_MIDLINE: &[(&str, [f32; 3])] = &[
     ("11.6", [0.0, 10.0, -102.0]),
 ];
 
-/// The right-hand partner of a left point (right points carry the even number; the ⚠ pairs follow the same rule).
-fn mirror(name: &str) -> Option<&'static str> {
-    Some(match name {
-        "2.4" => "2.5",
-        "2.6" => "2.7",
-        "2.8" => "2.9",
-        "2.11" => "2.12",
-        "2.13" => "2.14",
-        "3.1" => "3.2",
-        "3.3" => "3.4",
-        "3.5" => "3.6",
-        "3.7" => "3.12",
-        "3.9" => "3.10",
-        "3.11" => "3.8",
-        "3.13" => "3.14",
-        "4.1" => "4.2",
-        "4.3" => "4.4",
-        "4.5" => "4.6",
-        "5.1" => "5.2",
-        "5.3" => "5.4",
-        "6.3" => "6.4",
-        "8.3" => "8.4",
-        "8.5" => "8.6",
-        "8.7" => "8.8",
-        "8.10" => "8.9",
-        "9.1" => "9.2",
-        "9.5" => "9.4",
-        "9.7" => "9.6",
-        "9.13" => "9.14",
-        "10.1" => "10.2",
-        "10.3" => "10.4",
-        "10.5" => "10.6",
-        "10.7" => "10.8",
-        "10.9" => "10.10",
-        "11.3" => "11.2",
-        _ => return None,
-    })
-}
-
 /// The reference face's neutral feature points.
 pub fn reference_face_points() -> HashMap<FeaturePointId, Vec3> {
     let mut m = HashMap::new();
     for (name, p) in LEFT_AND_MIDLINE {
         let v = Vec3::from_array(*p);
-        if let Ok(id) = name.parse() {
-            m.insert(id, v);
-        }
-        if let Some(r) = mirror(name).and_then(|r| r.parse().ok()) {
+        let Ok(id) = name.parse::<FeaturePointId>() else {
+            continue;
+        };
+        m.insert(id, v);
+        let r = id.mirrored();
+        if r != id {
             m.insert(r, Vec3::new(-v.x, v.y, v.z));
         }
     }
@@ -143,9 +106,10 @@ mod tests {
         assert!((f.IRISD0 - 11.7).abs() < 1e-4);
         // Left points sit at +x (the face's own left), their partners mirrored.
         for (name, p) in LEFT_AND_MIDLINE {
-            if let Some(r) = mirror(name) {
+            let id: FeaturePointId = name.parse().unwrap();
+            if id.mirrored() != id {
                 assert!(p[0] > 0.0, "{name}");
-                assert_eq!(pts[&r.parse().unwrap()].x, -p[0]);
+                assert_eq!(pts[&id.mirrored()].x, -p[0]);
             }
         }
     }

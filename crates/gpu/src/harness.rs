@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use glam::{Mat4, Quat, Vec3};
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, MeshVertex, PartLabel, RigidTransform, SyntheticHeadOptions,
-    VertexRings, synthetic_head, vertex_normals,
+    BindOptions, DeformForm, Deformer, MeshVertex, PartLabel, RigidTransform, SyntheticHeadOptions, VertexRings,
+    synthetic_head, vertex_normals,
 };
 
 use crate::{GpuDeformer, GpuError, HeadlessGpu};
@@ -70,13 +70,7 @@ pub fn scene(vertices: usize, total: usize) -> Result<Scene, GpuError> {
             tris.push([base as u32 + k, base as u32 + k + 1, base as u32 + (k + 2) % 64]);
         }
     }
-    let mut b = Binding::new(
-        &head.net,
-        &head.neutral_points,
-        &head.positions,
-        &head.parts,
-        &BindOptions::default(),
-    )?;
+    let mut b = head.bind(&BindOptions::default())?;
     for v in base..head.positions.len() {
         b.set_rigid_group(v, 1)?;
     }

@@ -12,7 +12,7 @@
 //! use hypoface_gpu::{GpuDeformer, HeadlessGpu};
 //!
 //! let head = synthetic_head(&SyntheticHeadOptions::default());
-//! let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+//! let binding = head.bind(&BindOptions::default())?;
 //! let rings = VertexRings::from_triangles(head.positions.len(), &head.triangles)?;
 //! let gpu = HeadlessGpu::new()?;
 //! let deformer = GpuDeformer::new(&gpu.device, &binding, &rings, head.neutral_points.len(), 0)?;

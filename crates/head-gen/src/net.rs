@@ -268,62 +268,11 @@ const PATCHES: &[P] = &[
     },
 ];
 
-/// The right-hand partner of a feature point (itself on the midline).
+/// The right-hand partner of a feature point (itself on the midline): [`hypoface_core::FeaturePointId::mirrored`].
 pub fn mirror_point(name: &str) -> String {
-    let (g, i) = name.split_once('.').unwrap_or((name, "0"));
-    let (g, i): (u8, u8) = (g.parse().unwrap_or(0), i.parse().unwrap_or(0));
-    let midline: &[(u8, u8)] = &[
-        (2, 1),
-        (2, 2),
-        (2, 3),
-        (2, 10),
-        (7, 1),
-        (8, 1),
-        (8, 2),
-        (9, 3),
-        (9, 8),
-        (9, 9),
-        (9, 10),
-        (9, 11),
-        (9, 12),
-        (9, 15),
-        (11, 1),
-        (11, 4),
-        (11, 5),
-        (11, 6),
-        (6, 1),
-        (6, 2),
-    ];
-    if midline.contains(&(g, i)) {
-        return name.to_owned();
-    }
-    // Pairs whose right partner is not the next number.
-    type Pair = ((u8, u8), (u8, u8));
-    let special: &[Pair] = &[
-        ((2, 4), (2, 5)),
-        ((2, 6), (2, 7)),
-        ((2, 8), (2, 9)),
-        ((2, 11), (2, 12)),
-        ((2, 13), (2, 14)),
-        ((3, 7), (3, 12)),
-        ((3, 11), (3, 8)),
-        ((8, 10), (8, 9)),
-        ((9, 5), (9, 4)),
-        ((9, 7), (9, 6)),
-        ((11, 3), (11, 2)),
-    ];
-    for &(l, r) in special {
-        if (g, i) == l {
-            return format!("{}.{}", r.0, r.1);
-        }
-        if (g, i) == r {
-            return format!("{}.{}", l.0, l.1);
-        }
-    }
-    if i % 2 == 1 {
-        format!("{g}.{}", i + 1)
-    } else {
-        format!("{g}.{}", i - 1)
+    match name.parse::<hypoface_core::FeaturePointId>() {
+        Ok(p) => p.mirrored().to_string(),
+        Err(_) => name.to_owned(),
     }
 }
 

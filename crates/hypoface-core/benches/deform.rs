@@ -4,9 +4,7 @@
 #![allow(clippy::expect_used, missing_docs, reason = "benchmark set-up")]
 
 use divan::Bencher;
-use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, SyntheticHeadOptions, Vec3, synthetic_head,
-};
+use hypoface_core::{BindOptions, DeformForm, Deformer, DenseBlendShapes, SyntheticHeadOptions, Vec3, synthetic_head};
 
 fn main() {
     divan::main();
@@ -17,14 +15,7 @@ fn setup(vertices: usize) -> (Deformer, Vec<Vec3>, usize) {
         vertices,
         ..Default::default()
     });
-    let b = Binding::new(
-        &head.net,
-        &head.neutral_points,
-        &head.positions,
-        &head.parts,
-        &BindOptions::default(),
-    )
-    .expect("binds");
+    let b = head.bind(&BindOptions::default()).expect("binds");
     let moved = head
         .neutral_points
         .iter()
@@ -81,14 +72,5 @@ fn bind_100k(bencher: Bencher) {
         vertices: 100_000,
         ..Default::default()
     });
-    bencher.bench_local(|| {
-        Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            &BindOptions::default(),
-        )
-        .expect("binds")
-    });
+    bencher.bench_local(|| head.bind(&BindOptions::default()).expect("binds"));
 }

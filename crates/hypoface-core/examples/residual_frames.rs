@@ -7,9 +7,7 @@
 //! motion; the error against that rigid truth measures how well each residual storage follows the skin.
 #![allow(clippy::expect_used, reason = "example")]
 
-use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, ResidualFrame, SyntheticHeadOptions, Vec3, synthetic_head,
-};
+use hypoface_core::{BindOptions, DeformForm, Deformer, ResidualFrame, SyntheticHeadOptions, Vec3, synthetic_head};
 
 fn main() {
     let head = synthetic_head(&SyntheticHeadOptions {
@@ -33,17 +31,12 @@ fn main() {
         25.0
     );
     for rf in [ResidualFrame::World, ResidualFrame::Surface] {
-        let b = Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            &BindOptions {
+        let b = head
+            .bind(&BindOptions {
                 residual_frame: rf,
                 ..Default::default()
-            },
-        )
-        .expect("binds");
+            })
+            .expect("binds");
         let rigid: Vec<bool> = b
             .records
             .iter()

@@ -286,7 +286,7 @@ impl Binding {
             })
             .collect();
 
-        let bind_one = |(k, (&pos, &part)): (usize, (&Vec3, &PartLabel))| -> (usize, f32, f32, f32) {
+        let bind_one = |(&pos, &part): (&Vec3, &PartLabel)| -> (usize, f32, f32, f32) {
             let mut candidates: Vec<(f32, usize)> = net
                 .patches
                 .iter()
@@ -312,19 +312,13 @@ impl Binding {
                     best = (p, u, v, d2);
                 }
             }
-            let _ = k;
             best
         };
         let max_d2 = options.max_distance * options.max_distance;
         let found: Vec<(usize, f32, f32, f32)> = if options.parallel {
-            positions
-                .par_iter()
-                .zip(parts.par_iter())
-                .enumerate()
-                .map(bind_one)
-                .collect()
+            positions.par_iter().zip(parts.par_iter()).map(bind_one).collect()
         } else {
-            positions.iter().zip(parts.iter()).enumerate().map(bind_one).collect()
+            positions.iter().zip(parts.iter()).map(bind_one).collect()
         };
 
         // Linear weights come from impulse frames: the surface is linear in the feature points.
@@ -412,7 +406,6 @@ mod tests {
         ];
         for target in targets {
             for p in 0..head.net.patches.len() {
-                let (u, v, d2) = project_to_patch(&head.net, &frame, p, target, (0.5, 0.5), 64);
                 // Brute force on a dense grid: Newton finds the same minimum or a better local one nearby.
                 let mut best = f32::INFINITY;
                 let mut best_uv = (0.0, 0.0);
@@ -427,11 +420,9 @@ mod tests {
                     }
                 }
                 // Seed from the brute-force minimum: converges to it.
-                let (_, _, d2s) = project_to_patch(&head.net, &frame, p, target, best_uv, 64);
+                let (us, vs, d2s) = project_to_patch(&head.net, &frame, p, target, best_uv, 64);
                 assert!(d2s.sqrt() <= best.sqrt() + 1e-3, "patch {p}");
-                let _ = (u, v, d2);
                 // Stationarity at the result (interior) or a clamped boundary.
-                let (us, vs, _) = project_to_patch(&head.net, &frame, p, target, best_uv, 64);
                 let (h, hu, hv) = frame.eval_with_derivatives(&head.net, p, us, vs);
                 let r = h - target;
                 let scale = r.length() * (hu.length() + hv.length()) + 1e-6;
@@ -454,14 +445,7 @@ mod tests {
         // A lower-lip vertex placed high on the face still binds only to a lower-lip patch.
         head.positions.push(Vec3::new(0.0, 60.0, 80.0));
         head.parts.push(PartLabel::LowerLip);
-        let b = Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            &Default::default(),
-        )
-        .unwrap();
+        let b = head.bind(&Default::default()).unwrap();
         let n = head.positions.len();
         assert_eq!(b.report.vertices, n);
         assert_eq!(b.unbound, vec![n as u32 - 2]);
@@ -479,7 +463,7 @@ mod tests {
             max_distance: 20.0,
             ..Default::default()
         };
-        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &opts).unwrap();
+        let b = head.bind(&opts).unwrap();
         assert_eq!(b.unbound, vec![head.positions.len() as u32 - 1]);
         assert!(b.report.max_residual <= 20.0);
     }

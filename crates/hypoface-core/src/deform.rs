@@ -328,7 +328,7 @@ mod tests {
 
     fn bound(opts: &BindOptions) -> (crate::synthetic::SyntheticHead, Binding) {
         let head = synthetic_head(&SyntheticHeadOptions::default());
-        let b = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, opts).unwrap();
+        let b = head.bind(opts).unwrap();
         (head, b)
     }
 
@@ -407,14 +407,7 @@ mod tests {
             bytemuck::cast_slice::<Vec3, u8>(&a),
             bytemuck::cast_slice::<Vec3, u8>(&c)
         );
-        let b2 = Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            &Default::default(),
-        )
-        .unwrap();
+        let b2 = head.bind(&Default::default()).unwrap();
         assert_eq!(
             bytemuck::cast_slice::<BindingRecord, u8>(&b.records),
             bytemuck::cast_slice::<BindingRecord, u8>(&b2.records)
@@ -471,17 +464,12 @@ mod tests {
         let moved: Vec<Vec3> = head.neutral_points.iter().map(|p| rot * *p).collect();
         let mut errs = Vec::new();
         for rf in [ResidualFrame::World, ResidualFrame::Surface] {
-            let b = Binding::new(
-                &head.net,
-                &head.neutral_points,
-                &head.positions,
-                &head.parts,
-                &BindOptions {
+            let b = head
+                .bind(&BindOptions {
                     residual_frame: rf,
                     ..Default::default()
-                },
-            )
-            .unwrap();
+                })
+                .unwrap();
             let mut d = Deformer::new(head.net.clone(), b);
             let mut out = vec![Vec3::ZERO; head.positions.len()];
             d.deform(&moved, DeformForm::Direct, true, &mut out).unwrap();
@@ -524,14 +512,7 @@ mod tests {
         let tooth = Vec3::new(3.0, -40.0, 60.0);
         head.positions.push(tooth);
         head.parts.push(crate::PartLabel::LowerTeeth);
-        let mut b = Binding::new(
-            &head.net,
-            &head.neutral_points,
-            &head.positions,
-            &head.parts,
-            &Default::default(),
-        )
-        .unwrap();
+        let mut b = head.bind(&Default::default()).unwrap();
         let k = head.positions.len() - 1;
         b.set_rigid_group(k, 1).unwrap();
         assert!(

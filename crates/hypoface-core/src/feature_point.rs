@@ -46,6 +46,71 @@ impl FeaturePointId {
         }
     }
 
+    /// The partner of this point on the other side of the face (itself on the midline). Right-hand points normally
+    /// carry the even number; the exceptions follow the FDP table (3.7/3.12, 3.11/3.8, 8.10/8.9, 9.5/9.4, 9.7/9.6,
+    /// 11.3/11.2 and group 2's lip and jaw points).
+    pub fn mirrored(self) -> FeaturePointId {
+        const MIDLINE: [(u8, u8); 20] = [
+            (2, 1),
+            (2, 2),
+            (2, 3),
+            (2, 10),
+            (6, 1),
+            (6, 2),
+            (7, 1),
+            (8, 1),
+            (8, 2),
+            (9, 3),
+            (9, 8),
+            (9, 9),
+            (9, 10),
+            (9, 11),
+            (9, 12),
+            (9, 15),
+            (11, 1),
+            (11, 4),
+            (11, 5),
+            (11, 6),
+        ];
+        const PAIRS: [((u8, u8), (u8, u8)); 11] = [
+            ((2, 4), (2, 5)),
+            ((2, 6), (2, 7)),
+            ((2, 8), (2, 9)),
+            ((2, 11), (2, 12)),
+            ((2, 13), (2, 14)),
+            ((3, 7), (3, 12)),
+            ((3, 11), (3, 8)),
+            ((8, 10), (8, 9)),
+            ((9, 5), (9, 4)),
+            ((9, 7), (9, 6)),
+            ((11, 3), (11, 2)),
+        ];
+        let me = (self.group, self.index);
+        if MIDLINE.contains(&me) {
+            return self;
+        }
+        let other = PAIRS
+            .iter()
+            .find_map(|&(l, r)| {
+                if me == l {
+                    Some(r)
+                } else if me == r {
+                    Some(l)
+                } else {
+                    None
+                }
+            })
+            .unwrap_or(if self.index % 2 == 1 {
+                (self.group, self.index + 1)
+            } else {
+                (self.group, self.index - 1)
+            });
+        FeaturePointId {
+            group: other.0,
+            index: other.1,
+        }
+    }
+
     /// All 84 feature points in standard order (2.1 … 11.6).
     pub fn all() -> impl Iterator<Item = FeaturePointId> {
         FEATURE_POINT_GROUP_SIZES
@@ -95,6 +160,18 @@ mod tests {
         for p in all {
             assert_eq!(p.to_string().parse::<FeaturePointId>().unwrap(), p);
         }
+    }
+
+    #[test]
+    fn mirroring_pairs_every_point_within_the_standard() {
+        for p in FeaturePointId::all() {
+            let m = p.mirrored();
+            assert!(FeaturePointId::new(m.group, m.index).is_ok(), "{p} -> {m}");
+            assert_eq!(m.mirrored(), p, "{p}");
+        }
+        assert_eq!("3.5".parse::<FeaturePointId>().unwrap().mirrored().to_string(), "3.6");
+        assert_eq!("3.11".parse::<FeaturePointId>().unwrap().mirrored().to_string(), "3.8");
+        assert_eq!("2.1".parse::<FeaturePointId>().unwrap().mirrored().to_string(), "2.1");
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //! use hypoface_core::{Binding, BindOptions, DeformForm, Deformer, synthetic_head, SyntheticHeadOptions};
 //!
 //! let head = synthetic_head(&SyntheticHeadOptions::default());
-//! let binding = Binding::new(&head.net, &head.neutral_points, &head.positions, &head.parts, &BindOptions::default())?;
+//! let binding = head.bind(&BindOptions::default())?;
 //! assert_eq!(binding.report.unbound, 0);
 //!
 //! // Move every feature point 2 mm forward: the whole mesh follows.

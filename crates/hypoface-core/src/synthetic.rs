@@ -45,6 +45,13 @@ pub struct SyntheticHead {
     pub triangles: Vec<[u32; 3]>,
 }
 
+impl SyntheticHead {
+    /// Binds the head's mesh to its net at the neutral feature points.
+    pub fn bind(&self, options: &crate::BindOptions) -> Result<crate::Binding, CoreError> {
+        crate::Binding::new(&self.net, &self.neutral_points, &self.positions, &self.parts, options)
+    }
+}
+
 const COLS: usize = 8;
 const ROWS: usize = 6;
 const AZIMUTH_RAD: (f32, f32) = (-1.2, 1.2);

@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::{Args, Subcommand};
 use hypoface_core::{
-    BindOptions, Binding, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead, SyntheticHeadOptions, Vec3,
+    BindOptions, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead, SyntheticHeadOptions, Vec3,
     synthetic_head,
 };
 use serde::Serialize;
@@ -94,13 +94,7 @@ struct BindJson {
 pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
     let (head, kind) = load_head(args.head.as_ref(), args.synthetic)?;
     let t0 = Instant::now();
-    let binding = Binding::new(
-        &head.net,
-        &head.neutral_points,
-        &head.positions,
-        &head.parts,
-        &BindOptions::default(),
-    )?;
+    let binding = head.bind(&BindOptions::default())?;
     let bind_ms = t0.elapsed().as_secs_f64() * 1e3;
     let report = binding.report.clone();
     let mut d = Deformer::new(head.net.clone(), binding);
@@ -173,13 +167,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
         .context("thread pool")?;
     let (head, _) = load_head(None, Some(a.vertices))?;
     let n = head.positions.len();
-    let binding = Binding::new(
-        &head.net,
-        &head.neutral_points,
-        &head.positions,
-        &head.parts,
-        &BindOptions::default(),
-    )?;
+    let binding = head.bind(&BindOptions::default())?;
     let mut d = Deformer::new(head.net.clone(), binding);
     let mut out = vec![Vec3::ZERO; n];
     let parallel = a.threads > 1;
