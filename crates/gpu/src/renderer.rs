@@ -44,7 +44,130 @@ impl RenderCamera {
     }
 }
 
-/// Draws one deformed mesh offscreen.
+/// How a [`FaceRenderer`]'s colour target is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderTarget {
+    /// Pixels, width × height.
+    pub size: (u32, u32),
+    /// Multisample count: 1 (none) or 4 (what every WebGPU device supports).
+    pub sample_count: u32,
+    /// Make the image samplable through an `Rgba8Unorm` view holding sRGB-encoded values, the form egui-wgpu shows
+    /// native textures in ([`FaceRenderer::display_view`]).
+    pub display: bool,
+}
+
+impl RenderTarget {
+    /// A plain offscreen target of `size` for readback (no MSAA).
+    pub fn offscreen(size: (u32, u32)) -> RenderTarget {
+        RenderTarget {
+            size,
+            sample_count: 1,
+            display: false,
+        }
+    }
+}
+
+struct Targets {
+    color: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    display_view: Option<wgpu::TextureView>,
+    msaa_view: Option<wgpu::TextureView>,
+    depth_view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    padded_row: u32,
+}
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuError> {
+    let (w, h) = t.size;
+    let max = device.limits().max_texture_dimension_2d;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(GpuError::TooLarge(format!("render target {w}x{h} (max {max})")));
+    }
+    if t.sample_count != 1 && t.sample_count != 4 {
+        return Err(GpuError::TooLarge(format!(
+            "multisample count {} (1 or 4)",
+            t.sample_count
+        )));
+    }
+    let extent = wgpu::Extent3d {
+        width: w,
+        height: h,
+        depth_or_array_layers: 1,
+    };
+    let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+    if t.display {
+        usage |= wgpu::TextureUsages::TEXTURE_BINDING;
+    }
+    let view_formats: &[wgpu::TextureFormat] = if t.display {
+        &[wgpu::TextureFormat::Rgba8Unorm]
+    } else {
+        &[]
+    };
+    let color = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("colour"),
+        size: extent,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: COLOR_FORMAT,
+        usage,
+        view_formats,
+    });
+    let display_view = t.display.then(|| {
+        color.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(wgpu::TextureFormat::Rgba8Unorm),
+            ..Default::default()
+        })
+    });
+    let msaa_view = (t.sample_count > 1).then(|| {
+        device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("colour (multisampled)"),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: t.sample_count,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+            .create_view(&Default::default())
+    });
+    let depth = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("depth"),
+        size: extent,
+        mip_level_count: 1,
+        sample_count: t.sample_count,
+        dimension: wgpu::TextureDimension::D2,
+        format: DEPTH_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let padded_row = (w * 4).div_ceil(256) * 256;
+    let readback = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("pixels"),
+        size: padded_row as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    Ok(Targets {
+        color_view: color.create_view(&Default::default()),
+        color,
+        display_view,
+        msaa_view,
+        depth_view: depth.create_view(&Default::default()),
+        readback,
+        padded_row,
+    })
+}
+
+/// Draws one deformed mesh into its own colour target (offscreen for video files, or a texture a UI shows).
+///
+/// Per-vertex colours are linear RGB; alpha is the material's gloss in [0, 1] (0 matte skin … 1 wet eye), which
+/// sets the strength and sharpness of the key light's highlight.
 pub struct FaceRenderer {
     pipeline: wgpu::RenderPipeline,
     bind_group: wgpu::BindGroup,
@@ -52,34 +175,38 @@ pub struct FaceRenderer {
     colors: wgpu::Buffer,
     indices: wgpu::Buffer,
     index_count: u32,
-    color_view: wgpu::TextureView,
-    color: wgpu::Texture,
-    depth_view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    size: (u32, u32),
-    padded_row: u32,
+    target: RenderTarget,
+    targets: Targets,
+    last_camera: Option<RenderCamera>,
 }
 
 impl FaceRenderer {
-    /// A renderer for a mesh with per-vertex linear `colors` (RGBA) and `triangles`, into `size` pixels.
+    /// A renderer for a mesh with per-vertex `colors` (linear RGB + gloss) and `triangles`, into `size` pixels for
+    /// readback ([`RenderTarget::offscreen`]).
     pub fn new(
         device: &wgpu::Device,
         colors: &[[f32; 4]],
         triangles: &[[u32; 3]],
         size: (u32, u32),
     ) -> Result<Self, GpuError> {
-        let (w, h) = size;
-        let max = device.limits().max_texture_dimension_2d;
-        if w == 0 || h == 0 || w > max || h > max || triangles.is_empty() || colors.is_empty() {
-            return Err(GpuError::TooLarge(format!(
-                "render target {w}x{h} (max {max}) or an empty mesh"
-            )));
+        Self::with_target(device, colors, triangles, RenderTarget::offscreen(size))
+    }
+
+    /// A renderer into the colour target `target` describes.
+    pub fn with_target(
+        device: &wgpu::Device,
+        colors: &[[f32; 4]],
+        triangles: &[[u32; 3]],
+        target: RenderTarget,
+    ) -> Result<Self, GpuError> {
+        if triangles.is_empty() || colors.is_empty() {
+            return Err(GpuError::TooLarge("an empty mesh".into()));
         }
+        let targets = make_targets(device, &target)?;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("render_face.wgsl"),
             source: wgpu::ShaderSource::Wgsl(RENDER_FACE_WGSL.into()),
         });
-        let format = wgpu::TextureFormat::Rgba8UnormSrgb;
         let colors_layout = wgpu::VertexBufferLayout {
             array_stride: 16,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -103,19 +230,22 @@ impl FaceRenderer {
                 ..Default::default()
             },
             depth_stencil: Some(wgpu::DepthStencilState {
-                format: wgpu::TextureFormat::Depth32Float,
+                format: DEPTH_FORMAT,
                 depth_write_enabled: Some(true),
                 depth_compare: Some(wgpu::CompareFunction::Less),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
-            multisample: Default::default(),
+            multisample: wgpu::MultisampleState {
+                count: target.sample_count,
+                ..Default::default()
+            },
             fragment: Some(wgpu::FragmentState {
                 module: &module,
                 entry_point: Some("render_face_fs"),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
-                    format,
+                    format: COLOR_FORMAT,
                     blend: None,
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
@@ -151,38 +281,6 @@ impl FaceRenderer {
             contents: bytemuck::cast_slice(triangles),
             usage: wgpu::BufferUsages::INDEX,
         });
-        let extent = wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        };
-        let color = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("colour"),
-            size: extent,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let depth = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("depth"),
-            size: extent,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Depth32Float,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
-        let padded_row = (w * 4).div_ceil(256) * 256;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("pixels"),
-            size: padded_row as u64 * h as u64,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
         Ok(FaceRenderer {
             pipeline,
             bind_group,
@@ -190,77 +288,110 @@ impl FaceRenderer {
             colors,
             indices,
             index_count: triangles.len() as u32 * 3,
-            color_view: color.create_view(&Default::default()),
-            color,
-            depth_view: depth.create_view(&Default::default()),
-            readback,
-            size,
-            padded_row,
+            target,
+            targets,
+            last_camera: None,
         })
     }
 
+    /// The target's size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.target.size
+    }
+
+    /// Changes the target's size (a window's viewport was resized); the camera keeps its settings.
+    pub fn resize(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, size: (u32, u32)) -> Result<(), GpuError> {
+        if size == self.target.size {
+            return Ok(());
+        }
+        let target = RenderTarget { size, ..self.target };
+        self.targets = make_targets(device, &target)?;
+        self.target = target;
+        if let Some(c) = self.last_camera {
+            self.set_camera(queue, &c);
+        }
+        Ok(())
+    }
+
+    /// The colour image as an `Rgba8Unorm` view of sRGB-encoded values, for egui-wgpu's `register_native_texture`;
+    /// `None` unless the target was made with [`RenderTarget::display`].
+    pub fn display_view(&self) -> Option<&wgpu::TextureView> {
+        self.targets.display_view.as_ref()
+    }
+
     /// Sets the camera.
-    pub fn set_camera(&self, queue: &wgpu::Queue, camera: &RenderCamera) {
-        let u = camera.uniform(self.size.0 as f32 / self.size.1 as f32);
+    pub fn set_camera(&mut self, queue: &wgpu::Queue, camera: &RenderCamera) {
+        let (w, h) = self.target.size;
+        let u = camera.uniform(w as f32 / h as f32);
         queue.write_buffer(&self.camera, 0, bytemuck::bytes_of(&u));
+        self.last_camera = Some(*camera);
+    }
+
+    /// Records drawing `deformer`'s vertices into the colour target (resolved when multisampled).
+    pub fn encode_draw(&self, encoder: &mut wgpu::CommandEncoder, deformer: &GpuDeformer) {
+        let t = &self.targets;
+        let (view, resolve_target) = match &t.msaa_view {
+            Some(m) => (m, Some(&t.color_view)),
+            None => (&t.color_view, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("render_face"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                resolve_target,
+                depth_slice: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: 0.02,
+                        g: 0.025,
+                        b: 0.04,
+                        a: 1.0,
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &t.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_vertex_buffer(0, deformer.vertex_buffer().slice(..));
+        pass.set_vertex_buffer(1, self.colors.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..self.index_count, 0, 0..1);
     }
 
     /// Records drawing `deformer`'s vertices and copying the image into the readback buffer.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, deformer: &GpuDeformer) {
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("render_face"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.color_view,
-                    resolve_target: None,
-                    depth_slice: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: 0.02,
-                            g: 0.025,
-                            b: 0.04,
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.set_vertex_buffer(0, deformer.vertex_buffer().slice(..));
-            pass.set_vertex_buffer(1, self.colors.slice(..));
-            pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..self.index_count, 0, 0..1);
-        }
+        self.encode_draw(encoder, deformer);
+        let t = &self.targets;
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
-                texture: &self.color,
+                texture: &t.color,
                 mip_level: 0,
                 origin: wgpu::Origin3d::ZERO,
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
-                buffer: &self.readback,
+                buffer: &t.readback,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.size.1),
+                    bytes_per_row: Some(t.padded_row),
+                    rows_per_image: Some(self.target.size.1),
                 },
             },
             wgpu::Extent3d {
-                width: self.size.0,
-                height: self.size.1,
+                width: self.target.size.0,
+                height: self.target.size.1,
                 depth_or_array_layers: 1,
             },
         );
@@ -280,21 +411,22 @@ impl FaceRenderer {
         deformer.encode(&mut encoder);
         self.encode(&mut encoder, deformer);
         queue.submit([encoder.finish()]);
-        let slice = self.readback.slice(..);
+        let t = &self.targets;
+        let slice = t.readback.slice(..);
         crate::deformer::map_for_reading(device, &slice)?;
-        let (w, h) = self.size;
+        let (w, h) = self.target.size;
         let mut out = Vec::with_capacity((w * h * 3) as usize);
         {
             let view = slice
                 .get_mapped_range()
                 .map_err(|e| GpuError::Readback(e.to_string()))?;
-            for row in view.chunks(self.padded_row as usize).take(h as usize) {
+            for row in view.chunks(t.padded_row as usize).take(h as usize) {
                 for px in row[..(w * 4) as usize].chunks_exact(4) {
                     out.extend_from_slice(&px[..3]);
                 }
             }
         }
-        self.readback.unmap();
+        t.readback.unmap();
         Ok(out)
     }
 }

@@ -154,6 +154,31 @@ impl Head {
         Ok(out.iter().map(|v| Vec3::from_array(v.normal)).collect())
     }
 
+    /// The display material of every vertex: linear RGB colour and, in alpha, gloss (0 matte … 1 wet), as
+    /// `hypoface_gpu::FaceRenderer` takes it.
+    pub fn materials(&self) -> Vec<[f32; 4]> {
+        use hypoface_core::PartLabel as P;
+        let colors = self.colors();
+        self.mesh
+            .parts
+            .iter()
+            .zip(colors)
+            .map(|(p, c)| {
+                let gloss = match p {
+                    P::Skin => 0.10,
+                    P::UpperLip | P::LowerLip => 0.35,
+                    P::UpperTeeth | P::LowerTeeth => 0.45,
+                    P::UpperGums | P::LowerGums => 0.4,
+                    P::UpperEyelid | P::LowerEyelid => 0.15,
+                    P::Tongue => 0.5,
+                    P::LeftEye | P::RightEye => 0.9,
+                    _ => 0.0,
+                };
+                [c.x, c.y, c.z, gloss]
+            })
+            .collect()
+    }
+
     /// The display colour of every vertex (linear RGB), from its material and part.
     pub fn colors(&self) -> Vec<Vec3> {
         use hypoface_core::PartLabel as P;

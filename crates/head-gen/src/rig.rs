@@ -52,6 +52,32 @@ impl HeadRig {
         ))
     }
 
+    /// Every feature point's deformed position (model units) for a pose from [`HeadRig::pose`].
+    pub fn feature_points(
+        &self,
+        points: &[Vec3],
+        rigid: &[RigidTransform],
+    ) -> std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3> {
+        self.head
+            .feature_points
+            .iter()
+            .map(|(id, fp)| {
+                let p = match fp.vertex {
+                    Some(v) => {
+                        hypoface_core::deform_vertex(&self.binding, points, rigid, v as usize).unwrap_or(fp.position)
+                    }
+                    None => self
+                        .head
+                        .net
+                        .point_index(*id)
+                        .and_then(|i| points.get(i).copied())
+                        .unwrap_or(fp.position),
+                };
+                (*id, p)
+            })
+            .collect()
+    }
+
     /// Deforms the whole head for `frame` on the CPU.
     pub fn deform(&self, frame: &fap_codec::FapFrame) -> Result<Vec<Vec3>, HeadError> {
         let (points, rigid) = self.pose(frame)?;

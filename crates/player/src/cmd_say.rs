@@ -9,14 +9,15 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::Args;
-use fap_codec::{FapFrame, FapId, FapStream, LipEncoder, LipMapping, MuscleModel, write_fap};
+use fap_codec::write_fap;
 use hypoface_core::{MeshVertex, Vec3, VertexRings, vertex_normals};
 use hypoface_head_gen::HeadRig;
 use hypoface_head_gen::render::{View, render};
-use hypoface_speech::{CoarticulationParams, LipTable, SynthOptions, coarticulate};
+use hypoface_speech::SynthOptions;
 use serde::Serialize;
 
-use crate::cmd_speech::{timeline_json, write_wav};
+use crate::cmd_speech::timeline_json;
+use crate::performance::{Performance, SpeakSettings};
 
 /// Arguments of `hypoface say`.
 #[derive(Args)]
@@ -83,43 +84,22 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     let size = parse_size(&a.size)?;
     std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
     let t_start = Instant::now();
-    let opts = SynthOptions {
-        voice: a.voice.clone(),
-        ..Default::default()
-    };
-    let wav = a.out.join("speech.wav");
-    let timeline = write_wav(&a.text, &opts, &wav)?;
-    std::fs::write(a.out.join("timeline.json"), timeline_json(&timeline, None)?)?;
-    let tracks = coarticulate(
-        &timeline,
-        &LipTable::builtin(),
-        &CoarticulationParams::builtin(),
-        a.fps,
-        None,
-    )?;
-
     let rig = HeadRig::default_head()?;
-    let encoder = LipEncoder::new(rig.face.clone(), LipMapping::default(), MuscleModel::default())?;
-    let mut stream = FapStream::new("hypoface say", a.fps as f32)?;
-    let behaviour = (!a.no_behaviour).then(|| crate::behaviour::Behaviour::plan(&a.text, &timeline));
-    let n_frames = ((timeline.duration_ms * a.fps / 1000.0).round() as usize).max(1);
-    for k in 0..n_frames {
-        let shape = tracks.frames.get(k).copied().unwrap_or_default();
-        let e = encoder.encode(&shape);
-        let mut f = FapFrame::new();
-        for x in &e.faps {
-            f.set(x.id, x.value.round())?;
-        }
-        if let Some(b) = &behaviour {
-            for (n, v) in b.faps(k as f64 / a.fps) {
-                if let Some(id) = FapId::new(n) {
-                    f.set(id, v.round())?;
-                }
-            }
-        }
-        stream.frames.push(f);
-    }
-    std::fs::write(a.out.join("speech.fap"), write_fap(&stream))?;
+    let settings = SpeakSettings {
+        synth: SynthOptions {
+            voice: a.voice.clone(),
+            ..Default::default()
+        },
+        fps: a.fps,
+        behaviour: !a.no_behaviour,
+    };
+    let performance = Performance::speak(&a.text, &settings, &rig.face)?;
+    let (timeline, stream) = (&performance.timeline, &performance.stream);
+    let n_frames = stream.frames.len();
+    let wav = a.out.join("speech.wav");
+    performance.write_wav(&wav)?;
+    std::fs::write(a.out.join("timeline.json"), timeline_json(timeline, None)?)?;
+    std::fs::write(a.out.join("speech.fap"), write_fap(stream))?;
 
     // Frames: deform, record the feature points, render.
     let tris = rig.head.mesh.all_triangles();
@@ -172,8 +152,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     let gpu_parts = match &gpu {
         Some(g) => {
             let d = hypoface_gpu::GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
-            let rgba: Vec<[f32; 4]> = colors.iter().map(|c| [c.x, c.y, c.z, 1.0]).collect();
-            let r = hypoface_gpu::FaceRenderer::new(&g.device, &rgba, &tris, size)?;
+            let mut r = hypoface_gpu::FaceRenderer::new(&g.device, &rig.head.materials(), &tris, size)?;
             r.set_camera(
                 &g.queue,
                 &hypoface_gpu::RenderCamera {
@@ -213,21 +192,11 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
                 render(&view, &positions, &normals, &colors, &tris).0.into_raw()
             }
         };
-        let mut points = BTreeMap::new();
-        for (id, fp) in &rig.head.feature_points {
-            let p = match fp.vertex {
-                Some(v) => {
-                    hypoface_core::deform_vertex(&rig.binding, &pose_points, &rigid, v as usize).unwrap_or(fp.position)
-                }
-                None => rig
-                    .head
-                    .net
-                    .point_index(*id)
-                    .map(|i| pose_points[i])
-                    .unwrap_or(fp.position),
-            };
-            points.insert(id.to_string(), p.to_array());
-        }
+        let points = rig
+            .feature_points(&pose_points, &rigid)
+            .into_iter()
+            .map(|(id, p)| (id.to_string(), p.to_array()))
+            .collect();
         points_json.frames.push(FrameJson {
             t_ms: k as f64 * 1000.0 / a.fps,
             points,

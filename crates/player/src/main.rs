@@ -1,6 +1,8 @@
 //! `hypoface`: the text-driven MPEG-4 talking head. See `hypoface --help`.
 
+mod app;
 mod behaviour;
+mod clock;
 mod cmd_core;
 mod cmd_fap;
 mod cmd_gpu;
@@ -8,6 +10,8 @@ mod cmd_head;
 mod cmd_lips;
 mod cmd_say;
 mod cmd_speech;
+mod gpu_view;
+mod performance;
 
 use std::process::ExitCode;
 
@@ -17,12 +21,15 @@ use clap::{Parser, Subcommand};
 #[derive(Parser)]
 #[command(name = "hypoface", version, about)]
 struct Cli {
+    /// Without a subcommand: the window (`play`).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// The window: type a sentence and watch the head say it (the default).
+    Play(app::PlayArgs),
     /// Speak a default sentence with the default head (a window where a display exists, else a video file).
     Demo,
     /// Bind a head's mesh to its hypothetical-face net and report the binding.
@@ -52,7 +59,8 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = match cli.command.unwrap_or_else(|| Command::Play(app::PlayArgs::default_window())) {
+        Command::Play(a) => app::play(&a),
         Command::Demo => demo(),
         Command::Bind(a) => cmd_core::bind(&a),
         Command::Bench(b) => cmd_core::bench(&b),
@@ -77,11 +85,18 @@ fn main() -> ExitCode {
 /// The default sentence.
 const DEMO_SENTENCE: &str = "Hello! I am hypoface, a talking head built on MPEG-4 facial animation.";
 
-/// Speaks the default sentence with the default head. The window player does not exist yet, so the demo always
-/// renders headless to a video file (PNG frames and a WAV without ffmpeg) and says where, and that the window is missing.
+/// Speaks the default sentence with the default head: in the window where a display exists (and a window can be
+/// opened), else headless into a video file (PNG frames and a WAV without ffmpeg).
 fn demo() -> anyhow::Result<ExitCode> {
     if std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some() {
-        println!("hypoface demo: the window player is not built yet; rendering headless instead.");
+        let args = app::PlayArgs {
+            say: Some(DEMO_SENTENCE.to_string()),
+            ..app::PlayArgs::default_window()
+        };
+        match app::play(&args) {
+            Ok(code) => return Ok(code),
+            Err(e) => eprintln!("hypoface demo: the window failed ({e:#}); rendering headless instead."),
+        }
     }
     let out = cmd_say::demo_out();
     let code = cmd_say::say_text(DEMO_SENTENCE, out)?;

@@ -1,0 +1,170 @@
+//! The playback clock. With an audio device the sound card's progress through the samples (rodio's position, which
+//! advances as the output stream pulls samples) is the clock the animation follows; without one the player plays
+//! silently on a wall clock and says so.
+
+use std::num::NonZero;
+use std::time::{Duration, Instant};
+
+/// Where playback time comes from.
+pub enum ClockSource {
+    /// The audio output stream.
+    Audio {
+        /// The open output stream; dropping it stops the sound.
+        _sink: rodio::MixerDeviceSink,
+        /// The queue playing the current performance.
+        player: rodio::Player,
+    },
+    /// No audio device: a monotonic wall clock.
+    Wall {
+        /// Why there is no audio.
+        reason: String,
+    },
+}
+
+/// Play, pause and seek over one performance of `duration_ms`.
+pub struct PlaybackClock {
+    source: ClockSource,
+    duration_ms: f64,
+    has_audio: bool,
+    playing: bool,
+    /// Wall clock: position at `since`, and when that was.
+    wall_ms: f64,
+    since: Instant,
+}
+
+impl PlaybackClock {
+    /// Opens the default audio output; falls back to the wall clock (never fails).
+    pub fn open(muted: bool) -> PlaybackClock {
+        let source = if muted {
+            ClockSource::Wall {
+                reason: "audio off (--mute)".into(),
+            }
+        } else {
+            match rodio::DeviceSinkBuilder::open_default_sink() {
+                Ok(mut sink) => {
+                    sink.log_on_drop(false);
+                    let player = rodio::Player::connect_new(sink.mixer());
+                    ClockSource::Audio { _sink: sink, player }
+                }
+                Err(e) => ClockSource::Wall {
+                    reason: format!("no audio device ({e})"),
+                },
+            }
+        };
+        PlaybackClock {
+            source,
+            duration_ms: 0.0,
+            has_audio: false,
+            playing: false,
+            wall_ms: 0.0,
+            since: Instant::now(),
+        }
+    }
+
+    /// `None` when sound plays; otherwise why the player is silent.
+    pub fn silent_reason(&self) -> Option<&str> {
+        match &self.source {
+            ClockSource::Audio { .. } => None,
+            ClockSource::Wall { reason } => Some(reason),
+        }
+    }
+
+    /// Whether the audio device drives the clock for what is loaded.
+    pub fn audio_driven(&self) -> bool {
+        self.has_audio && matches!(self.source, ClockSource::Audio { .. })
+    }
+
+    /// Loads mono samples (may be empty) for a performance of `duration_ms` and starts playing from 0.
+    pub fn load(&mut self, samples: &[i16], sample_rate: u32, duration_ms: f64) {
+        self.duration_ms = duration_ms.max(0.0);
+        self.has_audio = false;
+        if let ClockSource::Audio { player, .. } = &self.source {
+            player.clear();
+            if let (Some(ch), Some(rate)) = (NonZero::new(1u16), NonZero::new(sample_rate))
+                && !samples.is_empty()
+            {
+                let data: Vec<f32> = samples.iter().map(|&s| s as f32 / 32768.0).collect();
+                player.append(rodio::buffer::SamplesBuffer::new(ch, rate, data));
+                self.has_audio = true;
+            }
+            player.play();
+        }
+        self.wall_ms = 0.0;
+        self.since = Instant::now();
+        self.playing = true;
+    }
+
+    /// Whether it is playing (not paused, not at the end).
+    pub fn is_playing(&self) -> bool {
+        self.playing && self.position_ms() < self.duration_ms
+    }
+
+    /// Current position, ms, in [0, duration].
+    pub fn position_ms(&self) -> f64 {
+        let t = match &self.source {
+            ClockSource::Audio { player, .. } if self.has_audio => {
+                if player.empty() {
+                    self.duration_ms
+                } else {
+                    player.get_pos().as_secs_f64() * 1000.0
+                }
+            }
+            _ => {
+                if self.playing {
+                    self.wall_ms + self.since.elapsed().as_secs_f64() * 1000.0
+                } else {
+                    self.wall_ms
+                }
+            }
+        };
+        t.clamp(0.0, self.duration_ms)
+    }
+
+    /// Pauses.
+    pub fn pause(&mut self) {
+        self.wall_ms = self.position_ms();
+        self.since = Instant::now();
+        self.playing = false;
+        if let ClockSource::Audio { player, .. } = &self.source {
+            player.pause();
+        }
+    }
+
+    /// Resumes (from the start when at the end).
+    pub fn play(&mut self) {
+        if self.position_ms() >= self.duration_ms {
+            self.seek(0.0);
+        }
+        self.since = Instant::now();
+        self.playing = true;
+        if let ClockSource::Audio { player, .. } = &self.source {
+            player.play();
+        }
+    }
+
+    /// Jumps to `t_ms`.
+    pub fn seek(&mut self, t_ms: f64) {
+        let t = t_ms.clamp(0.0, self.duration_ms);
+        self.wall_ms = t;
+        self.since = Instant::now();
+        if let ClockSource::Audio { player, .. } = &self.source
+            && self.has_audio
+        {
+            if player.empty() {
+                // Played to the end: the source is gone. Reloading is the caller's job (it has the samples).
+                return;
+            }
+            if let Err(e) = player.try_seek(Duration::from_secs_f64(t / 1000.0)) {
+                eprintln!("hypoface: seeking the audio: {e}");
+            }
+        }
+    }
+
+    /// Whether a seek needs the samples loaded again (the audio played to its end).
+    pub fn needs_reload(&self) -> bool {
+        match &self.source {
+            ClockSource::Audio { player, .. } => self.has_audio && player.empty(),
+            ClockSource::Wall { .. } => false,
+        }
+    }
+}

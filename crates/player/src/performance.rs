@@ -1,0 +1,153 @@
+//! One performance: the audio, the phoneme timeline and the FAP stream the head plays. Made from text (espeak-ng →
+//! coarticulated lip shapes → the lip encoder's FAPs, plus the behaviour around the speech) or read from a `.fap`
+//! file with an optional `.wav`. `hypoface say` writes it to files; the window plays it.
+
+use std::path::Path;
+
+use anyhow::Context as _;
+use fap_codec::{FaceGeometry, FapFrame, FapId, FapStream, LipEncoder, LipMapping, MuscleModel, ReadOptions};
+use hypoface_speech::{CoarticulationParams, LipTable, SynthOptions, Timeline, coarticulate, synthesize};
+
+/// Audio, timeline and FAPs of one thing the head says.
+#[derive(Clone, Debug)]
+pub struct Performance {
+    /// What was said (or the file name).
+    pub title: String,
+    /// Mono 16-bit samples at `sample_rate` (empty for a silent `.fap`).
+    pub samples: Vec<i16>,
+    /// Sample rate of `samples`, Hz.
+    pub sample_rate: u32,
+    /// Phonemes, visemes and words (empty for a `.fap` file).
+    pub timeline: Timeline,
+    /// The FAP frames.
+    pub stream: FapStream,
+}
+
+/// How to make a performance from text.
+#[derive(Clone, Debug)]
+pub struct SpeakSettings {
+    /// espeak-ng's options (voice, rate).
+    pub synth: SynthOptions,
+    /// FAP frames per second.
+    pub fps: f64,
+    /// Add blinks, nods, brow raises, breathing and gaze.
+    pub behaviour: bool,
+}
+
+impl Performance {
+    /// Speaks `text` and encodes it as FAPs for a face of geometry `face`.
+    pub fn speak(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> anyhow::Result<Performance> {
+        anyhow::ensure!(
+            settings.fps > 0.0 && settings.fps <= 240.0,
+            "frames per second must be in (0, 240]"
+        );
+        let utterance = synthesize(text, &settings.synth)?;
+        let timeline = utterance.timeline;
+        let tracks = coarticulate(
+            &timeline,
+            &LipTable::builtin(),
+            &CoarticulationParams::builtin(),
+            settings.fps,
+            None,
+        )?;
+        let encoder = LipEncoder::new(face.clone(), LipMapping::default(), MuscleModel::default())?;
+        let mut stream = FapStream::new("hypoface", settings.fps as f32)?;
+        let behaviour = settings
+            .behaviour
+            .then(|| crate::behaviour::Behaviour::plan(text, &timeline));
+        let n_frames = ((timeline.duration_ms * settings.fps / 1000.0).round() as usize).max(1);
+        for k in 0..n_frames {
+            let shape = tracks.frames.get(k).copied().unwrap_or_default();
+            let e = encoder.encode(&shape);
+            let mut f = FapFrame::new();
+            for x in &e.faps {
+                f.set(x.id, x.value.round())?;
+            }
+            if let Some(b) = &behaviour {
+                for (n, v) in b.faps(k as f64 / settings.fps) {
+                    if let Some(id) = FapId::new(n) {
+                        f.set(id, v.round())?;
+                    }
+                }
+            }
+            stream.frames.push(f);
+        }
+        Ok(Performance {
+            title: text.to_string(),
+            sample_rate: timeline.sample_rate,
+            samples: utterance.samples,
+            timeline,
+            stream,
+        })
+    }
+
+    /// Reads a `.fap` file (lenient: repairs are reported on stderr) and, when given, the `.wav` that goes with it.
+    pub fn open(fap: &Path, wav: Option<&Path>) -> anyhow::Result<Performance> {
+        let read = fap_codec::read_fap_file(fap, &ReadOptions::default())?;
+        for n in read.repairs.iter().chain(&read.warnings) {
+            eprintln!("hypoface: {}:{}: {}", fap.display(), n.line, n.message);
+        }
+        let (samples, sample_rate) = match wav {
+            Some(w) => read_wav_mono(w)?,
+            None => (Vec::new(), 0),
+        };
+        Ok(Performance {
+            title: fap
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            samples,
+            sample_rate,
+            timeline: Timeline::default(),
+            stream: read.stream,
+        })
+    }
+
+    /// Length in ms: the longer of the audio and the FAP stream.
+    pub fn duration_ms(&self) -> f64 {
+        let audio = if self.sample_rate > 0 {
+            self.samples.len() as f64 * 1000.0 / self.sample_rate as f64
+        } else {
+            0.0
+        };
+        audio.max(self.stream.duration_ms()).max(self.timeline.duration_ms)
+    }
+
+    /// The audio as a 16-bit mono WAV file.
+    pub fn write_wav(&self, path: &Path) -> anyhow::Result<()> {
+        let spec = hound::WavSpec {
+            channels: 1,
+            sample_rate: self.sample_rate.max(1),
+            bits_per_sample: 16,
+            sample_format: hound::SampleFormat::Int,
+        };
+        let mut w = hound::WavWriter::create(path, spec).with_context(|| path.display().to_string())?;
+        for s in &self.samples {
+            w.write_sample(*s).with_context(|| path.display().to_string())?;
+        }
+        w.finalize().with_context(|| path.display().to_string())?;
+        Ok(())
+    }
+}
+
+/// Reads a WAV file as mono 16-bit samples (channels averaged) and its sample rate.
+fn read_wav_mono(path: &Path) -> anyhow::Result<(Vec<i16>, u32)> {
+    let mut r = hound::WavReader::open(path).with_context(|| path.display().to_string())?;
+    let spec = r.spec();
+    let ch = spec.channels.max(1) as usize;
+    let raw: Vec<f32> = match spec.sample_format {
+        hound::SampleFormat::Int => {
+            let scale = 1.0 / (1u64 << (spec.bits_per_sample.clamp(1, 32) - 1)) as f32;
+            r.samples::<i32>()
+                .map(|s| s.map(|v| v as f32 * scale))
+                .collect::<Result<_, _>>()
+        }
+        hound::SampleFormat::Float => r.samples::<f32>().collect::<Result<_, _>>(),
+    }
+    .with_context(|| path.display().to_string())?;
+    let mono = raw
+        .chunks(ch)
+        .map(|c| ((c.iter().sum::<f32>() / c.len() as f32).clamp(-1.0, 1.0) * 32767.0) as i16)
+        .collect();
+    Ok((mono, spec.sample_rate))
+}
