@@ -338,3 +338,90 @@ fn say_adds_blinks_nods_and_a_brow_raise_on_questions_unless_switched_off() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Mean absolute difference of two RGBA images over a pixel rectangle [x0, y0, x1, y1].
+fn region_diff(a: &image::RgbaImage, b: &image::RgbaImage, r: [f64; 4]) -> f64 {
+    let (x0, y0) = (r[0].max(0.0) as u32, r[1].max(0.0) as u32);
+    let (x1, y1) = ((r[2] as u32).min(a.width()), (r[3] as u32).min(a.height()));
+    let (mut sum, mut n) = (0.0, 0.0);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
+            sum += (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).sum::<f64>() / 3.0;
+            n += 1.0;
+        }
+    }
+    sum / n.max(1.0)
+}
+
+#[test]
+fn the_window_speaks_under_xvfb() {
+    let has_xvfb = Command::new("sh")
+        .args(["-c", "command -v xvfb-run && command -v xauth"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has_xvfb {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true and no xvfb-run/xauth: the window test cannot run"
+        );
+        eprintln!("skipping: xvfb-run or xauth missing (./run test installs them)");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-window-{}", std::process::id()));
+    let home = dir.join("home");
+    std::fs::create_dir_all(&home).unwrap();
+    // A null ALSA device: the audio clock runs as with a sound card, and nothing is heard.
+    std::fs::write(home.join(".asoundrc"), "pcm.!default { type null }\n").unwrap();
+    let shots = dir.join("shots");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24"])
+        .arg(env!("CARGO_BIN_EXE_hypoface"))
+        .args(["play", "--say", "Bob met Pam by the map.", "--shots"])
+        .arg(&shots)
+        .env("HOME", &home)
+        .output()
+        .expect("runs xvfb-run");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "the window failed: {err}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shots.join("report.json")).expect("report.json")).unwrap();
+    let neutral = image::open(shots.join("neutral.png")).unwrap().to_rgba8();
+    let speech = image::open(shots.join("speech.png")).unwrap().to_rgba8();
+    assert_eq!(neutral.dimensions(), speech.dimensions());
+    let rect = |k: &str| -> [f64; 4] {
+        let v = report[k].as_array().unwrap_or_else(|| panic!("{k} in {report}"));
+        [0, 1, 2, 3].map(|i| v[i].as_f64().unwrap())
+    };
+    // The face is drawn: its rectangle is mostly not the viewport's background.
+    let face = rect("face_px");
+    let bg = neutral
+        .get_pixel(rect("viewport_px")[0] as u32 + 4, rect("viewport_px")[3] as u32 - 4)
+        .0;
+    let (mut skin, mut n) = (0, 0);
+    for y in face[1] as u32..face[3] as u32 {
+        for x in face[0] as u32..face[2] as u32 {
+            let p = neutral.get_pixel(x, y).0;
+            n += 1;
+            if (0..3).map(|c| (p[c] as i32 - bg[c] as i32).abs()).sum::<i32>() > 60 {
+                skin += 1;
+            }
+        }
+    }
+    assert!(
+        skin * 10 > n * 8,
+        "face region mostly background: {skin}/{n} pixels drawn"
+    );
+    // Mid-speech the mouth differs from the neutral frame.
+    let mouth = rect("mouth_px");
+    let d_mouth = region_diff(&neutral, &speech, mouth);
+    assert!(
+        d_mouth > 6.0,
+        "mouth region barely changed between neutral and mid-speech: {d_mouth:.2}"
+    );
+    assert!(report["audio_clock"].as_bool().unwrap(), "{report}");
+    let latency = report["latency_ms"].as_f64().expect("latency measured");
+    assert!(latency > 0.0, "{report}");
+    eprintln!("window: mouth diff {d_mouth:.1}, Speak → first moving frame {latency:.1} ms, {report}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -46,6 +46,10 @@ pub struct PlayArgs {
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x800")]
     pub size: String,
+    /// Multisample anti-aliasing of the 3-D views: 1 (off) or 4. Default: 4 on a GPU, 1 on a software rasterizer
+    /// (lavapipe), where 4× costs several times the frame.
+    #[arg(long)]
+    pub msaa: Option<u32>,
     /// Scripted session for tests: screenshot the neutral face, speak `--say` (or a default sentence), screenshot
     /// the widest-open mouth, write `DIR/report.json`, close.
     #[arg(long)]
@@ -62,6 +66,9 @@ impl PlayArgs {
         }
     }
 }
+
+/// How long Speak waits in the UI thread for the speech before letting a later frame pick it up.
+const SPEAK_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
 
 /// FAPs drawn as curves in the timeline.
 const CURVES: [(u8, &str, egui::Color32); 6] = [
@@ -117,6 +124,7 @@ struct Script {
 
 /// The player window's state.
 pub struct PlayerApp {
+    ctx: egui::Context,
     rig: Arc<HeadRig>,
     gpu: GpuView,
     clock: PlaybackClock,
@@ -137,12 +145,17 @@ pub struct PlayerApp {
     frame_ms: Vec<f64>,
     last_frame: Instant,
     script: Option<Script>,
+    /// The 3-D viewport's rectangle in the last frame (points).
+    viewport: egui::Rect,
 }
 
 fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
     let (w, h) = s.split_once('x').context("--size is WIDTHxHEIGHT, e.g. 1280x800")?;
     let (w, h): (f32, f32) = (w.parse()?, h.parse()?);
-    anyhow::ensure!((320.0..=7680.0).contains(&w) && (240.0..=4320.0).contains(&h), "--size {s} is out of range");
+    anyhow::ensure!(
+        (320.0..=7680.0).contains(&w) && (240.0..=4320.0).contains(&h),
+        "--size {s} is out of range"
+    );
     Ok([w, h])
 }
 
@@ -170,7 +183,7 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
                 .wgpu_render_state
                 .as_ref()
                 .ok_or("eframe started without a wgpu device")?;
-            match PlayerApp::new(rs, rig, &args) {
+            match PlayerApp::new(&cc.egui_ctx, rs, rig, &args) {
                 Ok(app) => Ok(Box::new(app) as Box<dyn eframe::App>),
                 Err(e) => {
                     let msg = format!("{e:#}");
@@ -188,8 +201,13 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
 }
 
 impl PlayerApp {
-    fn new(rs: &egui_wgpu::RenderState, rig: Arc<HeadRig>, args: &PlayArgs) -> anyhow::Result<PlayerApp> {
-        let gpu = GpuView::new(rs, &rig)?;
+    fn new(
+        ctx: &egui::Context,
+        rs: &egui_wgpu::RenderState,
+        rig: Arc<HeadRig>,
+        args: &PlayArgs,
+    ) -> anyhow::Result<PlayerApp> {
+        let gpu = GpuView::new(rs, &rig, args.msaa)?;
         let voices = match hypoface_speech::voices() {
             Ok(v) => v
                 .into_iter()
@@ -210,17 +228,14 @@ impl PlayerApp {
             started: Instant::now(),
         });
         let mut app = PlayerApp {
+            ctx: ctx.clone(),
             clock: PlaybackClock::open(args.mute),
             performance: None,
             text: args.say.clone().unwrap_or_else(|| WINDOW_SENTENCE.to_string()),
             voice: args.voice.clone().unwrap_or_else(|| "en".to_string()),
             voices,
             rate_wpm: args.rate.clamp(80, 450),
-            fap_path: args
-                .fap
-                .as_ref()
-                .map(|p| p.display().to_string())
-                .unwrap_or_default(),
+            fap_path: args.fap.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
             job: None,
             error: None,
             latency: Latency::default(),
@@ -232,6 +247,7 @@ impl PlayerApp {
             frame_ms: Vec::new(),
             last_frame: Instant::now(),
             script,
+            viewport: egui::Rect::NOTHING,
             rig,
             gpu,
         };
@@ -262,9 +278,13 @@ impl PlayerApp {
         let face = self.rig.face.clone();
         let (tx, rx) = mpsc::channel();
         let started = Instant::now();
+        let ctx = self.ctx.clone();
+        // Synthesis runs on a worker while the UI sleeps (no repaints), so it has the CPU to itself; the worker
+        // wakes the UI when the performance is ready.
         std::thread::spawn(move || {
             // The receiver may be gone (the window closed): nothing to do then.
             let _ = tx.send(Performance::speak(&text, &settings, &face));
+            ctx.request_repaint();
         });
         self.latency = Latency {
             pressed: Some(started),
@@ -272,6 +292,9 @@ impl PlayerApp {
         };
         self.job = Some(Job { started, rx });
         self.error = None;
+        // A sentence takes a few ms: wait for it here, so this very frame starts playing. Longer texts keep the
+        // UI responsive and arrive in a later frame.
+        self.poll_job(SPEAK_WAIT);
     }
 
     fn open_fap(&mut self, fap: PathBuf, wav: Option<PathBuf>) {
@@ -294,18 +317,17 @@ impl PlayerApp {
         if self.clock.needs_reload()
             && let Some(p) = &self.performance
         {
+            // The audio played to its end and its source is gone: load it again, paused, then seek.
             let p = p.clone();
             self.clock.load(&p.samples, p.sample_rate, p.duration_ms());
-            if !matches!(self.script, Some(Script { .. })) {
-                self.clock.pause();
-            }
+            self.clock.pause();
         }
         self.clock.seek(t_ms);
     }
 
-    fn poll_job(&mut self) {
+    fn poll_job(&mut self, wait: std::time::Duration) {
         let Some(job) = &self.job else { return };
-        match job.rx.try_recv() {
+        match job.rx.recv_timeout(wait) {
             Ok(Ok(p)) => {
                 self.latency.ready_ms = Some(job.started.elapsed().as_secs_f64() * 1e3);
                 self.job = None;
@@ -316,8 +338,8 @@ impl PlayerApp {
                 self.job = None;
                 self.latency.pressed = None;
             }
-            Err(mpsc::TryRecvError::Empty) => {}
-            Err(mpsc::TryRecvError::Disconnected) => {
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
                 self.error = Some("the speech worker stopped".into());
                 self.job = None;
             }
@@ -516,7 +538,13 @@ impl PlayerApp {
     }
 
     /// Draws the feature points and the net of the current pose over the viewport.
-    fn overlays(&self, painter: &egui::Painter, rect: egui::Rect, points: &[Vec3], rigid: &[hypoface_core::RigidTransform]) {
+    fn overlays(
+        &self,
+        painter: &egui::Painter,
+        rect: egui::Rect,
+        points: &[Vec3],
+        rigid: &[hypoface_core::RigidTransform],
+    ) {
         let view = &self.gpu.main;
         let eye = view.eye();
         let facing = |p: Vec3| {
@@ -595,8 +623,19 @@ impl PlayerApp {
         ft.sort_by(f64::total_cmp);
         let median = ft.get(ft.len() / 2).copied().unwrap_or(0.0);
         let mut lines = vec![
-            format!("frame {median:.1} ms ({:.0} fps), {}", 1000.0 / median.max(0.1), self.gpu.adapter),
-            format!("t = {t_ms:.0} ms, {}", if self.clock.audio_driven() { "audio clock" } else { "wall clock" }),
+            format!(
+                "frame {median:.1} ms ({:.0} fps), {}",
+                1000.0 / median.max(0.1),
+                self.gpu.adapter
+            ),
+            format!(
+                "t = {t_ms:.0} ms, {}",
+                if self.clock.audio_driven() {
+                    "audio clock"
+                } else {
+                    "wall clock"
+                }
+            ),
         ];
         if let Some(ms) = self.latency.last_ms {
             lines.push(format!(
@@ -654,10 +693,10 @@ impl PlayerApp {
                     };
                     script.state = Shot::Speaking { target_ms: target };
                     if self.clock.position_ms() >= target {
-                        self.clock.pause();
-                        self.clock.seek(target);
                         script.shot_t_ms = target;
                         script.state = Shot::Hold(0);
+                        self.clock.pause();
+                        self.seek(target);
                     }
                 }
             }
@@ -699,9 +738,7 @@ impl PlayerApp {
                 .with_context(|| path.display().to_string())?;
         }
         let ppp = ctx.pixels_per_point();
-        let px = |r: Option<egui::Rect>| {
-            r.map(|r| [r.left() * ppp, r.top() * ppp, r.right() * ppp, r.bottom() * ppp])
-        };
+        let px = |r: Option<egui::Rect>| r.map(|r| [r.left() * ppp, r.top() * ppp, r.right() * ppp, r.bottom() * ppp]);
         let mut ft = self.frame_ms.clone();
         ft.sort_by(f64::total_cmp);
         let report = serde_json::json!({
@@ -744,7 +781,8 @@ fn widest_mouth_ms(p: &Performance) -> f64 {
 impl eframe::App for PlayerApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let now = Instant::now();
-        self.frame_ms.push(now.duration_since(self.last_frame).as_secs_f64() * 1e3);
+        self.frame_ms
+            .push(now.duration_since(self.last_frame).as_secs_f64() * 1e3);
         if self.frame_ms.len() > 120 {
             self.frame_ms.remove(0);
         }
@@ -756,7 +794,9 @@ impl eframe::App for PlayerApp {
             self.latency.last_ms = Some(pressed.elapsed().as_secs_f64() * 1e3);
             self.latency.drawn = false;
         }
-        self.poll_job();
+        self.poll_job(std::time::Duration::ZERO);
+        // The scripted session acts where a click would: before this frame is drawn.
+        self.run_script(&ui.ctx().clone(), self.viewport);
         for f in ui.input(|i| i.raw.dropped_files.clone()) {
             let path = f.path().to_path_buf();
             if path.extension().is_some_and(|e| e == "fap") {
@@ -824,6 +864,7 @@ impl eframe::App for PlayerApp {
                     }
                 });
         }
+        self.clock.check();
         let t_ms = self.clock.position_ms();
         let fap_frame = self.current_frame(t_ms);
         let pose = self.rig.pose(&fap_frame);
@@ -868,9 +909,10 @@ impl eframe::App for PlayerApp {
                 self.latency.drawn = true;
             }
         }
-        self.run_script(ui.ctx(), viewport);
+        self.viewport = viewport;
         // Animate while something plays or is being made; otherwise repaint on input only.
-        if self.clock.is_playing() || self.job.is_some() || self.script.is_some() || self.latency.pressed.is_some() {
+        let waiting_for_speech = self.job.is_some();
+        if !waiting_for_speech && (self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some()) {
             ui.ctx().request_repaint();
         }
     }

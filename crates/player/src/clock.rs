@@ -21,6 +21,22 @@ pub enum ClockSource {
     },
 }
 
+/// How far the audio position may run ahead of the wall clock before the output counts as clockless, ms. Real
+/// devices run ahead by their buffer (tens of ms).
+const CLOCKLESS_LEAD_MS: f64 = 200.0;
+
+/// Plays 200 ms of silence and looks after 80 ms: a device that has already taken all of it keeps no time.
+fn has_clock(player: &rodio::Player) -> bool {
+    let (Some(ch), Some(rate)) = (NonZero::new(1u16), NonZero::new(22050u32)) else {
+        return false;
+    };
+    player.append(rodio::buffer::SamplesBuffer::new(ch, rate, vec![0.0f32; 4410]));
+    std::thread::sleep(Duration::from_millis(80));
+    let ok = !player.empty();
+    player.clear();
+    ok
+}
+
 /// Play, pause and seek over one performance of `duration_ms`.
 pub struct PlaybackClock {
     source: ClockSource,
@@ -44,7 +60,13 @@ impl PlaybackClock {
                 Ok(mut sink) => {
                     sink.log_on_drop(false);
                     let player = rodio::Player::connect_new(sink.mixer());
-                    ClockSource::Audio { _sink: sink, player }
+                    if has_clock(&player) {
+                        ClockSource::Audio { _sink: sink, player }
+                    } else {
+                        ClockSource::Wall {
+                            reason: "the audio device has no clock (a null device?)".into(),
+                        }
+                    }
                 }
                 Err(e) => ClockSource::Wall {
                     reason: format!("no audio device ({e})"),
@@ -109,15 +131,38 @@ impl PlaybackClock {
                     player.get_pos().as_secs_f64() * 1000.0
                 }
             }
-            _ => {
-                if self.playing {
-                    self.wall_ms + self.since.elapsed().as_secs_f64() * 1000.0
-                } else {
-                    self.wall_ms
-                }
-            }
+            _ => self.wall_position_ms(),
         };
         t.clamp(0.0, self.duration_ms)
+    }
+
+    /// Where the wall clock says playback is.
+    fn wall_position_ms(&self) -> f64 {
+        if self.playing {
+            self.wall_ms + self.since.elapsed().as_secs_f64() * 1000.0
+        } else {
+            self.wall_ms
+        }
+    }
+
+    /// Checks the audio clock against the wall clock once a frame. An output that takes samples much faster than
+    /// real time has no clock of its own (ALSA's `null` device, for one): the player then closes it and goes on
+    /// silently on the wall clock from where playback should be.
+    pub fn check(&mut self) {
+        if !self.audio_driven() || !self.playing {
+            return;
+        }
+        let wall = self.wall_position_ms();
+        let audio = self.position_ms();
+        if audio - wall > CLOCKLESS_LEAD_MS {
+            self.wall_ms = wall.min(self.duration_ms);
+            self.since = Instant::now();
+            self.source = ClockSource::Wall {
+                reason: format!(
+                    "the audio device took {audio:.0} ms of sound in {wall:.0} ms: it has no clock (a null device?)"
+                ),
+            };
+        }
     }
 
     /// Pauses.

@@ -28,15 +28,13 @@ pub struct GpuView {
     pub adapter: String,
 }
 
-/// Multisample count of the window's renderers.
-const MSAA: u32 = 4;
-
 impl View {
     fn new(
         rs: &egui_wgpu::RenderState,
         rig: &HeadRig,
         size: (u32, u32),
         camera: RenderCamera,
+        sample_count: u32,
     ) -> anyhow::Result<View> {
         let mut renderer = FaceRenderer::with_target(
             &rs.device,
@@ -44,7 +42,7 @@ impl View {
             &rig.head.mesh.all_triangles(),
             RenderTarget {
                 size,
-                sample_count: MSAA,
+                sample_count,
                 display: true,
             },
         )?;
@@ -130,16 +128,22 @@ pub fn side_camera() -> RenderCamera {
 
 impl GpuView {
     /// Uploads the rig to eframe's device.
-    pub fn new(rs: &egui_wgpu::RenderState, rig: &HeadRig) -> anyhow::Result<GpuView> {
+    /// `msaa`: the multisample count (1 or 4); `None` picks 4 on a GPU and 1 on a software rasterizer.
+    pub fn new(rs: &egui_wgpu::RenderState, rig: &HeadRig, msaa: Option<u32>) -> anyhow::Result<GpuView> {
         let tris = rig.head.mesh.all_triangles();
         let rings = VertexRings::from_triangles(rig.head.mesh.positions.len(), &tris)?;
         let deformer = GpuDeformer::new(&rs.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
         let info = rs.adapter.get_info();
+        let msaa = msaa.unwrap_or(if info.device_type == wgpu::DeviceType::Cpu {
+            1
+        } else {
+            4
+        });
         Ok(GpuView {
             deformer,
-            main: View::new(rs, rig, (960, 720), front_camera())?,
-            side: View::new(rs, rig, (320, 320), side_camera())?,
-            adapter: format!("{} ({:?})", info.name, info.backend),
+            main: View::new(rs, rig, (960, 720), front_camera(), msaa)?,
+            side: View::new(rs, rig, (320, 320), side_camera(), msaa)?,
+            adapter: format!("{} ({:?}, MSAA {msaa}x)", info.name, info.backend),
         })
     }
 

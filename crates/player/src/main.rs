@@ -59,7 +59,10 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command.unwrap_or_else(|| Command::Play(app::PlayArgs::default_window())) {
+    let result = match cli
+        .command
+        .unwrap_or_else(|| Command::Play(app::PlayArgs::default_window()))
+    {
         Command::Play(a) => app::play(&a),
         Command::Demo => demo(),
         Command::Bind(a) => cmd_core::bind(&a),
