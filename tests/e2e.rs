@@ -343,7 +343,7 @@ fn say_adds_blinks_nods_and_a_brow_raise_on_questions_unless_switched_off() {
 fn region_diff(a: &image::RgbaImage, b: &image::RgbaImage, r: [f64; 4]) -> f64 {
     let (x0, y0) = (r[0].max(0.0) as u32, r[1].max(0.0) as u32);
     let (x1, y1) = ((r[2] as u32).min(a.width()), (r[3] as u32).min(a.height()));
-    let (mut sum, mut n) = (0.0, 0.0);
+    let (mut sum, mut n) = (0.0f64, 0.0f64);
     for y in y0..y1 {
         for x in x0..x1 {
             let (p, q) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
@@ -371,7 +371,7 @@ fn the_window_speaks_under_xvfb() {
     let dir = std::env::temp_dir().join(format!("hypoface-e2e-window-{}", std::process::id()));
     let home = dir.join("home");
     std::fs::create_dir_all(&home).unwrap();
-    // A null ALSA device: the audio clock runs as with a sound card, and nothing is heard.
+    // A null ALSA device (no sound card here): it opens like a sound card but keeps no time.
     std::fs::write(home.join(".asoundrc"), "pcm.!default { type null }\n").unwrap();
     let shots = dir.join("shots");
     let out = Command::new("xvfb-run")
@@ -419,7 +419,12 @@ fn the_window_speaks_under_xvfb() {
         d_mouth > 6.0,
         "mouth region barely changed between neutral and mid-speech: {d_mouth:.2}"
     );
-    assert!(report["audio_clock"].as_bool().unwrap(), "{report}");
+    // ALSA's null device takes samples as fast as they come: the player must notice and keep time itself.
+    assert!(!report["audio_clock"].as_bool().unwrap(), "{report}");
+    assert!(
+        report["silent_reason"].as_str().unwrap_or("").contains("no clock"),
+        "{report}"
+    );
     let latency = report["latency_ms"].as_f64().expect("latency measured");
     assert!(latency > 0.0, "{report}");
     eprintln!("window: mouth diff {d_mouth:.1}, Speak → first moving frame {latency:.1} ms, {report}");

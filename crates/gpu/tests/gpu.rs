@@ -89,7 +89,7 @@ fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
         ..Default::default()
     });
     let colors = vec![[0.8f32, 0.55, 0.42, 1.0]; b.records.len()];
-    let r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &head.triangles, (160, 120)).unwrap();
+    let mut r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &head.triangles, (160, 120)).unwrap();
     let cam = hypoface_gpu::RenderCamera {
         yaw_deg: 0.0,
         target: hypoface_core::Vec3::new(0.0, 0.0, 0.0),
@@ -104,6 +104,38 @@ fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
     assert_ne!(px(80, 60), px(0, 0), "nothing drawn");
     assert!(px(80, 60)[0] > 100, "{:?}", px(80, 60));
     assert!(FaceRendererSize::bad(&gpu));
+
+    // The window's target: 4x MSAA resolved into a texture with an Rgba8Unorm view for egui. Same picture, smoother
+    // edges; resizing keeps the camera.
+    let mut w = hypoface_gpu::FaceRenderer::with_target(
+        &gpu.device,
+        &colors,
+        &head.triangles,
+        hypoface_gpu::RenderTarget {
+            size: (80, 60),
+            sample_count: 4,
+            display: true,
+        },
+    )
+    .unwrap();
+    assert!(w.display_view().is_some());
+    assert!(r.display_view().is_none());
+    w.set_camera(&gpu.queue, &cam);
+    w.resize(&gpu.device, &gpu.queue, (160, 120)).unwrap();
+    assert_eq!(w.size(), (160, 120));
+    let msaa = w.frame_rgb(&gpu.device, &gpu.queue, &d, &s.points, &[]).unwrap();
+    assert_eq!(msaa.len(), rgb.len());
+    let mean_diff = rgb.iter().zip(&msaa).map(|(a, b)| a.abs_diff(*b) as f64).sum::<f64>() / rgb.len() as f64;
+    assert!(mean_diff < 4.0, "MSAA picture differs from the plain one: {mean_diff}");
+    // Edges differ (anti-aliased), interiors do not.
+    assert_eq!(&msaa[(60 * 160 + 80) * 3..(60 * 160 + 80) * 3 + 3], px(80, 60));
+    assert!(rgb != msaa, "MSAA changed nothing");
+    let bad_samples = hypoface_gpu::RenderTarget {
+        size: (8, 8),
+        sample_count: 3,
+        display: false,
+    };
+    assert!(hypoface_gpu::FaceRenderer::with_target(&gpu.device, &colors, &head.triangles, bad_samples).is_err());
 }
 
 struct FaceRendererSize;

@@ -50,6 +50,9 @@ pub struct PlayArgs {
     /// (lavapipe), where 4× costs several times the frame.
     #[arg(long)]
     pub msaa: Option<u32>,
+    /// Start with the feature points and the hypothetical-face net drawn over the face.
+    #[arg(long)]
+    pub overlay: bool,
     /// Scripted session for tests: screenshot the neutral face, speak `--say` (or a default sentence), screenshot
     /// the widest-open mouth, write `DIR/report.json`, close.
     #[arg(long)]
@@ -112,10 +115,13 @@ enum Shot {
     Done,
 }
 
+/// Screenshots delivered by egui's callbacks, by name.
+type Screenshots = Arc<std::sync::Mutex<Vec<(String, Arc<egui::ColorImage>)>>>;
+
 struct Script {
     dir: PathBuf,
     state: Shot,
-    shots: Arc<std::sync::Mutex<Vec<(String, Arc<egui::ColorImage>)>>>,
+    shots: Screenshots,
     mouth_rect_pt: Option<egui::Rect>,
     face_rect_pt: Option<egui::Rect>,
     shot_t_ms: f64,
@@ -239,8 +245,8 @@ impl PlayerApp {
             job: None,
             error: None,
             latency: Latency::default(),
-            show_points: false,
-            show_net: false,
+            show_points: args.overlay,
+            show_net: args.overlay,
             show_side: true,
             show_debug: true,
             behaviour: true,
@@ -404,7 +410,7 @@ impl PlayerApp {
         let mut t = self.clock.position_ms();
         ui.horizontal(|ui| {
             let playing = self.clock.is_playing();
-            if ui.button(if playing { "⏸ Pause" } else { "▶ Play" }).clicked() {
+            if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
                 if playing {
                     self.clock.pause();
                 } else if self.clock.needs_reload() {

@@ -213,3 +213,34 @@ impl PlaybackClock {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wall_clock_plays_pauses_seeks_and_stops_at_the_end() {
+        let mut c = PlaybackClock::open(true);
+        assert!(c.silent_reason().is_some_and(|r| r.contains("--mute")));
+        c.load(&[], 22050, 200.0);
+        assert!(c.is_playing());
+        std::thread::sleep(Duration::from_millis(30));
+        let t = c.position_ms();
+        assert!(t >= 25.0, "{t}");
+        c.pause();
+        let held = c.position_ms();
+        std::thread::sleep(Duration::from_millis(20));
+        assert_eq!(c.position_ms(), held);
+        assert!(!c.is_playing());
+        c.seek(150.0);
+        assert_eq!(c.position_ms(), 150.0);
+        c.seek(1e9);
+        assert_eq!(c.position_ms(), 200.0);
+        c.play();
+        // Play at the end starts over.
+        assert!(c.position_ms() < 50.0);
+        std::thread::sleep(Duration::from_millis(260));
+        assert_eq!(c.position_ms(), 200.0);
+        assert!(!c.is_playing());
+    }
+}
