@@ -171,6 +171,13 @@ pub const WINDOW_SENTENCE: &str = "Bob met Pam by the map.";
 /// Opens the window and runs until it is closed.
 pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
     let size = parse_size(&args.size)?;
+    anyhow::ensure!(
+        ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
+            .iter()
+            .any(|v| std::env::var_os(v).is_some()),
+        "no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); `hypoface say TEXT --out DIR` \
+         renders to files, `xvfb-run hypoface` opens the window on a virtual display"
+    );
     let rig = Arc::new(HeadRig::default_head()?);
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()

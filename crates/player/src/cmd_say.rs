@@ -121,7 +121,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
                 "-c:v",
                 "libx264",
                 "-preset",
-                "veryfast",
+                "ultrafast",
                 "-pix_fmt",
                 "yuv420p",
                 "-c:a",
