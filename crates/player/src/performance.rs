@@ -135,19 +135,73 @@ fn read_wav_mono(path: &Path) -> anyhow::Result<(Vec<i16>, u32)> {
     let mut r = hound::WavReader::open(path).with_context(|| path.display().to_string())?;
     let spec = r.spec();
     let ch = spec.channels.max(1) as usize;
-    let raw: Vec<f32> = match spec.sample_format {
+    // Integer samples stay integers (a 16-bit file comes back exactly); wider or narrower ones are shifted to 16 bits.
+    let raw: Vec<i32> = match spec.sample_format {
         hound::SampleFormat::Int => {
-            let scale = 1.0 / (1u64 << (spec.bits_per_sample.clamp(1, 32) - 1)) as f32;
+            let bits = spec.bits_per_sample.clamp(1, 32) as i32;
             r.samples::<i32>()
-                .map(|s| s.map(|v| v as f32 * scale))
+                .map(|s| s.map(|v| if bits >= 16 { v >> (bits - 16) } else { v << (16 - bits) }))
                 .collect::<Result<_, _>>()
         }
-        hound::SampleFormat::Float => r.samples::<f32>().collect::<Result<_, _>>(),
+        hound::SampleFormat::Float => r
+            .samples::<f32>()
+            .map(|s| s.map(|v| (v.clamp(-1.0, 1.0) * 32767.0).round() as i32))
+            .collect::<Result<_, _>>(),
     }
     .with_context(|| path.display().to_string())?;
     let mono = raw
         .chunks(ch)
-        .map(|c| ((c.iter().sum::<f32>() / c.len() as f32).clamp(-1.0, 1.0) * 32767.0) as i16)
+        .map(|c| {
+            let mean = c.iter().map(|&v| v as i64).sum::<i64>() as f64 / c.len() as f64;
+            mean.round().clamp(i16::MIN as f64, i16::MAX as f64) as i16
+        })
         .collect();
     Ok((mono, spec.sample_rate))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fap_file_and_its_wav_open_as_a_performance() {
+        let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fap-codec/tests/fixtures");
+        let fap = fixtures.join("visemes_expressions.fap");
+        let silent = Performance::open(&fap, None).unwrap();
+        assert!(!silent.stream.frames.is_empty());
+        assert!(silent.samples.is_empty());
+        assert_eq!(silent.duration_ms(), silent.stream.duration_ms());
+        // A WAV longer than the stream sets the duration; a stereo one is mixed down.
+        let dir = std::env::temp_dir().join(format!("hypoface-perf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let wav = dir.join("a.wav");
+        let spec = hound::WavSpec {
+            channels: 2,
+            sample_rate: 8000,
+            bits_per_sample: 16,
+            sample_format: hound::SampleFormat::Int,
+        };
+        let mut w = hound::WavWriter::create(&wav, spec).unwrap();
+        let n = (silent.duration_ms() / 1000.0 * 8000.0) as usize + 8000;
+        for k in 0..n {
+            w.write_sample(1000i16).unwrap();
+            w.write_sample(if k % 2 == 0 { 3000i16 } else { -1000 }).unwrap();
+        }
+        w.finalize().unwrap();
+        let p = Performance::open(&fap, Some(&wav)).unwrap();
+        assert_eq!(p.sample_rate, 8000);
+        assert_eq!(p.samples.len(), n);
+        assert!((p.duration_ms() - n as f64 / 8.0).abs() < 1e-9);
+        assert_eq!(p.samples[0], 2000);
+        assert_eq!(p.samples[1], 0);
+        // The round trip through write_wav keeps the samples.
+        let back = dir.join("b.wav");
+        p.write_wav(&back).unwrap();
+        let again = Performance::open(&fap, Some(&back)).unwrap();
+        assert!(again.samples == p.samples, "the WAV round trip changed samples");
+        // A missing file is an error naming it.
+        let e = Performance::open(&dir.join("missing.fap"), None).unwrap_err();
+        assert!(format!("{e:#}").contains("missing.fap"), "{e:#}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }
