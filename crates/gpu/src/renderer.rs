@@ -73,9 +73,13 @@ struct Targets {
     display_view: Option<wgpu::TextureView>,
     msaa_view: Option<wgpu::TextureView>,
     depth_view: wgpu::TextureView,
-    readback: wgpu::Buffer,
+    /// One readback buffer per frame in flight.
+    readback: [wgpu::Buffer; FRAMES_IN_FLIGHT],
     padded_row: u32,
 }
+
+/// How many frames [`FaceRenderer::submit_frame`] keeps in flight before one must be read.
+pub const FRAMES_IN_FLIGHT: usize = 2;
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -147,11 +151,13 @@ fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuE
         view_formats: &[],
     });
     let padded_row = (w * 4).div_ceil(256) * 256;
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("pixels"),
-        size: padded_row as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
+    let readback = [0, 1].map(|_| {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pixels"),
+            size: padded_row as u64 * h as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
     });
     Ok(Targets {
         color_view: color.create_view(&Default::default()),
@@ -170,6 +176,10 @@ fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuE
 /// sets the strength and sharpness of the key light's highlight.
 pub struct FaceRenderer {
     pipeline: wgpu::RenderPipeline,
+    /// The same with back faces culled, for the closed prefix of the mesh.
+    culled_pipeline: wgpu::RenderPipeline,
+    /// Triangles at the start of the index buffer that form closed, outward-wound surfaces.
+    closed_triangles: u32,
     bind_group: wgpu::BindGroup,
     camera: wgpu::Buffer,
     colors: wgpu::Buffer,
@@ -178,6 +188,9 @@ pub struct FaceRenderer {
     target: RenderTarget,
     targets: Targets,
     last_camera: Option<RenderCamera>,
+    /// Submitted frames not read yet: readback slot and submission, oldest first.
+    in_flight: std::collections::VecDeque<(usize, wgpu::SubmissionIndex)>,
+    next_slot: usize,
 }
 
 impl FaceRenderer {
@@ -216,43 +229,66 @@ impl FaceRenderer {
                 shader_location: 2,
             }],
         };
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("render_face"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("render_face_vs"),
-                compilation_options: Default::default(),
-                buffers: &[Some(GpuDeformer::vertex_buffer_layout()), Some(colors_layout)],
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: target.sample_count,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("render_face_fs"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
+        // One explicit layout, so the camera's bind group fits both pipelines.
+        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("render_face camera"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: NonZeroU64::new(size_of::<CameraUniform>() as u64),
+                },
+                count: None,
+            }],
         });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("render_face"),
+            bind_group_layouts: &[Some(&camera_layout)],
+            immediate_size: 0,
+        });
+        let make_pipeline = |cull: Option<wgpu::Face>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("render_face"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("render_face_vs"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(GpuDeformer::vertex_buffer_layout()), Some(colors_layout.clone())],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: cull,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: target.sample_count,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("render_face_fs"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let pipeline = make_pipeline(None);
+        let culled_pipeline = make_pipeline(Some(wgpu::Face::Back));
         let camera = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("camera"),
             size: size_of::<CameraUniform>() as u64,
@@ -261,7 +297,7 @@ impl FaceRenderer {
         });
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("render_face"),
-            layout: &pipeline.get_bind_group_layout(0),
+            layout: &camera_layout,
             entries: &[wgpu::BindGroupEntry {
                 binding: 0,
                 resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -283,6 +319,8 @@ impl FaceRenderer {
         });
         Ok(FaceRenderer {
             pipeline,
+            culled_pipeline,
+            closed_triangles: 0,
             bind_group,
             camera,
             colors,
@@ -291,7 +329,16 @@ impl FaceRenderer {
             target,
             targets,
             last_camera: None,
+            in_flight: Default::default(),
+            next_slot: 0,
         })
+    }
+
+    /// Declares the first `triangles` triangles a closed surface wound counter-clockwise seen from outside (the head's
+    /// skin): they are drawn with back faces culled, which spares the rasterizer about half of them. The rest (open
+    /// parts seen from both sides: mouth, teeth, eyes) stay two-sided. Default 0: everything two-sided.
+    pub fn set_closed_triangles(&mut self, triangles: usize) {
+        self.closed_triangles = (triangles as u32).min(self.index_count / 3);
     }
 
     /// The target's size in pixels.
@@ -303,6 +350,11 @@ impl FaceRenderer {
     pub fn resize(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, size: (u32, u32)) -> Result<(), GpuError> {
         if size == self.target.size {
             return Ok(());
+        }
+        if !self.in_flight.is_empty() {
+            return Err(GpuError::Readback(
+                "resize with frames in flight: read them first".into(),
+            ));
         }
         let target = RenderTarget { size, ..self.target };
         self.targets = make_targets(device, &target)?;
@@ -362,17 +414,22 @@ impl FaceRenderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.set_vertex_buffer(0, deformer.vertex_buffer().slice(..));
         pass.set_vertex_buffer(1, self.colors.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.index_count, 0, 0..1);
+        let split = self.closed_triangles * 3;
+        if split > 0 {
+            pass.set_pipeline(&self.culled_pipeline);
+            pass.draw_indexed(0..split, 0, 0..1);
+        }
+        if split < self.index_count {
+            pass.set_pipeline(&self.pipeline);
+            pass.draw_indexed(split..self.index_count, 0, 0..1);
+        }
     }
 
-    /// Records drawing `deformer`'s vertices and copying the image into the readback buffer.
-    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, deformer: &GpuDeformer) {
-        self.encode_draw(encoder, deformer);
+    fn encode_copy(&self, encoder: &mut wgpu::CommandEncoder, slot: usize) {
         let t = &self.targets;
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
@@ -382,7 +439,7 @@ impl FaceRenderer {
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
-                buffer: &t.readback,
+                buffer: &t.readback[slot],
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
                     bytes_per_row: Some(t.padded_row),
@@ -397,36 +454,95 @@ impl FaceRenderer {
         );
     }
 
-    /// Deforms and draws one frame and returns its pixels as tightly packed sRGB RGB bytes (row 0 at the top).
+    /// Deforms and draws one frame and starts copying its pixels out, without waiting: up to
+    /// [`FRAMES_IN_FLIGHT`] frames run while the caller reads earlier ones with [`FaceRenderer::read_frame_rgba`].
+    pub fn submit_frame(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        deformer: &GpuDeformer,
+        points: &[Vec3],
+        rigid: &[hypoface_core::RigidTransform],
+    ) -> Result<(), GpuError> {
+        if self.in_flight.len() >= FRAMES_IN_FLIGHT {
+            return Err(GpuError::Readback(format!(
+                "{FRAMES_IN_FLIGHT} frames in flight: read one before submitting another"
+            )));
+        }
+        deformer.update(queue, points, rigid)?;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+        deformer.encode(&mut encoder);
+        self.encode_draw(&mut encoder, deformer);
+        let slot = self.next_slot;
+        self.encode_copy(&mut encoder, slot);
+        let index = queue.submit([encoder.finish()]);
+        self.in_flight.push_back((slot, index));
+        self.next_slot = (slot + 1) % FRAMES_IN_FLIGHT;
+        Ok(())
+    }
+
+    /// Frames submitted and not read yet.
+    pub fn frames_in_flight(&self) -> usize {
+        self.in_flight.len()
+    }
+
+    /// Waits for the oldest submitted frame and puts its pixels into `out` as tightly packed sRGB RGBA bytes (row 0
+    /// at the top). `Ok(false)` when no frame is in flight.
+    pub fn read_frame_rgba(&mut self, device: &wgpu::Device, out: &mut Vec<u8>) -> Result<bool, GpuError> {
+        let Some((slot, index)) = self.in_flight.pop_front() else {
+            return Ok(false);
+        };
+        let buffer = &self.targets.readback[slot];
+        let slice = buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(index),
+                timeout: None,
+            })
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| GpuError::Readback(e.to_string()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        let (w, h) = self.target.size;
+        let row_bytes = (w * 4) as usize;
+        out.clear();
+        out.reserve(row_bytes * h as usize);
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Readback(e.to_string()))?;
+            for row in view.chunks(self.targets.padded_row as usize).take(h as usize) {
+                out.extend_from_slice(&row[..row_bytes]);
+            }
+        }
+        buffer.unmap();
+        Ok(true)
+    }
+
+    /// Records drawing `deformer`'s vertices and copying the image into the first readback buffer.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, deformer: &GpuDeformer) {
+        self.encode_draw(encoder, deformer);
+        self.encode_copy(encoder, 0);
+    }
+
+    /// Deforms and draws one frame, waits, and returns its pixels as tightly packed sRGB RGB bytes (row 0 at the
+    /// top). Frames still in flight are read (and dropped) first.
     pub fn frame_rgb(
-        &self,
+        &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         deformer: &GpuDeformer,
         points: &[Vec3],
         rigid: &[hypoface_core::RigidTransform],
     ) -> Result<Vec<u8>, GpuError> {
-        deformer.update(queue, points, rigid)?;
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        deformer.encode(&mut encoder);
-        self.encode(&mut encoder, deformer);
-        queue.submit([encoder.finish()]);
-        let t = &self.targets;
-        let slice = t.readback.slice(..);
-        crate::deformer::map_for_reading(device, &slice)?;
-        let (w, h) = self.target.size;
-        let mut out = Vec::with_capacity((w * h * 3) as usize);
-        {
-            let view = slice
-                .get_mapped_range()
-                .map_err(|e| GpuError::Readback(e.to_string()))?;
-            for row in view.chunks(t.padded_row as usize).take(h as usize) {
-                for px in row[..(w * 4) as usize].chunks_exact(4) {
-                    out.extend_from_slice(&px[..3]);
-                }
-            }
-        }
-        t.readback.unmap();
-        Ok(out)
+        let mut rgba = Vec::new();
+        while self.read_frame_rgba(device, &mut rgba)? {}
+        self.submit_frame(device, queue, deformer, points, rigid)?;
+        self.read_frame_rgba(device, &mut rgba)?;
+        Ok(rgba.chunks_exact(4).flat_map(|p| [p[0], p[1], p[2]]).collect())
     }
 }

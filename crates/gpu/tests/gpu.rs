@@ -144,3 +144,91 @@ impl FaceRendererSize {
         hypoface_gpu::FaceRenderer::new(&gpu.device, &[[1.0; 4]], &[[0, 0, 0]], (0, 10)).is_err()
     }
 }
+
+#[test]
+fn culling_the_default_heads_skin_changes_no_pixel() {
+    let Some(gpu) = gpu() else { return };
+    let rig = hypoface_head_gen::HeadRig::default_head().unwrap();
+    let tris = rig.head.mesh.all_triangles();
+    let rings = hypoface_core::VertexRings::from_triangles(rig.head.mesh.positions.len(), &tris).unwrap();
+    let d = GpuDeformer::new(&gpu.device, &rig.binding, &rings, rig.head.net.points.len(), 4).unwrap();
+    let materials = rig.head.materials();
+    let size = (320, 240);
+    let mut two_sided = hypoface_gpu::FaceRenderer::new(&gpu.device, &materials, &tris, size).unwrap();
+    let mut culled = hypoface_gpu::FaceRenderer::new(&gpu.device, &materials, &tris, size).unwrap();
+    let skin = rig.head.skin_triangles();
+    assert!(skin > tris.len() / 2 && skin < tris.len(), "{skin} of {}", tris.len());
+    culled.set_closed_triangles(skin);
+    // Neutral and a wide-open mouth (jaw down, lips apart), from the front, three-quarter, side and behind.
+    let mut open = fap_codec::FapFrame::new();
+    for (fap, v) in [(3u8, 600.0f32), (4, 150.0), (5, -150.0)] {
+        open.set(fap_codec::FapId::new(fap).unwrap(), v).unwrap();
+    }
+    for frame in [fap_codec::FapFrame::new(), open] {
+        let (points, rigid) = rig.pose(&frame).unwrap();
+        for yaw_deg in [0.0, 35.0, 90.0, 180.0] {
+            let cam = hypoface_gpu::RenderCamera {
+                yaw_deg,
+                target: hypoface_core::Vec3::new(0.0, -25.0, 30.0),
+                distance: 620.0,
+                fov_deg: 30.0,
+            };
+            two_sided.set_camera(&gpu.queue, &cam);
+            culled.set_camera(&gpu.queue, &cam);
+            let a = two_sided
+                .frame_rgb(&gpu.device, &gpu.queue, &d, &points, &rigid)
+                .unwrap();
+            let b = culled.frame_rgb(&gpu.device, &gpu.queue, &d, &points, &rigid).unwrap();
+            let differing = a.chunks(3).zip(b.chunks(3)).filter(|(p, q)| p != q).count();
+            // A pixel or two may flip where a skin triangle is seen edge-on.
+            assert!(
+                differing <= 4,
+                "yaw {yaw_deg}: {differing} pixels differ with the skin culled"
+            );
+        }
+    }
+}
+
+#[test]
+fn frames_in_flight_come_back_in_order_and_match_one_at_a_time() {
+    let Some(gpu) = gpu() else { return };
+    let s = scene(4_000, 0).unwrap();
+    let b = s.deformer.binding();
+    let d = GpuDeformer::new(&gpu.device, b, &s.rings, s.points.len(), 1).unwrap();
+    let head = hypoface_core::synthetic_head(&hypoface_core::SyntheticHeadOptions {
+        vertices: 4_000,
+        ..Default::default()
+    });
+    let colors = vec![[0.8f32, 0.55, 0.42, 0.2]; b.records.len()];
+    let mut r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &head.triangles, (96, 72)).unwrap();
+    r.set_camera(
+        &gpu.queue,
+        &hypoface_gpu::RenderCamera {
+            yaw_deg: 20.0,
+            target: hypoface_core::Vec3::ZERO,
+            distance: 600.0,
+            fov_deg: 30.0,
+        },
+    );
+    // Two poses: the neutral points and the same points pushed 30 units sideways.
+    let moved: Vec<_> = s
+        .points
+        .iter()
+        .map(|p| *p + hypoface_core::Vec3::new(30.0, 0.0, 0.0))
+        .collect();
+    let one_a = r.frame_rgb(&gpu.device, &gpu.queue, &d, &s.points, &[]).unwrap();
+    let one_b = r.frame_rgb(&gpu.device, &gpu.queue, &d, &moved, &[]).unwrap();
+    assert_ne!(one_a, one_b, "the poses draw the same picture");
+    r.submit_frame(&gpu.device, &gpu.queue, &d, &s.points, &[]).unwrap();
+    r.submit_frame(&gpu.device, &gpu.queue, &d, &moved, &[]).unwrap();
+    assert_eq!(r.frames_in_flight(), hypoface_gpu::FRAMES_IN_FLIGHT);
+    assert!(r.submit_frame(&gpu.device, &gpu.queue, &d, &s.points, &[]).is_err());
+    let rgb = |rgba: &[u8]| -> Vec<u8> { rgba.chunks(4).flat_map(|p| [p[0], p[1], p[2]]).collect() };
+    let mut px = Vec::new();
+    assert!(r.read_frame_rgba(&gpu.device, &mut px).unwrap());
+    assert_eq!(rgb(&px), one_a);
+    assert!(px.chunks(4).all(|p| p[3] == 255));
+    assert!(r.read_frame_rgba(&gpu.device, &mut px).unwrap());
+    assert_eq!(rgb(&px), one_b);
+    assert!(!r.read_frame_rgba(&gpu.device, &mut px).unwrap());
+}

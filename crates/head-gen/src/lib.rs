@@ -154,6 +154,17 @@ impl Head {
         Ok(out.iter().map(|v| Vec3::from_array(v.normal)).collect())
     }
 
+    /// How many triangles at the start of [`HeadMesh::all_triangles`] belong to the skin, which is wound
+    /// counter-clockwise seen from outside and can be drawn with back faces culled.
+    pub fn skin_triangles(&self) -> usize {
+        self.mesh
+            .submeshes
+            .iter()
+            .take_while(|s| s.name == "skin")
+            .map(|s| s.triangles().len())
+            .sum()
+    }
+
     /// The display material of every vertex: linear RGB colour and, in alpha, gloss (0 matte … 1 wet), as
     /// `hypoface_gpu::FaceRenderer` takes it.
     pub fn materials(&self) -> Vec<[f32; 4]> {

@@ -122,27 +122,39 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
 
     let pole_pos = cast(&sdf, cap_c, Vec3::Y);
     lay.pole = mesh.vertex(pole_pos, [0.5, 0.0], PartLabel::Skin, 0);
+    // Every ray is independent: cast them on all cores, then add the vertices in order (same bytes as a serial run).
+    let hits: Vec<Vec3> = {
+        use rayon::prelude::*;
+        let row_y = &lay.row_y;
+        let eye_row = lay.eye_row;
+        (0..rows * COLUMNS)
+            .into_par_iter()
+            .map(|k| {
+                let (r, i) = (k / COLUMNS, k % COLUMNS);
+                let th = column_angle(i);
+                match row_y[r] {
+                    None => {
+                        let a = std::f32::consts::FRAC_PI_2 * (r + 1) as f32 / CAP_ROWS as f32;
+                        cast(&sdf, cap_c, Vec3::new(a.sin() * th.sin(), a.cos(), a.sin() * th.cos()))
+                    }
+                    Some(y) => {
+                        let first = horizontal(&sdf, y, th);
+                        if eye_band(y) && r != eye_row && first.z > 30.0 {
+                            let dy = lid_push(p, first.x, y, y > 0.0);
+                            if dy != 0.0 { horizontal(&sdf, y + dy, th) } else { first }
+                        } else {
+                            first
+                        }
+                    }
+                }
+            })
+            .collect()
+    };
     for r in 0..rows {
         let mut row = Vec::with_capacity(COLUMNS);
         for i in 0..COLUMNS {
-            let th = column_angle(i);
             let uv = [i as f32 / COLUMNS as f32, (r + 1) as f32 / (rows + 1) as f32];
-            let pos = match lay.row_y[r] {
-                None => {
-                    let a = std::f32::consts::FRAC_PI_2 * (r + 1) as f32 / CAP_ROWS as f32;
-                    cast(&sdf, cap_c, Vec3::new(a.sin() * th.sin(), a.cos(), a.sin() * th.cos()))
-                }
-                Some(y) => {
-                    let first = horizontal(&sdf, y, th);
-                    if eye_band(y) && r != lay.eye_row && first.z > 30.0 {
-                        let dy = lid_push(p, first.x, y, y > 0.0);
-                        if dy != 0.0 { horizontal(&sdf, y + dy, th) } else { first }
-                    } else {
-                        first
-                    }
-                }
-            };
-            row.push(mesh.vertex(pos, uv, PartLabel::Skin, 0));
+            row.push(mesh.vertex(hits[r * COLUMNS + i], uv, PartLabel::Skin, 0));
         }
         lay.grid.push(row);
     }

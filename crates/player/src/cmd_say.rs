@@ -84,7 +84,10 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     let size = parse_size(&a.size)?;
     std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
     let t_start = Instant::now();
+    // The device starts (instance, adapter, device) on another thread while the head is generated and bound.
+    let gpu_thread = (!a.cpu).then(|| std::thread::spawn(hypoface_gpu::HeadlessGpu::new));
     let rig = HeadRig::default_head()?;
+    let head_s = t_start.elapsed().as_secs_f64();
     let settings = SpeakSettings {
         synth: SynthOptions {
             voice: a.voice.clone(),
@@ -110,10 +113,43 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         distance: 620.0,
         ..View::head(15.0, size)
     };
+    let mut points_json = PointsJson {
+        fps: a.fps,
+        frames: Vec::with_capacity(n_frames),
+    };
+    let mut mv = vec![MeshVertex::default(); rig.head.mesh.positions.len()];
+    let mut deformer = hypoface_core::Deformer::new(rig.head.net.clone(), rig.binding.clone());
+    let mut positions = vec![Vec3::ZERO; rig.head.mesh.positions.len()];
+    // The GPU path: deform (compute) and draw on the device, read back only the pixels.
+    let gpu = gpu_thread.and_then(|t| t.join().ok()).and_then(Result::ok);
+    let mut gpu_parts = match &gpu {
+        Some(g) => {
+            let d = hypoface_gpu::GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
+            let mut r = hypoface_gpu::FaceRenderer::new(&g.device, &rig.head.materials(), &tris, size)?;
+            r.set_closed_triangles(rig.head.skin_triangles());
+            r.set_camera(
+                &g.queue,
+                &hypoface_gpu::RenderCamera {
+                    yaw_deg: view.yaw_deg,
+                    target: view.target,
+                    distance: view.distance,
+                    fov_deg: view.fov_deg,
+                },
+            );
+            Some((d, r))
+        }
+        None => None,
+    };
+    let renderer_name = match &gpu {
+        Some(g) => format!("GPU ({})", g.info.name),
+        None => "CPU rasterizer".to_string(),
+    };
+    // The GPU hands back RGBA (no conversion pass); the CPU rasterizer RGB.
+    let pix_fmt = if gpu_parts.is_some() { "rgba" } else { "rgb24" };
     let use_ffmpeg = !a.png && ffmpeg_available();
     let mut ffmpeg = if use_ffmpeg {
         let child = Command::new("ffmpeg")
-            .args(["-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s"])
+            .args(["-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", pix_fmt, "-s"])
             .arg(format!("{}x{}", size.0, size.1))
             .args(["-r", &format!("{}", a.fps), "-i", "-", "-i"])
             .arg(&wav)
@@ -136,49 +172,53 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     } else {
         None
     };
-    let mut points_json = PointsJson {
-        fps: a.fps,
-        frames: Vec::with_capacity(n_frames),
-    };
-    let mut mv = vec![MeshVertex::default(); rig.head.mesh.positions.len()];
-    let mut deformer = hypoface_core::Deformer::new(rig.head.net.clone(), rig.binding.clone());
-    let mut positions = vec![Vec3::ZERO; rig.head.mesh.positions.len()];
-    // The GPU path: deform (compute) and draw on the device, read back only the pixels.
-    let gpu = if a.cpu {
-        None
-    } else {
-        hypoface_gpu::HeadlessGpu::new().ok()
-    };
-    let gpu_parts = match &gpu {
-        Some(g) => {
-            let d = hypoface_gpu::GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
-            let mut r = hypoface_gpu::FaceRenderer::new(&g.device, &rig.head.materials(), &tris, size)?;
-            r.set_camera(
-                &g.queue,
-                &hypoface_gpu::RenderCamera {
-                    yaw_deg: view.yaw_deg,
-                    target: view.target,
-                    distance: view.distance,
-                    fov_deg: view.fov_deg,
-                },
-            );
-            Some((d, r))
-        }
-        None => None,
-    };
-    let renderer_name = match &gpu {
-        Some(g) => format!("GPU ({})", g.info.name),
-        None => "CPU rasterizer".to_string(),
-    };
+    let setup_s = t_start.elapsed().as_secs_f64();
     // A progress bar for renders longer than a second, on a terminal.
     let progress = n_frames as f64 / a.fps > 1.0 && std::io::IsTerminal::is_terminal(&std::io::stderr());
     let (mut render_ms, mut output_ms) = (Vec::with_capacity(n_frames), Vec::with_capacity(n_frames));
     let loop_start = Instant::now();
+    // Writes frame k's pixels (RGBA from the GPU, RGB from the CPU) to ffmpeg or a PNG file.
+    let mut output = |pixels: &[u8], k: usize| -> anyhow::Result<f64> {
+        let t_out = Instant::now();
+        match ffmpeg.as_mut().and_then(|c| c.stdin.as_mut()) {
+            Some(stdin) => stdin.write_all(pixels).context("writing to ffmpeg")?,
+            None => {
+                let path = a.out.join(format!("frame_{k:05}.png"));
+                let saved = if pix_fmt == "rgba" {
+                    image::RgbaImage::from_raw(size.0, size.1, pixels.to_vec()).map(|i| i.save(&path))
+                } else {
+                    image::RgbImage::from_raw(size.0, size.1, pixels.to_vec()).map(|i| i.save(&path))
+                };
+                saved.context("frame size")?.context("writing a frame")?;
+            }
+        }
+        if progress {
+            let done = (k + 1) * 40 / n_frames;
+            eprint!(
+                "\r[{}{}] {}/{} frames",
+                "#".repeat(done),
+                " ".repeat(40 - done),
+                k + 1,
+                n_frames
+            );
+        }
+        Ok(t_out.elapsed().as_secs_f64() * 1e3)
+    };
+    let mut rgba = Vec::new();
+    let mut next_out = 0;
     for (k, frame) in stream.frames.iter().enumerate() {
         let t_frame = Instant::now();
         let (pose_points, rigid) = rig.pose(frame)?;
-        let rgb: Vec<u8> = match (&gpu, &gpu_parts) {
-            (Some(g), Some((d, r))) => r.frame_rgb(&g.device, &g.queue, d, &pose_points, &rigid)?,
+        match (&gpu, &mut gpu_parts) {
+            (Some(g), Some((d, r))) => {
+                // Two frames in flight: the device draws frame k while this thread writes frame k - 1.
+                r.submit_frame(&g.device, &g.queue, d, &pose_points, &rigid)?;
+                if r.frames_in_flight() == hypoface_gpu::FRAMES_IN_FLIGHT {
+                    r.read_frame_rgba(&g.device, &mut rgba)?;
+                    output_ms.push(output(&rgba, next_out)?);
+                    next_out += 1;
+                }
+            }
             _ => {
                 deformer.deform_with_rigid(
                     &pose_points,
@@ -189,9 +229,11 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
                 )?;
                 vertex_normals(&positions, &rings, &mut mv)?;
                 let normals: Vec<Vec3> = mv.iter().map(|v| Vec3::from_array(v.normal)).collect();
-                render(&view, &positions, &normals, &colors, &tris).0.into_raw()
+                let rgb = render(&view, &positions, &normals, &colors, &tris).0.into_raw();
+                output_ms.push(output(&rgb, next_out)?);
+                next_out += 1;
             }
-        };
+        }
         let points = rig
             .feature_points(&pose_points, &rigid)
             .into_iter()
@@ -202,24 +244,11 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
             points,
         });
         render_ms.push(t_frame.elapsed().as_secs_f64() * 1e3);
-        let t_out = Instant::now();
-        match ffmpeg.as_mut().and_then(|c| c.stdin.as_mut()) {
-            Some(stdin) => stdin.write_all(&rgb).context("writing to ffmpeg")?,
-            None => image::RgbImage::from_raw(size.0, size.1, rgb)
-                .context("frame size")?
-                .save(a.out.join(format!("frame_{k:05}.png")))
-                .context("writing a frame")?,
-        }
-        output_ms.push(t_out.elapsed().as_secs_f64() * 1e3);
-        if progress {
-            let done = (k + 1) * 40 / n_frames;
-            eprint!(
-                "\r[{}{}] {}/{} frames",
-                "#".repeat(done),
-                " ".repeat(40 - done),
-                k + 1,
-                n_frames
-            );
+    }
+    if let (Some(g), Some((_, r))) = (&gpu, &mut gpu_parts) {
+        while r.read_frame_rgba(&g.device, &mut rgba)? {
+            output_ms.push(output(&rgba, next_out)?);
+            next_out += 1;
         }
     }
     if progress {
@@ -254,7 +283,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         timeline.duration_ms / 1000.0 / elapsed
     );
     println!(
-        "frames: {frames_s:.2} s for {n_frames} frames ({:.2}x real time); median per frame: pose + deform + draw {rm:.1} ms, output {om:.1} ms",
+        "setup {setup_s:.2} s (head generated and bound in {head_s:.2} s); frames: {frames_s:.2} s for {n_frames} frames ({:.2}x real time); median per frame {rm:.1} ms (pose, deform, draw, feature points, output), of which writing the output {om:.1} ms",
         timeline.duration_ms / 1000.0 / frames_s
     );
     Ok(ExitCode::SUCCESS)

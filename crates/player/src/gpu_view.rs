@@ -46,6 +46,7 @@ impl View {
                 display: true,
             },
         )?;
+        renderer.set_closed_triangles(rig.head.skin_triangles());
         renderer.set_camera(&rs.queue, &camera);
         let view = renderer.display_view().context("display view")?;
         let texture = rs
