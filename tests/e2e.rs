@@ -355,7 +355,16 @@ fn region_diff(a: &image::RgbaImage, b: &image::RgbaImage, r: [f64; 4]) -> f64 {
 }
 
 #[test]
-fn the_window_speaks_under_xvfb() {
+fn the_window_speaks_under_xvfb_on_glow_with_the_head_on_its_own_device() {
+    window_speaks("glow");
+}
+
+#[test]
+fn the_window_speaks_under_xvfb_with_the_head_on_eframes_wgpu_device() {
+    window_speaks("wgpu");
+}
+
+fn window_speaks(renderer: &str) {
     let has_xvfb = Command::new("sh")
         .args(["-c", "command -v xvfb-run && command -v xauth"])
         .output()
@@ -368,7 +377,7 @@ fn the_window_speaks_under_xvfb() {
         eprintln!("skipping: xvfb-run or xauth missing (./run test installs them)");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("hypoface-e2e-window-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-window-{renderer}-{}", std::process::id()));
     let home = dir.join("home");
     std::fs::create_dir_all(&home).unwrap();
     // A null ALSA device (no sound card here): it opens like a sound card but keeps no time.
@@ -377,7 +386,14 @@ fn the_window_speaks_under_xvfb() {
     let out = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1400x900x24"])
         .arg(env!("CARGO_BIN_EXE_hypoface"))
-        .args(["play", "--say", "Bob met Pam by the map.", "--shots"])
+        .args([
+            "play",
+            "--renderer",
+            renderer,
+            "--say",
+            "Bob met Pam by the map.",
+            "--shots",
+        ])
         .arg(&shots)
         .env("HOME", &home)
         .output()
@@ -427,6 +443,13 @@ fn the_window_speaks_under_xvfb() {
     );
     let latency = report["latency_ms"].as_f64().expect("latency measured");
     assert!(latency > 0.0, "{report}");
-    eprintln!("window: mouth diff {d_mouth:.1}, Speak → first moving frame {latency:.1} ms, {report}");
+    let adapter = report["adapter"].as_str().unwrap_or("");
+    let expected = if renderer == "glow" {
+        "own device"
+    } else {
+        "shared with egui"
+    };
+    assert!(adapter.contains(expected), "{adapter}");
+    eprintln!("window ({renderer}): mouth diff {d_mouth:.1}, Speak → first moving frame {latency:.1} ms, {report}");
     std::fs::remove_dir_all(&dir).ok();
 }

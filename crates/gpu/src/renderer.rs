@@ -464,14 +464,37 @@ impl FaceRenderer {
         points: &[Vec3],
         rigid: &[hypoface_core::RigidTransform],
     ) -> Result<(), GpuError> {
+        deformer.update(queue, points, rigid)?;
+        self.submit(device, queue, deformer, true)
+    }
+
+    /// Like [`FaceRenderer::submit_frame`] for a mesh another renderer has just deformed: draws `deformer`'s current
+    /// vertices without running the compute passes again (a second view of the same frame).
+    pub fn submit_view(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        deformer: &GpuDeformer,
+    ) -> Result<(), GpuError> {
+        self.submit(device, queue, deformer, false)
+    }
+
+    fn submit(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        deformer: &GpuDeformer,
+        deform: bool,
+    ) -> Result<(), GpuError> {
         if self.in_flight.len() >= FRAMES_IN_FLIGHT {
             return Err(GpuError::Readback(format!(
                 "{FRAMES_IN_FLIGHT} frames in flight: read one before submitting another"
             )));
         }
-        deformer.update(queue, points, rigid)?;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
-        deformer.encode(&mut encoder);
+        if deform {
+            deformer.encode(&mut encoder);
+        }
         self.encode_draw(&mut encoder, deformer);
         let slot = self.next_slot;
         self.encode_copy(&mut encoder, slot);

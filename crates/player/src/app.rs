@@ -11,15 +11,15 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::Args;
-use eframe::{egui, egui_wgpu};
+use eframe::egui;
 use fap_codec::{FapFrame, FapId};
 use hypoface_core::Vec3;
-use hypoface_gpu::RenderCamera;
+use hypoface_gpu::{HeadlessGpu, RenderCamera};
 use hypoface_head_gen::HeadRig;
 use hypoface_speech::SynthOptions;
 
 use crate::clock::PlaybackClock;
-use crate::gpu_view::{GpuView, front_camera, side_camera};
+use crate::gpu_view::{GpuView, HeadDevice, front_camera, side_camera};
 use crate::performance::{Performance, SpeakSettings};
 
 /// Arguments of `hypoface play`.
@@ -50,6 +50,11 @@ pub struct PlayArgs {
     /// (lavapipe), where 4× costs several times the frame.
     #[arg(long)]
     pub msaa: Option<u32>,
+    /// The window's renderer: `wgpu` (the head on eframe's device), `glow` (egui on OpenGL, the head on a wgpu
+    /// device of its own, pixels copied) or `auto`: wgpu on a GPU, glow where the only adapter is a software
+    /// rasterizer (lavapipe), on which egui's wgpu path costs several times the glow path.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "wgpu", "glow"])]
+    pub renderer: String,
     /// Start with the feature points and the hypothetical-face net drawn over the face.
     #[arg(long)]
     pub overlay: bool,
@@ -65,6 +70,7 @@ impl PlayArgs {
         PlayArgs {
             rate: 175,
             size: "1280x800".into(),
+            renderer: "auto".into(),
             ..Default::default()
         }
     }
@@ -96,7 +102,8 @@ struct Latency {
     ready_ms: Option<f64>,
     /// A frame drawn from the new performance: wait for the next frame to start, so it has been presented.
     drawn: bool,
-    /// Speak → first moving frame presented, ms (the last one measured).
+    /// Speak → first moving frame presented, ms (the last one measured): the first frame whose FAPs differ from the
+    /// face shown before, measured when the frame after it starts (so it has been presented).
     last_ms: Option<f64>,
 }
 
@@ -153,6 +160,8 @@ pub struct PlayerApp {
     script: Option<Script>,
     /// The 3-D viewport's rectangle in the last frame (points).
     viewport: egui::Rect,
+    /// The FAPs of the face drawn last.
+    last_drawn: FapFrame,
 }
 
 fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
@@ -179,11 +188,23 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
          renders to files, `xvfb-run hypoface` opens the window on a virtual display"
     );
     let rig = Arc::new(HeadRig::default_head()?);
+    // The head's own device, for the glow window (and to see what adapter there is, for `auto`).
+    let own = match args.renderer.as_str() {
+        "wgpu" => None,
+        "glow" => Some(HeadlessGpu::new()?),
+        _ => HeadlessGpu::new()
+            .ok()
+            .filter(|g| g.info.device_type == eframe::wgpu::DeviceType::Cpu),
+    };
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size(size)
             .with_title("hypoface"),
-        renderer: eframe::Renderer::Wgpu,
+        renderer: if own.is_some() {
+            eframe::Renderer::Glow
+        } else {
+            eframe::Renderer::Wgpu
+        },
         ..Default::default()
     };
     let args = args.clone();
@@ -192,11 +213,15 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
         "hypoface",
         options,
         Box::new(|cc| {
-            let rs = cc
-                .wgpu_render_state
-                .as_ref()
-                .ok_or("eframe started without a wgpu device")?;
-            match PlayerApp::new(&cc.egui_ctx, rs, rig, &args) {
+            let device = match own {
+                Some(g) => HeadDevice::Own(Box::new(g)),
+                None => HeadDevice::Shared(
+                    cc.wgpu_render_state
+                        .clone()
+                        .ok_or("eframe started without a wgpu device")?,
+                ),
+            };
+            match PlayerApp::new(&cc.egui_ctx, device, rig, &args) {
                 Ok(app) => Ok(Box::new(app) as Box<dyn eframe::App>),
                 Err(e) => {
                     let msg = format!("{e:#}");
@@ -214,13 +239,8 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
 }
 
 impl PlayerApp {
-    fn new(
-        ctx: &egui::Context,
-        rs: &egui_wgpu::RenderState,
-        rig: Arc<HeadRig>,
-        args: &PlayArgs,
-    ) -> anyhow::Result<PlayerApp> {
-        let gpu = GpuView::new(rs, &rig, args.msaa)?;
+    fn new(ctx: &egui::Context, device: HeadDevice, rig: Arc<HeadRig>, args: &PlayArgs) -> anyhow::Result<PlayerApp> {
+        let gpu = GpuView::new(device, ctx, &rig, args.msaa)?;
         let voices = match hypoface_speech::voices() {
             Ok(v) => v
                 .into_iter()
@@ -261,6 +281,7 @@ impl PlayerApp {
             last_frame: Instant::now(),
             script,
             viewport: egui::Rect::NOTHING,
+            last_drawn: FapFrame::new(),
             rig,
             gpu,
         };
@@ -792,7 +813,7 @@ fn widest_mouth_ms(p: &Performance) -> f64 {
 }
 
 impl eframe::App for PlayerApp {
-    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let now = Instant::now();
         self.frame_ms
             .push(now.duration_since(self.last_frame).as_secs_f64() * 1e3);
@@ -824,9 +845,6 @@ impl eframe::App for PlayerApp {
                 self.clock.play();
             }
         }
-        let Some(rs) = frame.wgpu_render_state().cloned() else {
-            return;
-        };
 
         egui::Panel::top("controls").show(ui, |ui| {
             ui.add_space(4.0);
@@ -839,6 +857,7 @@ impl eframe::App for PlayerApp {
             self.timeline(ui);
             ui.add_space(4.0);
         });
+        let mut side_px = self.gpu.side.renderer.size();
         if self.show_side {
             egui::Panel::right("side")
                 .resizable(false)
@@ -847,10 +866,7 @@ impl eframe::App for PlayerApp {
                     ui.label("Side view: lip extrusion (Fig. 11)");
                     let size = egui::vec2(320.0, 320.0);
                     let ppp = ui.ctx().pixels_per_point();
-                    let px = ((size.x * ppp) as u32, (size.y * ppp) as u32);
-                    if let Err(e) = self.gpu.side.resize(&rs, px) {
-                        self.error = Some(format!("{e:#}"));
-                    }
+                    side_px = ((size.x * ppp) as u32, (size.y * ppp) as u32);
                     ui.image(egui::load::SizedTexture::new(self.gpu.side.texture, size));
                     ui.horizontal(|ui| {
                         if ui.button("Front").clicked() {
@@ -889,14 +905,13 @@ impl eframe::App for PlayerApp {
                 viewport = rect;
                 let ppp = ui.ctx().pixels_per_point();
                 let px = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
-                if let Err(e) = self.gpu.main.resize(&rs, px) {
+                if let Err(e) = self.gpu.resize(px, side_px) {
                     self.error = Some(format!("{e:#}"));
                 }
                 let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
                 self.camera_input(&response, ui);
                 let cam = self.gpu.main.camera;
-                self.gpu.main.set_camera(&rs.queue, cam);
-                self.gpu.side.set_camera(&rs.queue, side_camera());
+                self.gpu.set_cameras(cam, side_camera());
                 ui.painter().image(
                     self.gpu.main.texture,
                     rect,
@@ -915,14 +930,20 @@ impl eframe::App for PlayerApp {
                 }
             });
         if let Ok((points, rigid)) = &pose {
-            if let Err(e) = self.gpu.draw(&rs, points, rigid, self.show_side) {
+            if let Err(e) = self.gpu.draw(points, rigid, self.show_side) {
                 self.error = Some(format!("{e:#}"));
             }
-            if self.latency.pressed.is_some() && self.performance.is_some() && self.job.is_none() && t_ms > 0.0 {
+            // Moving: the face drawn now differs from the one drawn before (FAPs of the new performance).
+            if self.latency.pressed.is_some()
+                && self.performance.is_some()
+                && self.job.is_none()
+                && fap_frame != self.last_drawn
+            {
                 self.latency.drawn = true;
             }
         }
         self.viewport = viewport;
+        self.last_drawn = fap_frame;
         // Animate while something plays or is being made; otherwise repaint on input only.
         let waiting_for_speech = self.job.is_some();
         if !waiting_for_speech && (self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some()) {

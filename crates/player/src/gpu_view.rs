@@ -1,11 +1,44 @@
-//! The head on eframe's wgpu device: one GPU deformer and two renderers (the main 3-D viewport and the side view of
-//! the lips), their images registered with egui as native textures.
+//! The head in the window: one GPU deformer and two renderers (the main 3-D viewport and the side view of the lips).
+//! On a GPU they run on eframe's own wgpu device and egui shows their images as native textures, without a copy. On a
+//! software rasterizer (lavapipe) egui's wgpu path costs several times its glow path, so the window runs on glow and
+//! the head on a device of its own, its pixels read back and uploaded every frame.
 
 use anyhow::Context as _;
 use eframe::{egui, egui_wgpu, wgpu};
 use hypoface_core::{RigidTransform, Vec3, VertexRings};
-use hypoface_gpu::{FaceRenderer, GpuDeformer, RenderCamera, RenderTarget};
+use hypoface_gpu::{FaceRenderer, GpuDeformer, HeadlessGpu, RenderCamera, RenderTarget};
 use hypoface_head_gen::HeadRig;
+
+/// The device the head is deformed and drawn on.
+pub enum HeadDevice {
+    /// eframe's wgpu device: egui samples the renderers' textures directly.
+    Shared(egui_wgpu::RenderState),
+    /// A device of the head's own (the window runs on glow): pixels are read back and uploaded.
+    Own(Box<HeadlessGpu>),
+}
+
+impl HeadDevice {
+    fn device(&self) -> &wgpu::Device {
+        match self {
+            HeadDevice::Shared(rs) => &rs.device,
+            HeadDevice::Own(g) => &g.device,
+        }
+    }
+
+    fn queue(&self) -> &wgpu::Queue {
+        match self {
+            HeadDevice::Shared(rs) => &rs.queue,
+            HeadDevice::Own(g) => &g.queue,
+        }
+    }
+
+    fn info(&self) -> wgpu::AdapterInfo {
+        match self {
+            HeadDevice::Shared(rs) => rs.adapter.get_info(),
+            HeadDevice::Own(g) => g.info.clone(),
+        }
+    }
+}
 
 /// A renderer and the egui texture showing its image.
 pub struct View {
@@ -13,12 +46,15 @@ pub struct View {
     pub renderer: FaceRenderer,
     /// Its image in egui.
     pub texture: egui::TextureId,
+    /// The uploaded image, on a device of the head's own.
+    handle: Option<egui::TextureHandle>,
     /// Its camera.
     pub camera: RenderCamera,
 }
 
 /// GPU state of the window.
 pub struct GpuView {
+    device: HeadDevice,
     deformer: GpuDeformer,
     /// The main viewport.
     pub main: View,
@@ -26,63 +62,92 @@ pub struct GpuView {
     pub side: View,
     /// Adapter name and backend.
     pub adapter: String,
+    pixels: Vec<u8>,
 }
 
 impl View {
     fn new(
-        rs: &egui_wgpu::RenderState,
+        device: &HeadDevice,
+        ctx: &egui::Context,
         rig: &HeadRig,
         size: (u32, u32),
         camera: RenderCamera,
         sample_count: u32,
     ) -> anyhow::Result<View> {
+        let shared = matches!(device, HeadDevice::Shared(_));
         let mut renderer = FaceRenderer::with_target(
-            &rs.device,
+            device.device(),
             &rig.head.materials(),
             &rig.head.mesh.all_triangles(),
             RenderTarget {
                 size,
                 sample_count,
-                display: true,
+                display: shared,
             },
         )?;
         renderer.set_closed_triangles(rig.head.skin_triangles());
-        renderer.set_camera(&rs.queue, &camera);
-        let view = renderer.display_view().context("display view")?;
-        let texture = rs
-            .renderer
-            .write()
-            .register_native_texture(&rs.device, view, wgpu::FilterMode::Linear);
+        renderer.set_camera(device.queue(), &camera);
+        let (texture, handle) = match device {
+            HeadDevice::Shared(rs) => {
+                let view = renderer.display_view().context("display view")?;
+                let id = rs
+                    .renderer
+                    .write()
+                    .register_native_texture(&rs.device, view, wgpu::FilterMode::Nearest);
+                (id, None)
+            }
+            HeadDevice::Own(_) => {
+                let image = egui::ColorImage::filled([size.0 as usize, size.1 as usize], egui::Color32::BLACK);
+                let h = ctx.load_texture("head", image, egui::TextureOptions::NEAREST);
+                (h.id(), Some(h))
+            }
+        };
         Ok(View {
             renderer,
             texture,
+            handle,
             camera,
         })
     }
 
-    /// Resizes the image (physical pixels) and re-registers it with egui.
-    pub fn resize(&mut self, rs: &egui_wgpu::RenderState, size: (u32, u32)) -> anyhow::Result<()> {
+    /// Resizes the image (physical pixels); on the shared device it is registered with egui again.
+    pub fn resize(&mut self, device: &HeadDevice, size: (u32, u32)) -> anyhow::Result<()> {
         let size = (size.0.clamp(16, 4096), size.1.clamp(16, 4096));
         if size == self.renderer.size() {
             return Ok(());
         }
-        self.renderer.resize(&rs.device, &rs.queue, size)?;
-        let view = self.renderer.display_view().context("display view")?;
-        rs.renderer.write().update_egui_texture_from_wgpu_texture(
-            &rs.device,
-            view,
-            wgpu::FilterMode::Linear,
-            self.texture,
-        );
+        self.renderer.resize(device.device(), device.queue(), size)?;
+        if let HeadDevice::Shared(rs) = device {
+            let view = self.renderer.display_view().context("display view")?;
+            rs.renderer.write().update_egui_texture_from_wgpu_texture(
+                &rs.device,
+                view,
+                wgpu::FilterMode::Nearest,
+                self.texture,
+            );
+        }
         Ok(())
     }
 
     /// Sets the camera.
-    pub fn set_camera(&mut self, queue: &wgpu::Queue, camera: RenderCamera) {
+    pub fn set_camera(&mut self, device: &HeadDevice, camera: RenderCamera) {
         if camera != self.camera {
             self.camera = camera;
-            self.renderer.set_camera(queue, &camera);
+            self.renderer.set_camera(device.queue(), &camera);
         }
+    }
+
+    /// Reads the frame drawn last and shows it (own device only).
+    fn upload(&mut self, device: &HeadDevice, pixels: &mut Vec<u8>) -> anyhow::Result<()> {
+        if let Some(h) = &mut self.handle
+            && self.renderer.read_frame_rgba(device.device(), pixels)?
+        {
+            let (w, hgt) = self.renderer.size();
+            // The renderer writes alpha 1 everywhere, so its RGBA is already premultiplied.
+            let image = egui::ColorImage::from_rgba_premultiplied([w as usize, hgt as usize], pixels);
+            h.set(image, egui::TextureOptions::NEAREST);
+        }
+        Ok(())
     }
 
     /// Projects a model-space point into this view's image of `rect` (points): `None` behind the camera.
@@ -128,44 +193,70 @@ pub fn side_camera() -> RenderCamera {
 }
 
 impl GpuView {
-    /// Uploads the rig to eframe's device.
-    /// `msaa`: the multisample count (1 or 4); `None` picks 4 on a GPU and 1 on a software rasterizer.
-    pub fn new(rs: &egui_wgpu::RenderState, rig: &HeadRig, msaa: Option<u32>) -> anyhow::Result<GpuView> {
+    /// Uploads the rig to `device`. `msaa`: the multisample count (1 or 4); `None` picks 4 on a GPU and 1 on a
+    /// software rasterizer.
+    pub fn new(device: HeadDevice, ctx: &egui::Context, rig: &HeadRig, msaa: Option<u32>) -> anyhow::Result<GpuView> {
         let tris = rig.head.mesh.all_triangles();
         let rings = VertexRings::from_triangles(rig.head.mesh.positions.len(), &tris)?;
-        let deformer = GpuDeformer::new(&rs.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
-        let info = rs.adapter.get_info();
+        let deformer = GpuDeformer::new(device.device(), &rig.binding, &rings, rig.head.net.points.len(), 4)?;
+        let info = device.info();
         let msaa = msaa.unwrap_or(if info.device_type == wgpu::DeviceType::Cpu {
             1
         } else {
             4
         });
+        let path = match device {
+            HeadDevice::Shared(_) => "shared with egui",
+            HeadDevice::Own(_) => "own device, egui on glow",
+        };
         Ok(GpuView {
+            main: View::new(&device, ctx, rig, (960, 720), front_camera(), msaa)?,
+            side: View::new(&device, ctx, rig, (320, 320), side_camera(), msaa)?,
+            adapter: format!("{} ({:?}, MSAA {msaa}x, {path})", info.name, info.backend),
             deformer,
-            main: View::new(rs, rig, (960, 720), front_camera(), msaa)?,
-            side: View::new(rs, rig, (320, 320), side_camera(), msaa)?,
-            adapter: format!("{} ({:?}, MSAA {msaa}x)", info.name, info.backend),
+            device,
+            pixels: Vec::new(),
         })
     }
 
-    /// Deforms the head on the GPU and draws both views (the side one when `side`), before egui paints this frame.
-    pub fn draw(
-        &self,
-        rs: &egui_wgpu::RenderState,
-        points: &[Vec3],
-        rigid: &[RigidTransform],
-        side: bool,
-    ) -> anyhow::Result<()> {
-        self.deformer.update(&rs.queue, points, rigid)?;
-        let mut encoder = rs
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("head") });
-        self.deformer.encode(&mut encoder);
-        self.main.renderer.encode_draw(&mut encoder, &self.deformer);
-        if side {
-            self.side.renderer.encode_draw(&mut encoder, &self.deformer);
+    /// Resizes the main view and the side view (physical pixels).
+    pub fn resize(&mut self, main: (u32, u32), side: (u32, u32)) -> anyhow::Result<()> {
+        self.main.resize(&self.device, main)?;
+        self.side.resize(&self.device, side)
+    }
+
+    /// Sets both cameras.
+    pub fn set_cameras(&mut self, main: RenderCamera, side: RenderCamera) {
+        self.main.set_camera(&self.device, main);
+        self.side.set_camera(&self.device, side);
+    }
+
+    /// Deforms the head on the GPU and draws both views (the side one when `side`) before egui paints this frame.
+    pub fn draw(&mut self, points: &[Vec3], rigid: &[RigidTransform], side: bool) -> anyhow::Result<()> {
+        match &self.device {
+            HeadDevice::Shared(rs) => {
+                self.deformer.update(&rs.queue, points, rigid)?;
+                let mut encoder = rs
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("head") });
+                self.deformer.encode(&mut encoder);
+                self.main.renderer.encode_draw(&mut encoder, &self.deformer);
+                if side {
+                    self.side.renderer.encode_draw(&mut encoder, &self.deformer);
+                }
+                rs.queue.submit([encoder.finish()]);
+            }
+            HeadDevice::Own(g) => {
+                self.main
+                    .renderer
+                    .submit_frame(&g.device, &g.queue, &self.deformer, points, rigid)?;
+                if side {
+                    self.side.renderer.submit_view(&g.device, &g.queue, &self.deformer)?;
+                }
+                self.main.upload(&self.device, &mut self.pixels)?;
+                self.side.upload(&self.device, &mut self.pixels)?;
+            }
         }
-        rs.queue.submit([encoder.finish()]);
         Ok(())
     }
 }
