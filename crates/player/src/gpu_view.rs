@@ -66,26 +66,46 @@ pub struct GpuView {
 }
 
 impl View {
+    /// `within`: draw only the triangles whose neutral corners all lie inside this box (min, max), for a view that
+    /// frames part of the head; `None` draws everything.
     fn new(
         device: &HeadDevice,
         ctx: &egui::Context,
         rig: &HeadRig,
+        within: Option<(Vec3, Vec3)>,
         size: (u32, u32),
         camera: RenderCamera,
         sample_count: u32,
     ) -> anyhow::Result<View> {
         let shared = matches!(device, HeadDevice::Shared(_));
+        // The skin first (drawn with back faces culled), then the rest, as in the full mesh.
+        let all = rig.head.mesh.all_triangles();
+        let skin = rig.head.skin_triangles();
+        let p = &rig.head.mesh.positions;
+        let keep = |t: &[u32; 3]| match within {
+            None => true,
+            Some((lo, hi)) => t.iter().all(|&v| {
+                let q = p[v as usize];
+                q.cmpge(lo).all() && q.cmple(hi).all()
+            }),
+        };
+        let skin_tris: Vec<[u32; 3]> = all[..skin].iter().filter(|t| keep(t)).copied().collect();
+        let closed = skin_tris.len();
+        let tris: Vec<[u32; 3]> = skin_tris
+            .into_iter()
+            .chain(all[skin..].iter().filter(|t| keep(t)).copied())
+            .collect();
         let mut renderer = FaceRenderer::with_target(
             device.device(),
             &rig.head.materials(),
-            &rig.head.mesh.all_triangles(),
+            &tris,
             RenderTarget {
                 size,
                 sample_count,
                 display: shared,
             },
         )?;
-        renderer.set_closed_triangles(rig.head.skin_triangles());
+        renderer.set_closed_triangles(closed);
         renderer.set_camera(device.queue(), &camera);
         let (texture, handle) = match device {
             HeadDevice::Shared(rs) => {
@@ -210,8 +230,18 @@ impl GpuView {
             HeadDevice::Own(_) => "own device, egui on glow",
         };
         Ok(GpuView {
-            main: View::new(&device, ctx, rig, (960, 720), front_camera(), msaa)?,
-            side: View::new(&device, ctx, rig, (320, 320), side_camera(), msaa)?,
+            main: View::new(&device, ctx, rig, None, (960, 720), front_camera(), msaa)?,
+            // The side view frames nose to chin: it draws the front of the lower face (with room for the jaw to
+            // open and the lips to push out), a fraction of the head's triangles.
+            side: View::new(
+                &device,
+                ctx,
+                rig,
+                Some((Vec3::new(-90.0, -170.0, -20.0), Vec3::new(90.0, 10.0, 200.0))),
+                (320, 320),
+                side_camera(),
+                msaa,
+            )?,
             adapter: format!("{} ({:?}, MSAA {msaa}x, {path})", info.name, info.backend),
             deformer,
             device,
