@@ -154,7 +154,10 @@ impl GpuDeformer {
         let vertices = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("hypoface vertices"),
             size: n as u64 * 24,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_SRC,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::VERTEX
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
 
@@ -393,6 +396,21 @@ impl GpuDeformer {
             *slot = *m;
         }
         queue.write_buffer(&self.rigid, 0, bytemuck::cast_slice(&r));
+        Ok(())
+    }
+
+    /// Writes vertices deformed elsewhere (the CPU twins `deform_vertices` and `vertex_normals`) into
+    /// [`GpuDeformer::vertex_buffer`], for devices where the CPU is the faster deformer (a software rasterizer);
+    /// renderers then draw them as if the kernels had run.
+    pub fn upload_vertices(&self, queue: &wgpu::Queue, vertices: &[MeshVertex]) -> Result<(), GpuError> {
+        if vertices.len() != self.vertex_count {
+            return Err(hypoface_core::CoreError::OutputSize {
+                expected: self.vertex_count,
+                found: vertices.len(),
+            }
+            .into());
+        }
+        queue.write_buffer(&self.vertices, 0, bytemuck::cast_slice(vertices));
         Ok(())
     }
 

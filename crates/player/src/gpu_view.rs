@@ -5,7 +5,7 @@
 
 use anyhow::Context as _;
 use eframe::{egui, egui_wgpu, wgpu};
-use hypoface_core::{RigidTransform, Vec3, VertexRings};
+use hypoface_core::{DeformForm, Deformer, MeshVertex, RigidTransform, Vec3, VertexRings, vertex_normals};
 use hypoface_gpu::{FaceRenderer, GpuDeformer, HeadlessGpu, RenderCamera, RenderTarget};
 use hypoface_head_gen::HeadRig;
 
@@ -52,10 +52,21 @@ pub struct View {
     pub camera: RenderCamera,
 }
 
+/// The CPU twins deforming for a software rasterizer, and their buffers.
+struct CpuDeform {
+    deformer: Deformer,
+    rings: VertexRings,
+    positions: Vec<Vec3>,
+    vertices: Vec<MeshVertex>,
+}
+
 /// GPU state of the window.
 pub struct GpuView {
     device: HeadDevice,
     deformer: GpuDeformer,
+    /// On a device of the head's own that is a software rasterizer: the CPU twins deform (the WGSL kernels take
+    /// several times as long there), the device only draws.
+    cpu: Option<CpuDeform>,
     /// The main viewport.
     pub main: View,
     /// The side view of the mouth (the paper's Fig. 11).
@@ -225,9 +236,17 @@ impl GpuView {
         } else {
             4
         });
-        let path = match device {
-            HeadDevice::Shared(_) => "shared with egui",
-            HeadDevice::Own(_) => "own device, egui on glow",
+        let software = info.device_type == wgpu::DeviceType::Cpu;
+        let cpu = (matches!(device, HeadDevice::Own(_)) && software).then(|| CpuDeform {
+            deformer: Deformer::new(rig.head.net.clone(), rig.binding.clone()),
+            positions: vec![Vec3::ZERO; rig.head.mesh.positions.len()],
+            vertices: vec![MeshVertex::default(); rig.head.mesh.positions.len()],
+            rings: rings.clone(),
+        });
+        let path = match (&device, &cpu) {
+            (HeadDevice::Shared(_), _) => "shared with egui",
+            (HeadDevice::Own(_), None) => "own device, egui on glow",
+            (HeadDevice::Own(_), Some(_)) => "own device, CPU deform, egui on glow",
         };
         Ok(GpuView {
             main: View::new(&device, ctx, rig, None, (960, 720), front_camera(), msaa)?,
@@ -244,6 +263,7 @@ impl GpuView {
             )?,
             adapter: format!("{} ({:?}, MSAA {msaa}x, {path})", info.name, info.backend),
             deformer,
+            cpu,
             device,
             pixels: Vec::new(),
         })
@@ -277,9 +297,19 @@ impl GpuView {
                 rs.queue.submit([encoder.finish()]);
             }
             HeadDevice::Own(g) => {
-                self.main
-                    .renderer
-                    .submit_frame(&g.device, &g.queue, &self.deformer, points, rigid)?;
+                match &mut self.cpu {
+                    Some(c) => {
+                        c.deformer
+                            .deform_with_rigid(points, rigid, DeformForm::Linear, true, &mut c.positions)?;
+                        vertex_normals(&c.positions, &c.rings, &mut c.vertices)?;
+                        self.deformer.upload_vertices(&g.queue, &c.vertices)?;
+                        self.main.renderer.submit_view(&g.device, &g.queue, &self.deformer)?;
+                    }
+                    None => self
+                        .main
+                        .renderer
+                        .submit_frame(&g.device, &g.queue, &self.deformer, points, rigid)?,
+                }
                 if side {
                     self.side.renderer.submit_view(&g.device, &g.queue, &self.deformer)?;
                 }
