@@ -232,3 +232,19 @@ fn frames_in_flight_come_back_in_order_and_match_one_at_a_time() {
     assert_eq!(rgb(&px), one_b);
     assert!(!r.read_frame_rgba(&gpu.device, &mut px).unwrap());
 }
+
+#[test]
+fn vertices_deformed_on_the_cpu_upload_into_the_vertex_buffer() {
+    let Some(gpu) = gpu() else { return };
+    let s = scene(3_000, 0).unwrap();
+    let b = s.deformer.binding();
+    let d = GpuDeformer::new(&gpu.device, b, &s.rings, s.points.len(), 0).unwrap();
+    let mut cpu = vec![hypoface_core::MeshVertex::default(); b.records.len()];
+    for (k, v) in cpu.iter_mut().enumerate() {
+        v.position = [k as f32, 1.0, -2.5];
+        v.normal = [0.0, 0.0, 1.0];
+    }
+    d.upload_vertices(&gpu.queue, &cpu).unwrap();
+    assert_eq!(d.read_vertices(&gpu.device, &gpu.queue).unwrap(), cpu);
+    assert!(d.upload_vertices(&gpu.queue, &cpu[1..]).is_err());
+}
