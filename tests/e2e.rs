@@ -364,17 +364,72 @@ fn the_window_speaks_under_xvfb_with_the_head_on_eframes_wgpu_device() {
     window_speaks("wgpu");
 }
 
-fn window_speaks(renderer: &str) {
-    let has_xvfb = Command::new("sh")
+#[test]
+fn the_window_plays_a_fap_file_with_its_wav_under_xvfb() {
+    if !has_xvfb() {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-window-fap-{}", std::process::id()));
+    let said = dir.join("said");
+    let (code, _, err) = hypoface(&[
+        "say",
+        "Bob met Pam by the map.",
+        "--out",
+        said.to_str().unwrap(),
+        "--size",
+        "64x36",
+        "--png",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let shots = dir.join("shots");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24"])
+        .arg(env!("CARGO_BIN_EXE_hypoface"))
+        .args(["play", "--mute", "--fap"])
+        .arg(said.join("speech.fap"))
+        .arg("--shots")
+        .arg(&shots)
+        .output()
+        .expect("runs xvfb-run");
+    assert!(
+        out.status.success(),
+        "the window failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shots.join("report.json")).expect("report.json")).unwrap();
+    // The WAV beside the .fap came with it; the FAP stream and the audio agree within a frame.
+    let wav = hound::WavReader::open(said.join("speech.wav")).unwrap();
+    let audio_ms = wav.duration() as f64 * 1000.0 / wav.spec().sample_rate as f64;
+    assert!((report["audio_ms"].as_f64().expect("the .wav was loaded") - audio_ms).abs() < 1e-6);
+    let duration = report["duration_ms"].as_f64().unwrap();
+    assert!((duration - audio_ms).abs() <= 1000.0 / 30.0, "{duration} vs {audio_ms}");
+    let first = image::open(shots.join("neutral.png")).unwrap().to_rgba8();
+    let open = image::open(shots.join("speech.png")).unwrap().to_rgba8();
+    let mouth = report["mouth_px"].as_array().unwrap();
+    let r = [0, 1, 2, 3].map(|i| mouth[i].as_f64().unwrap());
+    let d = region_diff(&first, &open, r);
+    assert!(d > 6.0, "mouth region barely changed while the .fap played: {d:.2}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn has_xvfb() -> bool {
+    let ok = Command::new("sh")
         .args(["-c", "command -v xvfb-run && command -v xauth"])
         .output()
         .is_ok_and(|o| o.status.success());
-    if !has_xvfb {
+    if !ok {
         assert!(
             std::env::var("CI").as_deref() != Ok("true"),
             "CI=true and no xvfb-run/xauth: the window test cannot run"
         );
         eprintln!("skipping: xvfb-run or xauth missing (./run test installs them)");
+    }
+    ok
+}
+
+fn window_speaks(renderer: &str) {
+    if !has_xvfb() {
         return;
     }
     let dir = std::env::temp_dir().join(format!("hypoface-e2e-window-{renderer}-{}", std::process::id()));

@@ -58,8 +58,8 @@ pub struct PlayArgs {
     /// Start with the feature points and the hypothetical-face net drawn over the face.
     #[arg(long)]
     pub overlay: bool,
-    /// Scripted session for tests: screenshot the neutral face, speak `--say` (or a default sentence), screenshot
-    /// the widest-open mouth, write `DIR/report.json`, close.
+    /// Scripted session for tests: screenshot the neutral face, speak `--say` (or a default sentence; or play the
+    /// `--fap` file), screenshot the widest-open mouth, write `DIR/report.json`, close.
     #[arg(long)]
     pub shots: Option<PathBuf>,
 }
@@ -287,6 +287,14 @@ impl PlayerApp {
         };
         if let Some(f) = &args.fap {
             app.open_fap(f.clone(), args.wav.clone());
+            if let Some(e) = &app.error {
+                anyhow::bail!("{e}");
+            }
+            if app.script.is_some() {
+                // The scripted session shoots the first frame, then plays.
+                app.clock.pause();
+                app.clock.seek(0.0);
+            }
         } else if args.say.is_some() && app.script.is_none() {
             app.speak();
         }
@@ -715,7 +723,13 @@ impl PlayerApp {
             Shot::Neutral => {
                 if have(1) {
                     script.state = Shot::Speaking { target_ms: f64::NAN };
-                    self.speak();
+                    if self.performance.is_some() {
+                        // A file opened with --fap: play it from the start.
+                        self.seek(0.0);
+                        self.clock.play();
+                    } else {
+                        self.speak();
+                    }
                 }
             }
             Shot::Speaking { target_ms } => {
@@ -787,6 +801,9 @@ impl PlayerApp {
             "silent_reason": self.clock.silent_reason(),
             "adapter": self.gpu.adapter,
             "duration_ms": self.performance.as_ref().map(|p| p.duration_ms()),
+            "audio_ms": self.performance.as_ref().filter(|p| p.sample_rate > 0).map(|p| {
+                p.samples.len() as f64 * 1000.0 / p.sample_rate as f64
+            }),
         });
         let path = s.dir.join("report.json");
         std::fs::write(&path, serde_json::to_string_pretty(&report)?).with_context(|| path.display().to_string())?;
