@@ -58,6 +58,9 @@ struct CpuDeform {
     rings: VertexRings,
     positions: Vec<Vec3>,
     vertices: Vec<MeshVertex>,
+    /// A second software device for the side view, so that both views rasterize at once (a software rasterizer
+    /// processes one device's vertices on one thread).
+    side: Option<(HeadDevice, GpuDeformer)>,
 }
 
 /// GPU state of the window.
@@ -237,15 +240,26 @@ impl GpuView {
             4
         });
         let software = info.device_type == wgpu::DeviceType::Cpu;
-        let cpu = (matches!(device, HeadDevice::Own(_)) && software).then(|| CpuDeform {
-            deformer: Deformer::new(rig.head.net.clone(), rig.binding.clone()),
-            positions: vec![Vec3::ZERO; rig.head.mesh.positions.len()],
-            vertices: vec![MeshVertex::default(); rig.head.mesh.positions.len()],
-            rings: rings.clone(),
+        let cpu = (matches!(device, HeadDevice::Own(_)) && software).then(|| {
+            let side = HeadlessGpu::new().ok().and_then(|g| {
+                let d = GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4).ok()?;
+                Some((HeadDevice::Own(Box::new(g)), d))
+            });
+            CpuDeform {
+                deformer: Deformer::new(rig.head.net.clone(), rig.binding.clone()),
+                positions: vec![Vec3::ZERO; rig.head.mesh.positions.len()],
+                vertices: vec![MeshVertex::default(); rig.head.mesh.positions.len()],
+                rings: rings.clone(),
+                side,
+            }
         });
+        let side_device = cpu.as_ref().and_then(|c| c.side.as_ref()).map_or(&device, |s| &s.0);
         let path = match (&device, &cpu) {
             (HeadDevice::Shared(_), _) => "shared with egui",
             (HeadDevice::Own(_), None) => "own device, egui on glow",
+            (HeadDevice::Own(_), Some(c)) if c.side.is_some() => {
+                "own devices for the main and side views, CPU deform, egui on glow"
+            }
             (HeadDevice::Own(_), Some(_)) => "own device, CPU deform, egui on glow",
         };
         Ok(GpuView {
@@ -253,7 +267,7 @@ impl GpuView {
             // The side view frames nose to chin: it draws the front of the lower face (with room for the jaw to
             // open and the lips to push out), a fraction of the head's triangles.
             side: View::new(
-                &device,
+                side_device,
                 ctx,
                 rig,
                 Some((Vec3::new(-90.0, -170.0, -20.0), Vec3::new(90.0, 10.0, 200.0))),
@@ -272,13 +286,23 @@ impl GpuView {
     /// Resizes the main view and the side view (physical pixels).
     pub fn resize(&mut self, main: (u32, u32), side: (u32, u32)) -> anyhow::Result<()> {
         self.main.resize(&self.device, main)?;
-        self.side.resize(&self.device, side)
+        let dev = self
+            .cpu
+            .as_ref()
+            .and_then(|c| c.side.as_ref())
+            .map_or(&self.device, |s| &s.0);
+        self.side.resize(dev, side)
     }
 
     /// Sets both cameras.
     pub fn set_cameras(&mut self, main: RenderCamera, side: RenderCamera) {
         self.main.set_camera(&self.device, main);
-        self.side.set_camera(&self.device, side);
+        let dev = self
+            .cpu
+            .as_ref()
+            .and_then(|c| c.side.as_ref())
+            .map_or(&self.device, |s| &s.0);
+        self.side.set_camera(dev, side);
     }
 
     /// Deforms the head on the GPU and draws both views (the side one when `side`) before egui paints this frame.
@@ -310,11 +334,19 @@ impl GpuView {
                         .renderer
                         .submit_frame(&g.device, &g.queue, &self.deformer, points, rigid)?,
                 }
+                let side_gpu = self.cpu.as_ref().and_then(|c| c.side.as_ref());
                 if side {
-                    self.side.renderer.submit_view(&g.device, &g.queue, &self.deformer)?;
+                    match (side_gpu, &self.cpu) {
+                        (Some((sd, sdef)), Some(c)) => {
+                            sdef.upload_vertices(sd.queue(), &c.vertices)?;
+                            self.side.renderer.submit_view(sd.device(), sd.queue(), sdef)?;
+                        }
+                        _ => self.side.renderer.submit_view(&g.device, &g.queue, &self.deformer)?,
+                    }
                 }
                 self.main.upload(&self.device, &mut self.pixels)?;
-                self.side.upload(&self.device, &mut self.pixels)?;
+                let dev = side_gpu.map_or(&self.device, |s| &s.0);
+                self.side.upload(dev, &mut self.pixels)?;
             }
         }
         Ok(())
