@@ -473,7 +473,7 @@ impl GpuDeformer {
         encoder.copy_buffer_to_buffer(&self.vertices, 0, &staging, 0, size);
         queue.submit([encoder.finish()]);
         let slice = staging.slice(..);
-        map_for_reading(device, &slice)?;
+        map_for_reading(device, &slice, None)?;
         let out = {
             let view = slice
                 .get_mapped_range()
@@ -486,13 +486,21 @@ impl GpuDeformer {
 }
 
 /// Maps `slice` for reading and waits until it is mapped.
-pub(crate) fn map_for_reading(device: &wgpu::Device, slice: &wgpu::BufferSlice<'_>) -> Result<(), GpuError> {
+/// Maps `slice` for reading, waiting for `submission` (or for all work submitted so far).
+pub(crate) fn map_for_reading(
+    device: &wgpu::Device,
+    slice: &wgpu::BufferSlice<'_>,
+    submission: Option<wgpu::SubmissionIndex>,
+) -> Result<(), GpuError> {
     let (tx, rx) = std::sync::mpsc::channel();
     slice.map_async(wgpu::MapMode::Read, move |r| {
         let _ = tx.send(r);
     });
     device
-        .poll(wgpu::PollType::wait_indefinitely())
+        .poll(wgpu::PollType::Wait {
+            submission_index: submission,
+            timeout: None,
+        })
         .map_err(|e| GpuError::Readback(e.to_string()))?;
     rx.recv()
         .map_err(|e| GpuError::Readback(e.to_string()))?

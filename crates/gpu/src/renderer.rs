@@ -151,7 +151,7 @@ fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuE
         view_formats: &[],
     });
     let padded_row = (w * 4).div_ceil(256) * 256;
-    let readback = [0, 1].map(|_| {
+    let readback = std::array::from_fn(|_| {
         device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("pixels"),
             size: padded_row as u64 * h as u64,
@@ -517,19 +517,7 @@ impl FaceRenderer {
         };
         let buffer = &self.targets.readback[slot];
         let slice = buffer.slice(..);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: None,
-            })
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
-        rx.recv()
-            .map_err(|e| GpuError::Readback(e.to_string()))?
-            .map_err(|e| GpuError::Readback(e.to_string()))?;
+        crate::deformer::map_for_reading(device, &slice, Some(index))?;
         let (w, h) = self.target.size;
         let row_bytes = (w * 4) as usize;
         out.clear();

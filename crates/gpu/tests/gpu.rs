@@ -77,19 +77,36 @@ fn bad_updates_are_typed_errors() {
     assert!(GpuDeformer::new(&gpu.device, s.deformer.binding(), &wrong_rings, s.points.len(), 1).is_err());
 }
 
-#[test]
-fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
-    let Some(gpu) = gpu() else { return };
+/// The synthetic head's triangles (the scene's grid, without its teeth arch).
+fn synthetic_triangles() -> hypoface_core::SyntheticHead {
+    hypoface_core::synthetic_head(&hypoface_core::SyntheticHeadOptions {
+        vertices: 4_000,
+        ..Default::default()
+    })
+}
+
+/// The 4 000-vertex synthetic scene, its GPU deformer, and a renderer of `size` drawing its head in one skin colour
+/// with gloss `gloss`.
+fn synthetic_renderer(
+    gpu: &HeadlessGpu,
+    gloss: f32,
+    size: (u32, u32),
+) -> (hypoface_gpu::Scene, GpuDeformer, hypoface_gpu::FaceRenderer) {
     let s = scene(4_000, 0).unwrap();
     let b = s.deformer.binding();
     let d = GpuDeformer::new(&gpu.device, b, &s.rings, s.points.len(), 1).unwrap();
-    // The synthetic head's grid triangles, from its rings' pairs: rebuild them from the scene's mesh.
-    let head = hypoface_core::synthetic_head(&hypoface_core::SyntheticHeadOptions {
-        vertices: 4_000,
-        ..Default::default()
-    });
+    let colors = vec![[0.8f32, 0.55, 0.42, gloss]; b.records.len()];
+    let r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &synthetic_triangles().triangles, size).unwrap();
+    (s, d, r)
+}
+
+#[test]
+fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
+    let Some(gpu) = gpu() else { return };
+    let (s, d, mut r) = synthetic_renderer(&gpu, 1.0, (160, 120));
+    let b = s.deformer.binding();
+    let head = synthetic_triangles();
     let colors = vec![[0.8f32, 0.55, 0.42, 1.0]; b.records.len()];
-    let mut r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &head.triangles, (160, 120)).unwrap();
     let cam = hypoface_gpu::RenderCamera {
         yaw_deg: 0.0,
         target: hypoface_core::Vec3::new(0.0, 0.0, 0.0),
@@ -192,15 +209,7 @@ fn culling_the_default_heads_skin_changes_no_pixel() {
 #[test]
 fn frames_in_flight_come_back_in_order_and_match_one_at_a_time() {
     let Some(gpu) = gpu() else { return };
-    let s = scene(4_000, 0).unwrap();
-    let b = s.deformer.binding();
-    let d = GpuDeformer::new(&gpu.device, b, &s.rings, s.points.len(), 1).unwrap();
-    let head = hypoface_core::synthetic_head(&hypoface_core::SyntheticHeadOptions {
-        vertices: 4_000,
-        ..Default::default()
-    });
-    let colors = vec![[0.8f32, 0.55, 0.42, 0.2]; b.records.len()];
-    let mut r = hypoface_gpu::FaceRenderer::new(&gpu.device, &colors, &head.triangles, (96, 72)).unwrap();
+    let (s, d, mut r) = synthetic_renderer(&gpu, 0.2, (96, 72));
     r.set_camera(
         &gpu.queue,
         &hypoface_gpu::RenderCamera {

@@ -199,14 +199,7 @@ pub fn render_views(
                 for side in 0..4 {
                     let pts: Vec<Option<(f32, f32)>> = (0..=24)
                         .map(|k| {
-                            let t = k as f32 / 24.0;
-                            let (u, v) = match side {
-                                0 => (t, 0.0),
-                                1 => (0.0, t),
-                                2 => (t, 1.0),
-                                _ => (1.0, t),
-                            };
-                            let p = frame.eval(&head.net, patch, u, v);
+                            let p = frame.side_point(&head.net, patch, side, k as f32 / 24.0);
                             // Lift the curve a hair off the skin so the depth test keeps it.
                             visible(p + (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero() * 0.8)
                         })

@@ -530,6 +530,13 @@ impl<T: Lin> SurfaceFrame<T> {
         p0 * h[0] + p1 * h[1] + t0 * h[2] + t1 * h[3]
     }
 
+    /// The point at `t` ∈ [0, 1] along side `side` of patch `patch` (0: v = 0, 1: u = 0, 2: v = 1, 3: u = 1; `t` runs
+    /// along u or v): the boundary curve itself, as [`SurfaceFrame::eval`] returns it on the border.
+    #[inline]
+    pub fn side_point(&self, net: &FaceNet, patch: usize, side: usize, t: f32) -> T {
+        self.curve_point(net.patches[patch].sides[side % 4], t)
+    }
+
     /// H(u, v) on patch `patch` (eq. 1). On the patch's border it returns the boundary curve itself, bit for bit,
     /// so two patches that share a curve agree exactly along it.
     #[inline]

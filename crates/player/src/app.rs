@@ -601,14 +601,7 @@ impl PlayerApp {
                 for side in 0..4 {
                     let mut run: Vec<egui::Pos2> = Vec::new();
                     for k in 0..=16 {
-                        let t = k as f32 / 16.0;
-                        let (u, v) = match side {
-                            0 => (t, 0.0),
-                            1 => (0.0, t),
-                            2 => (t, 1.0),
-                            _ => (1.0, t),
-                        };
-                        let p = frame.eval(net, patch, u, v);
+                        let p = frame.side_point(net, patch, side, k as f32 / 16.0);
                         match (facing(p), view.project(p, rect)) {
                             (true, Some(q)) => run.push(q),
                             _ => {
@@ -661,9 +654,7 @@ impl PlayerApp {
     }
 
     fn debug_overlay(&self, painter: &egui::Painter, rect: egui::Rect, t_ms: f64) {
-        let mut ft = self.frame_ms.clone();
-        ft.sort_by(f64::total_cmp);
-        let median = ft.get(ft.len() / 2).copied().unwrap_or(0.0);
+        let median = crate::median(self.frame_ms.clone());
         let mut lines = vec![
             format!(
                 "frame {median:.1} ms ({:.0} fps), {}",
@@ -787,8 +778,6 @@ impl PlayerApp {
         }
         let ppp = ctx.pixels_per_point();
         let px = |r: Option<egui::Rect>| r.map(|r| [r.left() * ppp, r.top() * ppp, r.right() * ppp, r.bottom() * ppp]);
-        let mut ft = self.frame_ms.clone();
-        ft.sort_by(f64::total_cmp);
         let report = serde_json::json!({
             "viewport_px": px(Some(viewport)),
             "mouth_px": px(s.mouth_rect_pt),
@@ -796,7 +785,7 @@ impl PlayerApp {
             "speech_shot_t_ms": s.shot_t_ms,
             "latency_ms": self.latency.last_ms,
             "ready_ms": self.latency.ready_ms,
-            "median_frame_ms": ft.get(ft.len() / 2),
+            "median_frame_ms": crate::median(self.frame_ms.clone()),
             "audio_clock": self.clock.audio_driven(),
             "silent_reason": self.clock.silent_reason(),
             "adapter": self.gpu.adapter,

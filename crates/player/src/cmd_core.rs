@@ -1,5 +1,6 @@
 //! `hypoface bind` and `hypoface bench deform`.
 
+use crate::median;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -126,11 +127,6 @@ pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 #[derive(Serialize)]

@@ -267,11 +267,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     };
     let elapsed = t_start.elapsed().as_secs_f64();
     let frames_s = loop_start.elapsed().as_secs_f64();
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied().unwrap_or(0.0)
-    };
-    let (rm, om) = (median(render_ms), median(output_ms));
+    let (rm, om) = (crate::median(render_ms), crate::median(output_ms));
     println!(
         "{}: speech.wav ({:.2} s), speech.fap, timeline.json, feature_points.json, {video} ({n_frames} frames at {} fps, {}x{}, {renderer_name}) in {:.1} s ({:.2}x real time)",
         a.out.display(),

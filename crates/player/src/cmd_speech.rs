@@ -1,5 +1,6 @@
 //! `hypoface phonemes`, `hypoface voices`, `hypoface speak`, `hypoface bench speech`.
 
+use crate::median;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
@@ -225,11 +226,6 @@ pub fn speak(a: &SpeakArgs) -> anyhow::Result<ExitCode> {
 pub const BENCH_PARAGRAPH: &str = "The talking head reads this paragraph aloud. Every phoneme becomes a viseme, every \
 viseme a mouth shape, and every mouth shape a set of facial animation parameters that move the feature points of \
 the face.";
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
-}
 
 #[derive(Serialize)]
 struct BenchSpeechJson {

@@ -63,6 +63,11 @@ struct CpuDeform {
     side: Option<(HeadDevice, GpuDeformer)>,
 }
 
+/// The device the side view is drawn on: the second software device where there is one.
+fn side_device<'a>(device: &'a HeadDevice, cpu: Option<&'a CpuDeform>) -> &'a HeadDevice {
+    cpu.and_then(|c| c.side.as_ref()).map_or(device, |s| &s.0)
+}
+
 /// GPU state of the window.
 pub struct GpuView {
     device: HeadDevice,
@@ -253,7 +258,7 @@ impl GpuView {
                 side,
             }
         });
-        let side_device = cpu.as_ref().and_then(|c| c.side.as_ref()).map_or(&device, |s| &s.0);
+        let side_device = side_device(&device, cpu.as_ref());
         let path = match (&device, &cpu) {
             (HeadDevice::Shared(_), _) => "shared with egui",
             (HeadDevice::Own(_), None) => "own device, egui on glow",
@@ -286,23 +291,13 @@ impl GpuView {
     /// Resizes the main view and the side view (physical pixels).
     pub fn resize(&mut self, main: (u32, u32), side: (u32, u32)) -> anyhow::Result<()> {
         self.main.resize(&self.device, main)?;
-        let dev = self
-            .cpu
-            .as_ref()
-            .and_then(|c| c.side.as_ref())
-            .map_or(&self.device, |s| &s.0);
-        self.side.resize(dev, side)
+        self.side.resize(side_device(&self.device, self.cpu.as_ref()), side)
     }
 
     /// Sets both cameras.
     pub fn set_cameras(&mut self, main: RenderCamera, side: RenderCamera) {
         self.main.set_camera(&self.device, main);
-        let dev = self
-            .cpu
-            .as_ref()
-            .and_then(|c| c.side.as_ref())
-            .map_or(&self.device, |s| &s.0);
-        self.side.set_camera(dev, side);
+        self.side.set_camera(side_device(&self.device, self.cpu.as_ref()), side);
     }
 
     /// Deforms the head on the GPU and draws both views (the side one when `side`) before egui paints this frame.
@@ -334,10 +329,9 @@ impl GpuView {
                         .renderer
                         .submit_frame(&g.device, &g.queue, &self.deformer, points, rigid)?,
                 }
-                let side_gpu = self.cpu.as_ref().and_then(|c| c.side.as_ref());
                 if side {
-                    match (side_gpu, &self.cpu) {
-                        (Some((sd, sdef)), Some(c)) => {
+                    match self.cpu.as_ref().and_then(|c| c.side.as_ref().map(|s| (c, s))) {
+                        Some((c, (sd, sdef))) => {
                             sdef.upload_vertices(sd.queue(), &c.vertices)?;
                             self.side.renderer.submit_view(sd.device(), sd.queue(), sdef)?;
                         }
@@ -345,8 +339,8 @@ impl GpuView {
                     }
                 }
                 self.main.upload(&self.device, &mut self.pixels)?;
-                let dev = side_gpu.map_or(&self.device, |s| &s.0);
-                self.side.upload(dev, &mut self.pixels)?;
+                self.side
+                    .upload(side_device(&self.device, self.cpu.as_ref()), &mut self.pixels)?;
             }
         }
         Ok(())

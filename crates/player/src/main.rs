@@ -85,6 +85,12 @@ fn main() -> ExitCode {
     }
 }
 
+/// The median of `v` (NaN when empty).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
 /// The default sentence.
 const DEMO_SENTENCE: &str = "Hello! I am hypoface, a talking head built on MPEG-4 facial animation.";
 
