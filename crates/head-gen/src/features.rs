@@ -1,6 +1,6 @@
-//! The MPEG-4 feature points of the generated head, known by construction: the slits' corners and sides give the
-//! lip and lid points, the parts give pupils, teeth and tongue; the rest snap to the skin vertex at the anatomical
-//! position of the reference proportions.
+//! The MPEG-4 feature points of the generated head, known by construction: the mouth's and eyes' edge loops give the
+//! lip and lid points (cage vertices, which keep their indices through subdivision), the parts give pupils, teeth and
+//! tongue; the rest snap to the skin vertex at the anatomical position of the reference proportions.
 
 use std::collections::BTreeMap;
 
@@ -41,48 +41,59 @@ pub fn feature_points(
             },
         );
     };
-    let grid = &skin.grid;
-    let (rm, re) = (skin.lip_row, skin.eye_row);
+    // Lips: the lip line's corners and sides, the vermilion border's.
+    let m = skin.mouth.len();
+    let (q, h) = (m / 4, m / 2);
     let x_of = |v: u32| mesh.positions[v as usize].x;
-    let col_near = |row: usize, range: std::ops::RangeInclusive<usize>, x: f32| -> usize {
-        range
-            .min_by(|&a, &b| {
-                (x_of(grid[row][a]) - x)
-                    .abs()
-                    .total_cmp(&(x_of(grid[row][b]) - x).abs())
-            })
-            .unwrap_or(0)
+    let lip = |j: usize, k: usize| skin.mouth.rings[j][k % m];
+    // The upper-side vertex of loop j nearest x (searched over the left half, so that the right half mirrors it).
+    let upper_near = |j: usize, x: f32| -> usize {
+        (q..=h)
+            .min_by(|&a, &b| (x_of(lip(j, a)) - x).abs().total_cmp(&(x_of(lip(j, b)) - x).abs()))
+            .unwrap_or(q)
     };
-    // Lips: corners, the upper side of the slit, the lower copies.
-    let (ma, mb) = skin.mouth;
-    put(&mut out, "2.4", grid[rm][mb]);
-    put(&mut out, "2.5", grid[rm][ma]);
-    put(&mut out, "8.3", grid[rm][mb + 1]);
-    put(&mut out, "8.4", grid[rm][ma - 1]);
-    let mid = col_near(rm, ma + 1..=mb - 1, 0.0);
-    let (ql, qr) = (
-        col_near(rm, ma + 1..=mb - 1, x_of(grid[rm][mb]) * 0.5),
-        col_near(rm, ma + 1..=mb - 1, x_of(grid[rm][ma]) * 0.5),
-    );
-    put(&mut out, "2.2", grid[rm][mid]);
-    put(&mut out, "2.6", grid[rm][ql]);
-    put(&mut out, "2.7", grid[rm][qr]);
-    put(&mut out, "2.3", skin.lower[&(rm, mid)]);
-    put(&mut out, "2.8", skin.lower[&(rm, ql)]);
-    put(&mut out, "2.9", skin.lower[&(rm, qr)]);
-    // Eyes: corners and lid margins at the pupils.
-    let (la, lb) = skin.left_eye;
-    let (ra, rb) = skin.right_eye;
-    put(&mut out, "3.11", grid[re][la]);
-    put(&mut out, "3.7", grid[re][lb]);
-    put(&mut out, "3.12", grid[re][ra]);
-    put(&mut out, "3.8", grid[re][rb]);
-    let lp = col_near(re, la + 1..=lb - 1, (x_of(grid[re][la]) + x_of(grid[re][lb])) * 0.5);
-    let rp = col_near(re, ra + 1..=rb - 1, (x_of(grid[re][ra]) + x_of(grid[re][rb])) * 0.5);
-    put(&mut out, "3.1", grid[re][lp]);
-    put(&mut out, "3.2", grid[re][rp]);
-    put(&mut out, "3.3", skin.lower[&(re, lp)]);
-    put(&mut out, "3.4", skin.lower[&(re, rp)]);
+    put(&mut out, "2.4", lip(0, h));
+    put(&mut out, "2.5", lip(0, 0));
+    put(&mut out, "2.2", lip(0, q));
+    put(&mut out, "2.3", lip(0, m - q));
+    let k = upper_near(0, x_of(lip(0, h)) * 0.5);
+    put(&mut out, "2.6", lip(0, k));
+    put(&mut out, "2.7", lip(0, h - k));
+    put(&mut out, "2.8", lip(0, m - k));
+    put(&mut out, "2.9", lip(0, h + k));
+    put(&mut out, "8.3", lip(1, h));
+    put(&mut out, "8.4", lip(1, 0));
+    put(&mut out, "8.1", lip(1, q));
+    put(&mut out, "8.2", lip(1, m - q));
+    let k = upper_near(1, x_of(lip(1, h)) * 0.5);
+    put(&mut out, "8.5", lip(1, k));
+    put(&mut out, "8.6", lip(1, h - k));
+    put(&mut out, "8.7", lip(1, m - k));
+    put(&mut out, "8.8", lip(1, h + k));
+    // Cupid's bow: the highest vertex of the upper border on the left half.
+    let y_of = |v: u32| mesh.positions[v as usize].y;
+    let k = (q..h)
+        .max_by(|&a, &b| y_of(lip(1, a)).total_cmp(&y_of(lip(1, b))))
+        .unwrap_or(q);
+    put(&mut out, "8.10", lip(1, k));
+    put(&mut out, "8.9", lip(1, h - k));
+    // Eyes: corners and lid margins over the pupils (a loop vertex sits right over each pupil), the fold above and
+    // below them.
+    for (loops, [inner_corner, outer_corner, upper, lower, upper_outer, lower_outer]) in [
+        (&skin.left_eye, ["3.11", "3.7", "3.1", "3.3", "3.13", "3.9"]),
+        (&skin.right_eye, ["3.8", "3.12", "3.2", "3.4", "3.14", "3.10"]),
+    ] {
+        let m = loops.len();
+        let (lo_x, hi_x) = (loops.rings[0][0], loops.rings[0][m / 2]);
+        // Loop vertex 0 is the corner at the lower x: the inner one on the left eye, the outer on the right.
+        let (inner, outer) = if x_of(lo_x).abs() < x_of(hi_x).abs() { (lo_x, hi_x) } else { (hi_x, lo_x) };
+        put(&mut out, inner_corner, inner);
+        put(&mut out, outer_corner, outer);
+        put(&mut out, upper, loops.rings[0][m / 4]);
+        put(&mut out, lower, loops.rings[0][3 * m / 4]);
+        put(&mut out, upper_outer, loops.rings[1][m / 4]);
+        put(&mut out, lower_outer, loops.rings[1][3 * m / 4]);
+    }
     put(&mut out, "3.5", parts.pupils[0]);
     put(&mut out, "3.6", parts.pupils[1]);
     put(&mut out, "9.8", parts.upper_teeth[0]);
@@ -93,9 +104,21 @@ pub fn feature_points(
         put(&mut out, n, parts.tongue[k]);
     }
     put(&mut out, "11.4", skin.pole);
-    // Everything else: the skin vertex at the reference position (front points matched in x and y, the rest in 3-D).
+    // Everything else: the skin vertex at the reference position (front points matched in x and y, the rest in 3-D),
+    // among the subdivided skin's plain-skin vertices.
     let reference = fap_codec::reference_face_points();
-    let skin_vertices: Vec<u32> = grid.iter().flatten().copied().collect();
+    let skin_vertices: Vec<u32> = {
+        let mut v: Vec<u32> = mesh
+            .submeshes
+            .iter()
+            .filter(|s| s.name == "skin")
+            .flat_map(|s| s.faces.iter().flatten().copied())
+            .filter(|&v| mesh.parts[v as usize] == hypoface_core::PartLabel::Skin)
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
     for (fid, target) in &reference {
         if out.contains_key(fid) || fid.to_string() == "7.1" || fid.to_string() == "11.5" {
             continue;

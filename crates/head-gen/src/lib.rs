@@ -35,8 +35,8 @@ pub use params::HeadParams;
 pub use parts::{JAW_GROUP, LEFT_EYE_GROUP, PartsLayout, RIGHT_EYE_GROUP, SKULL_GROUP, build_parts};
 pub use rig::HeadRig;
 pub use sdf::HeadSdf;
-pub use skin::{COLUMNS, SkinLayout, build_skin, column_angle};
-pub use subdivide::catmull_clark;
+pub use skin::{COLUMNS, EdgeLoops, SkinLayout, build_skin, column_angle};
+pub use subdivide::{Creases, Subdivided, catmull_clark};
 
 use glam::Vec3;
 
@@ -77,23 +77,38 @@ pub struct Head {
     pub net: hypoface_core::FaceNet,
 }
 
-/// The neutral mouth is closed (MPEG-4): after smoothing, the two sides of the lip line (the upper lip's vertices and
-/// the lower lip's copies, and the new vertices between them) are put back together, on their average.
-fn close_mouth(mesh: &mut HeadMesh, skin: &SkinLayout, edge_points: &std::collections::BTreeMap<(u32, u32), u32>) {
-    let (r, (a, b)) = (skin.lip_row, skin.mouth);
-    let upper = |i: usize| skin.grid[r][i];
-    let lower = |i: usize| skin.lower.get(&(r, i)).copied().unwrap_or(skin.grid[r][i]);
-    let edge = |x: u32, y: u32| edge_points.get(&(x.min(y), x.max(y))).copied();
-    let mut pairs = Vec::new();
-    for i in a..=b {
-        pairs.push((upper(i), lower(i)));
-        if i < b
-            && let (Some(u), Some(l)) = (edge(upper(i), upper(i + 1)), edge(lower(i), lower(i + 1)))
-        {
-            pairs.push((u, l));
-        }
+/// The skin's submeshes, subdivided together.
+const SUBDIVIDED: [&str; 2] = ["skin", "mouth"];
+/// Catmull–Clark levels over the cage.
+pub const SUBDIVISION_LEVELS: usize = 2;
+/// Subdivides the skin `SUBDIVISION_LEVELS` times; returns the lip line's upper and lower chains, refined with it.
+fn subdivide_skin(mesh: &mut HeadMesh, skin: &SkinLayout) -> (Vec<u32>, Vec<u32>) {
+    let (mut upper, mut lower) = (skin.mouth.upper(0), skin.mouth.lower(0));
+    let mut creases = skin.creases.clone();
+    for _ in 0..SUBDIVISION_LEVELS {
+        let step = catmull_clark(mesh, &SUBDIVIDED, &creases);
+        let refine = |chain: &[u32]| -> Vec<u32> {
+            let mut out = Vec::with_capacity(chain.len() * 2);
+            for w in chain.windows(2) {
+                out.push(w[0]);
+                if let Some(&e) = step.edge_points.get(&(w[0].min(w[1]), w[0].max(w[1]))) {
+                    out.push(e);
+                }
+            }
+            out.extend(chain.last());
+            out
+        };
+        upper = refine(&upper);
+        lower = refine(&lower);
+        creases = step.creases;
     }
-    for (u, l) in pairs {
+    (upper, lower)
+}
+
+/// The neutral mouth is closed (MPEG-4): after smoothing, the two sides of the lip line (the upper lip's chain and
+/// the lower lip's) are put back together, on their average.
+fn close_mouth(mesh: &mut HeadMesh, upper: &[u32], lower: &[u32]) {
+    for (&u, &l) in upper.iter().zip(lower) {
         let m = (mesh.positions[u as usize] + mesh.positions[l as usize]) * 0.5;
         mesh.positions[u as usize] = m;
         mesh.positions[l as usize] = m;
@@ -104,9 +119,9 @@ fn close_mouth(mesh: &mut HeadMesh, skin: &SkinLayout, edge_points: &std::collec
 pub fn generate(params: &HeadParams) -> Result<Head, HeadError> {
     let mut mesh = HeadMesh::default();
     let skin = build_skin(params, &mut mesh);
-    // The ray grid is the control cage: one Catmull–Clark level smooths it; cage vertices keep their indices.
-    let edge_points = catmull_clark(&mut mesh, &["skin", "mouth"]);
-    close_mouth(&mut mesh, &skin, &edge_points);
+    // Two Catmull–Clark levels refine the cage; cage vertices keep their indices.
+    let (upper, lower) = subdivide_skin(&mut mesh, &skin);
+    close_mouth(&mut mesh, &upper, &lower);
     let parts = build_parts(params, &mut mesh);
     let feature_points = feature_points(&mesh, &skin, &parts);
     let net = hypoface_core::FaceNet::from_file(net_file())?;

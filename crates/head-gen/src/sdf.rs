@@ -46,7 +46,7 @@ impl HeadSdf {
         let q = Vec3::new(q.x.abs(), q.y, q.z);
         ellipsoid(
             q,
-            Vec3::new(0.0, p.lip_y() + p.upper_lip_height * 0.5, 83.5),
+            Vec3::new(0.0, p.lip_y() + p.upper_lip_height * 0.5, 82.0),
             Vec3::new(p.mouth_width * 0.5 + 1.0, p.upper_lip_height * 0.8, 5.5),
         )
     }
@@ -57,7 +57,7 @@ impl HeadSdf {
         let q = Vec3::new(q.x.abs(), q.y, q.z);
         ellipsoid(
             q,
-            Vec3::new(0.0, p.lip_y() - p.lower_lip_height * 0.5, 81.5),
+            Vec3::new(0.0, p.lip_y() - p.lower_lip_height * 0.5, 80.0),
             Vec3::new(p.mouth_width * 0.5 - 1.0, p.lower_lip_height * 0.8, 6.0),
         )
     }
@@ -98,29 +98,55 @@ impl HeadSdf {
         );
         d = smin(
             d,
-            ellipsoid(q, Vec3::new(0.0, chin + 14.0, 62.0), Vec3::new(22.0, 15.0, 16.0)),
+            ellipsoid(q, Vec3::new(0.0, chin + 14.0, 64.0), Vec3::new(22.0, 15.0, 16.0)),
             14.0,
         );
-        // Cheekbones and cheeks.
+        // The mound of the teeth under the lips, so the skin runs from the nose base over the lips to the chin
+        // without a groove.
+        d = smin(
+            d,
+            ellipsoid(q, Vec3::new(0.0, p.lip_y(), 54.0), Vec3::new(30.0, 30.0, 28.0)),
+            10.0,
+        );
+        // Under the jaw: the floor of the mouth running into the throat.
         d = smin(
             d,
             ellipsoid(
                 q,
-                Vec3::new(p.cheekbone_width * 0.37, -12.0, 48.0),
-                Vec3::new(16.0, 12.0, 18.0),
+                Vec3::new(0.0, chin + 12.0, 22.0),
+                Vec3::new(p.jaw_width * 0.4, 16.0, 46.0),
             ),
-            8.0,
+            14.0,
+        );
+        // Cheekbones and cheeks, blended wide so they read as soft masses.
+        d = smin(
+            d,
+            ellipsoid(
+                q,
+                Vec3::new(p.cheekbone_width * 0.35, -16.0, 50.0),
+                Vec3::new(15.0, 11.0, 16.0),
+            ),
+            14.0,
         );
         d = smin(
             d,
-            ellipsoid(q, Vec3::new(36.0, nose_base + 4.0, 50.0), Vec3::new(22.0, 24.0, 20.0)),
-            16.0,
+            ellipsoid(q, Vec3::new(34.0, nose_base + 2.0, 52.0), Vec3::new(22.0, 22.0, 20.0)),
+            18.0,
         );
-        // Brow ridge.
+        // Brow ridge: an arch over each eye and the glabella between them.
         d = smin(
             d,
-            ellipsoid(q, Vec3::new(0.0, 18.0, 74.0), Vec3::new(52.0, 10.0, 12.0)),
-            8.0,
+            ellipsoid(
+                q,
+                Vec3::new(p.pupil_distance * 0.48, 17.0, 70.0),
+                Vec3::new(21.0, 7.0, 11.0),
+            ),
+            10.0,
+        );
+        d = smin(
+            d,
+            ellipsoid(q, Vec3::new(0.0, 13.0, 77.0), Vec3::new(13.0, 9.0, 9.0)),
+            10.0,
         );
         // Closed lids over the eyeballs (the slits open them).
         let eye = p.left_eye_center();
@@ -160,10 +186,10 @@ impl HeadSdf {
             d,
             ellipsoid(
                 q,
-                Vec3::new(p.head_breadth * 0.5 - 1.0, -12.0, -10.0),
-                Vec3::new(7.0, 30.0, 16.0),
+                Vec3::new(p.head_breadth * 0.5 + 1.0, -12.0, -10.0),
+                Vec3::new(8.0, 30.0, 16.0),
             ),
-            4.0,
+            5.0,
         );
         // Neck.
         d = smin(

@@ -1,50 +1,110 @@
-//! The skin: a grid of rays (a polar cap on top, horizontal rays from the head's vertical axis below it) cast onto the
-//! distance field, cut by three slits (the lip line and the two eye openings) whose two sides become separate upper
-//! and lower lips and lids meeting only at the corners; lid margins tuck behind the eyeballs; a closed mouth cavity
-//! joins the inner lips.
+//! The skin's control cage, authored along the face's edge loops and refined later by two Catmull–Clark levels.
+//!
+//! - **The skull, face and neck** are a grid of rays (a polar cap on top, horizontal rays from the head's vertical
+//!   axis below it) cast onto the distance field; rows are denser on the face and placed at the eye row and the lip
+//!   line.
+//! - **The mouth and each eye** replace a rectangular hole of that grid with concentric edge loops. Every loop has the
+//!   hole rim's vertex count, so they join the grid with quads only.
+//!   - The mouth has four loops inside the rim: the lip line (a slit whose upper and lower sides are separate
+//!     vertices that meet only at the corners), the vermilion border, and two loops around the lips.
+//!   - Each eye has three: the lid margins (a slit held open, tangent to the iris), the lid fold and one loop around
+//!     the lids.
+//!   Inner loops follow the feature's own curve (lip outline with Cupid's bow, lid arcs with a canthal tilt); outer
+//!   loops blend towards the rim. They are cast onto the field from the front.
+//! - The lid margins tuck behind the eyeballs, and a closed mouth cavity joins the inner lips.
+//! - Semi-sharp creases run along the lip line, the vermilion border and the lid margins.
+//!
+//! Loop vertex `k` of a loop with `m` vertices: `k = 0` is the corner at the lower x, `k` grows over the upper side to
+//! the other corner at `m / 2` and comes back along the lower side. Upper side `1..m/2`, lower side `m/2+1..m`.
 
-use glam::Vec3;
+use std::collections::BTreeMap;
+
+use glam::{Vec2, Vec3};
 use hypoface_core::PartLabel;
 
 use crate::sdf::HeadSdf;
 use crate::{HeadMesh, HeadParams};
 
 /// Columns around the head (even; denser at the front).
-pub const COLUMNS: usize = 80;
+pub const COLUMNS: usize = 40;
 /// Rows of the polar cap.
-pub const CAP_ROWS: usize = 12;
-/// Row spacing of the horizontal rows (mm).
-pub const ROW_STEP: f32 = 3.0;
-/// The cap's centre height (mm): chosen so that the eye row (y = 0) and the lip line are rows.
-pub const CAP_Y: f32 = 54.0;
-/// Lowest row (mm).
-pub const BOTTOM_Y: f32 = -200.0;
+pub const CAP_ROWS: usize = 10;
+/// The cap's centre height (mm); the horizontal rows start one step below it.
+pub const CAP_Y: f32 = 42.0;
+/// Lowest row (mm): the neck's rim.
+pub const BOTTOM_Y: f32 = -165.0;
 /// Depth of the vertical axis the horizontal rays start from.
 pub const AXIS_Z: f32 = -10.0;
+/// Row spacing above the eyes (mm).
+const BROW_STEP: f32 = 6.0;
+/// Grid rows between the eye row and the lip line, and between the lip line and the chin.
+const EYE_TO_LIP_ROWS: usize = 12;
+const LIP_TO_CHIN_ROWS: usize = 8;
+/// Half the height of the mouth's and the eyes' holes, in rows.
+const HOLE_HALF_ROWS: usize = 3;
 
-/// Where the slits and special vertices ended up, for the feature points and part labels.
+/// Crease sharpness of the lid margins, the lip line and the vermilion border (levels of sharp subdivision).
+const LID_MARGIN_SHARPNESS: f32 = 2.0;
+const LIP_LINE_SHARPNESS: f32 = 1.0;
+const VERMILION_SHARPNESS: f32 = 1.0;
+
+/// Concentric edge loops of the mouth or an eye: `rings[0]` is the opening (the slit), the last is the hole's rim in
+/// the grid.
+#[derive(Clone, Debug, Default)]
+pub struct EdgeLoops {
+    /// Loop vertices, innermost first.
+    pub rings: Vec<Vec<u32>>,
+}
+
+impl EdgeLoops {
+    /// Vertices per loop.
+    pub fn len(&self) -> usize {
+        self.rings.first().map_or(0, Vec::len)
+    }
+
+    /// Whether there are no loops.
+    pub fn is_empty(&self) -> bool {
+        self.rings.is_empty()
+    }
+
+    /// The upper side of loop `j` from the lower-x corner to the other corner (both corners included).
+    pub fn upper(&self, j: usize) -> Vec<u32> {
+        let m = self.len();
+        self.rings[j][..=m / 2].to_vec()
+    }
+
+    /// The lower side of loop `j` from the lower-x corner to the other corner (both corners included).
+    pub fn lower(&self, j: usize) -> Vec<u32> {
+        let m = self.len();
+        (0..=m / 2).map(|k| self.rings[j][(m - k) % m]).collect()
+    }
+}
+
+/// Where the cage's loops and special vertices are, for the feature points, the part labels and the subdivision.
 #[derive(Clone, Debug, Default)]
 pub struct SkinLayout {
-    /// Vertex index per (row, column); row 0 is the first cap ring.
-    pub grid: Vec<Vec<u32>>,
+    /// Grid vertex per (row, column); `None` inside the mouth's and eyes' holes. Row 0 is the first cap ring.
+    pub grid: Vec<Vec<Option<u32>>>,
     /// The top pole.
     pub pole: u32,
     /// Row heights of the horizontal rows (`None` for cap rows).
     pub row_y: Vec<Option<f32>>,
-    /// The lip-line row.
+    /// The lip-line row and the eye row.
     pub lip_row: usize,
     /// The eye row.
     pub eye_row: usize,
-    /// Mouth slit: (first corner column, last corner column); interior columns lie between.
-    pub mouth: (usize, usize),
-    /// Left eye slit corners (columns at +x), and the right eye's.
-    pub left_eye: (usize, usize),
-    /// Right eye slit corners.
-    pub right_eye: (usize, usize),
-    /// Lower copies of the slit vertices, by (row, column).
-    pub lower: std::collections::BTreeMap<(usize, usize), u32>,
-    /// Strip rows of the mouth cavity per slit column (index 0 = upper lip line … last = lower lip line).
+    /// The mouth's loops.
+    pub mouth: EdgeLoops,
+    /// The left eye's loops (+x).
+    pub left_eye: EdgeLoops,
+    /// The right eye's loops.
+    pub right_eye: EdgeLoops,
+    /// Strip rows of the mouth cavity per upper-lip-line vertex (index 0 = upper lip line … last = lower lip line).
     pub cavity: Vec<Vec<u32>>,
+    /// Semi-sharp creases of the cage: edge (lower index first) → sharpness.
+    pub creases: BTreeMap<(u32, u32), f32>,
+    /// Every vertex of the cage (skin and mouth cavity).
+    pub cage_vertices: Vec<u32>,
 }
 
 /// The column angle: 0 at the front, positive towards the face's left (+x), ±π at the back.
@@ -53,7 +113,7 @@ pub fn column_angle(i: usize) -> f32 {
     let half = COLUMNS / 2;
     let (k, sign) = if i >= half { (i - half, 1.0) } else { (half - i, -1.0) };
     let t = k as f32 / half as f32;
-    sign * std::f32::consts::PI * (0.35 * t + 0.65 * t * t * t)
+    sign * std::f32::consts::PI * (0.32 * t + 0.68 * t * t * t)
 }
 
 fn cast(sdf: &HeadSdf, origin: Vec3, dir: Vec3) -> Vec3 {
@@ -83,50 +143,235 @@ fn horizontal(sdf: &HeadSdf, y: f32, theta: f32) -> Vec3 {
     cast(sdf, Vec3::new(0.0, y, AXIS_Z), Vec3::new(theta.sin(), 0.0, theta.cos()))
 }
 
-/// Opening of an eye slit at |x| (the upper and lower lid's offset from the slit row), 0 at the corners.
-fn lid_opening(p: &HeadParams, x: f32) -> f32 {
-    let (cx, hw) = (p.pupil_distance * 0.5, p.eye_width * 0.5);
-    let s = (x.abs() - cx) / hw;
-    if s.abs() >= 1.0 {
-        0.0
-    } else {
-        p.iris_diameter * 0.5 * (1.0 - s * s).powf(0.6)
+/// The skin seen from the front at (x, y).
+fn frontal(sdf: &HeadSdf, xy: Vec2) -> Vec3 {
+    cast(sdf, Vec3::new(xy.x, xy.y, 0.0), Vec3::Z)
+}
+
+/// The heights of the horizontal rows, top to bottom, with the eye row's and the lip line's indices among them.
+fn row_heights(p: &HeadParams) -> (Vec<f32>, usize, usize) {
+    let mut ys: Vec<f32> = Vec::new();
+    let mut y = CAP_Y - BROW_STEP;
+    while y > 0.5 * BROW_STEP {
+        ys.push(y);
+        y -= BROW_STEP;
+    }
+    let eye = ys.len();
+    ys.push(0.0);
+    let (lip, chin) = (p.lip_y(), p.chin_y());
+    ys.extend((1..=EYE_TO_LIP_ROWS).map(|k| lip * k as f32 / EYE_TO_LIP_ROWS as f32));
+    let lip_row = ys.len() - 1;
+    ys.extend((1..=LIP_TO_CHIN_ROWS).map(|k| lip + (chin - lip) * k as f32 / LIP_TO_CHIN_ROWS as f32));
+    // The neck: steps growing from the chin's spacing down to the rim.
+    let mut step = (lip - chin) / LIP_TO_CHIN_ROWS as f32 * 1.2;
+    let mut y = chin - step;
+    while y > BOTTOM_Y + 0.5 * step {
+        ys.push(y);
+        step *= 1.2;
+        y -= step;
+    }
+    ys.push(BOTTOM_Y);
+    (ys, eye, lip_row)
+}
+
+/// A rectangular hole of the grid: columns `c0..=c1`, rows `r0..=r1` (its rim included).
+#[derive(Clone, Copy, Debug)]
+struct Hole {
+    c0: usize,
+    c1: usize,
+    r0: usize,
+    r1: usize,
+}
+
+impl Hole {
+    fn contains_vertex(&self, r: usize, i: usize) -> bool {
+        r > self.r0 && r < self.r1 && i > self.c0 && i < self.c1
+    }
+
+    fn contains_cell(&self, r: usize, i: usize) -> bool {
+        r >= self.r0 && r < self.r1 && i >= self.c0 && i < self.c1
+    }
+
+    /// The rim's (row, column) in loop order: from the lower-x side's middle row up, across the top towards +x, down
+    /// the other side and back along the bottom.
+    fn rim(&self) -> Vec<(usize, usize)> {
+        let rm = (self.r0 + self.r1) / 2;
+        let mut out = Vec::new();
+        out.extend((self.r0 + 1..=rm).rev().map(|r| (r, self.c0)));
+        out.extend((self.c0..self.c1).map(|c| (self.r0, c)));
+        out.extend((self.r0..self.r1).map(|r| (r, self.c1)));
+        out.extend((self.c0 + 1..=self.c1).rev().map(|c| (self.r1, c)));
+        out.extend((rm + 1..=self.r1).rev().map(|r| (r, self.c0)));
+        out
     }
 }
 
-/// How far rows near the eye row are pushed to open the eye (above +, below −), for a row at height `y`.
-fn lid_push(p: &HeadParams, x: f32, y: f32, upper: bool) -> f32 {
-    let h = lid_opening(p, x);
-    let reach = 12.0;
-    if upper {
-        h * (1.0 - y / reach).clamp(0.0, 1.0)
-    } else {
-        -h * (1.0 + y / reach).clamp(0.0, 1.0)
+/// Where loop vertex `k` of `m` sits along the loop's width: −1 at the lower-x corner, 1 at the other, the same for
+/// the upper and the lower side; denser towards the corners.
+fn loop_s(k: usize, m: usize) -> (f32, bool) {
+    let half = m / 2;
+    let (i, upper) = if k <= half { (k, true) } else { (m - k, false) };
+    let t = i as f32 / half as f32;
+    let phi = std::f32::consts::PI * t;
+    (-(0.6 * phi.cos() + 0.4 * (1.0 - 2.0 * t)), upper)
+}
+
+/// One inner loop: its curve (x = centre + half width · s; y from the side and s) and its blend towards the rim.
+struct LoopCurve {
+    half_width: f32,
+    y: Box<dyn Fn(f32, bool) -> f32 + Send + Sync>,
+    to_rim: f32,
+}
+
+fn smooth_arc(s: f32, power: f32) -> f32 {
+    (1.0 - s * s).max(0.0).powf(power)
+}
+
+/// The mouth's inner loops (lip line, vermilion border, two loops around the lips), centred at x = 0. The loops
+/// around the lips divide the way from the vermilion border to the hole's rim evenly.
+fn mouth_curves(p: &HeadParams) -> Vec<LoopCurve> {
+    let (lip, up, lo, half) = (p.lip_y(), p.upper_lip_height, p.lower_lip_height, p.mouth_width * 0.5);
+    let bow = move |s: f32| {
+        // Cupid's bow: peaks over the philtral columns, a dip at the middle.
+        let a = s.abs();
+        smooth_arc(s, 0.45) * (1.0 + 0.10 * (-((a - 0.22) / 0.1).powi(2)).exp() - 0.10 * (-(a / 0.09).powi(2)).exp())
+    };
+    let border = move |s: f32, upper: bool| {
+        if upper {
+            lip + up * bow(s)
+        } else {
+            lip - lo * smooth_arc(s, 0.55)
+        }
+    };
+    let mut curves = vec![LoopCurve {
+        half_width: half - 1.5,
+        y: Box::new(move |_, _| lip),
+        to_rim: 0.0,
+    }];
+    for to_rim in [0.0, 1.0 / 3.0, 2.0 / 3.0] {
+        curves.push(LoopCurve {
+            half_width: half,
+            y: Box::new(border),
+            to_rim,
+        });
+    }
+    curves
+}
+
+/// An eye's inner loops (lid margins, lid fold, one loop halfway from the fold to the rim) for the eye whose outward
+/// direction is `outward` (+1 the left eye, −1 the right); y = 0 at the pupil.
+fn eye_curves(p: &HeadParams, outward: f32) -> Vec<LoopCurve> {
+    let (r_iris, half) = (p.iris_diameter * 0.5, p.eye_width * 0.5);
+    // The outer corner sits a little higher than the inner one (canthal tilt).
+    let tilt = move |s: f32| 1.0 * s * outward;
+    let lid = move |s: f32, upper: bool, up: f32, lo: f32, power: f32| {
+        let h = if upper { r_iris + up } else { -(r_iris + lo) };
+        h * smooth_arc(s, power) + tilt(s)
+    };
+    vec![
+        LoopCurve {
+            half_width: half,
+            y: Box::new(move |s, upper| lid(s, upper, 0.0, 0.0, 0.6)),
+            to_rim: 0.0,
+        },
+        LoopCurve {
+            half_width: half + 3.0,
+            y: Box::new(move |s, upper| lid(s, upper, 4.5, 3.0, 0.5)),
+            to_rim: 0.0,
+        },
+        LoopCurve {
+            half_width: half + 3.0,
+            y: Box::new(move |s, upper| lid(s, upper, 4.5, 3.0, 0.5)),
+            to_rim: 0.5,
+        },
+    ]
+}
+
+/// Builds the loops of one hole: the rim from the grid, the inner loops cast from the front.
+#[allow(clippy::too_many_arguments, reason = "one geometric step with its inputs")]
+fn build_loops(
+    sdf: &HeadSdf,
+    mesh: &mut HeadMesh,
+    grid: &[Vec<Option<u32>>],
+    hole: &Hole,
+    center_x: f32,
+    curves: &[LoopCurve],
+    labels: (PartLabel, PartLabel, usize),
+) -> EdgeLoops {
+    let rim: Vec<u32> = hole.rim().iter().filter_map(|&(r, c)| grid[r][c]).collect();
+    let m = rim.len();
+    let rim_xy: Vec<Vec2> = rim.iter().map(|&v| mesh.positions[v as usize].truncate()).collect();
+    // Cast every inner loop vertex (in parallel; same bytes as a serial run).
+    let hits: Vec<Vec3> = {
+        use rayon::prelude::*;
+        (0..curves.len() * m)
+            .into_par_iter()
+            .map(|n| {
+                let (j, k) = (n / m, n % m);
+                let c = &curves[j];
+                let (s, upper) = loop_s(k, m);
+                let ideal = Vec2::new(center_x + c.half_width * s, (c.y)(s, upper));
+                frontal(sdf, ideal.lerp(rim_xy[k], c.to_rim))
+            })
+            .collect()
+    };
+    let (upper_label, lower_label, labelled_rings) = labels;
+    let mut rings = Vec::with_capacity(curves.len() + 1);
+    for j in 0..curves.len() {
+        let ring = (0..m)
+            .map(|k| {
+                let label = if j >= labelled_rings || k == 0 || k == m / 2 {
+                    if j < labelled_rings && upper_label == PartLabel::UpperLip {
+                        // The mouth's corners belong to the upper lip; the eyes' corners are skin.
+                        upper_label
+                    } else {
+                        PartLabel::Skin
+                    }
+                } else if k < m / 2 {
+                    upper_label
+                } else {
+                    lower_label
+                };
+                mesh.vertex(hits[j * m + k], [0.0, 0.0], label, 0)
+            })
+            .collect();
+        rings.push(ring);
+    }
+    rings.push(rim);
+    EdgeLoops { rings }
+}
+
+fn crease(creases: &mut BTreeMap<(u32, u32), f32>, ring: &[u32], sharpness: f32) {
+    for k in 0..ring.len() {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        creases.insert((a.min(b), a.max(b)), sharpness);
     }
 }
 
-/// Builds the skin into `mesh`.
+/// Cylindrical texture coordinates of a skin point.
+fn skin_uv(p: &HeadParams, q: Vec3) -> [f32; 2] {
+    let u = 0.5 + q.x.atan2(q.z) / std::f32::consts::TAU;
+    let v = (p.vertex_y() - q.y) / (p.vertex_y() - BOTTOM_Y);
+    [u, v.clamp(0.0, 1.0)]
+}
+
+/// Builds the skin's cage into `mesh`.
 pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
     let sdf = HeadSdf::new(p);
     let mut lay = SkinLayout::default();
-    let n_body = ((CAP_Y - BOTTOM_Y) / ROW_STEP).round() as usize;
-    let rows = CAP_ROWS + n_body;
+    let (ys, eye_body, lip_body) = row_heights(p);
+    let rows = CAP_ROWS + ys.len();
     let cap_c = Vec3::new(0.0, CAP_Y, AXIS_Z);
-    lay.row_y = (0..rows)
-        .map(|r| (r >= CAP_ROWS).then(|| CAP_Y - ROW_STEP * (r - CAP_ROWS + 1) as f32))
-        .collect();
-    let row_of = |y: f32| CAP_ROWS + ((CAP_Y - y) / ROW_STEP).round() as usize - 1;
-    lay.lip_row = row_of(p.lip_y());
-    lay.eye_row = row_of(0.0);
-    let eye_band = |y: f32| y.abs() < 12.0;
+    lay.row_y = (0..rows).map(|r| (r >= CAP_ROWS).then(|| ys[r - CAP_ROWS])).collect();
+    lay.eye_row = CAP_ROWS + eye_body;
+    lay.lip_row = CAP_ROWS + lip_body;
 
     let pole_pos = cast(&sdf, cap_c, Vec3::Y);
-    lay.pole = mesh.vertex(pole_pos, [0.5, 0.0], PartLabel::Skin, 0);
+    lay.pole = mesh.vertex(pole_pos, skin_uv(p, pole_pos), PartLabel::Skin, 0);
     // Every ray is independent: cast them on all cores, then add the vertices in order (same bytes as a serial run).
     let hits: Vec<Vec3> = {
         use rayon::prelude::*;
         let row_y = &lay.row_y;
-        let eye_row = lay.eye_row;
         (0..rows * COLUMNS)
             .into_par_iter()
             .map(|k| {
@@ -137,178 +382,156 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
                         let a = std::f32::consts::FRAC_PI_2 * (r + 1) as f32 / CAP_ROWS as f32;
                         cast(&sdf, cap_c, Vec3::new(a.sin() * th.sin(), a.cos(), a.sin() * th.cos()))
                     }
-                    Some(y) => {
-                        let first = horizontal(&sdf, y, th);
-                        if eye_band(y) && r != eye_row && first.z > 30.0 {
-                            let dy = lid_push(p, first.x, y, y > 0.0);
-                            if dy != 0.0 { horizontal(&sdf, y + dy, th) } else { first }
-                        } else {
-                            first
-                        }
-                    }
+                    Some(y) => horizontal(&sdf, y, th),
                 }
             })
             .collect()
     };
+
+    // The holes: columns nearest the wanted x on their middle row, mirrored exactly.
+    let x_at = |r: usize, i: usize| hits[r * COLUMNS + i].x;
+    let column_at = |r: usize, x: f32| -> usize {
+        (COLUMNS / 2..COLUMNS)
+            .filter(|&i| column_angle(i) < std::f32::consts::FRAC_PI_2)
+            .min_by(|&a, &b| (x_at(r, a) - x).abs().total_cmp(&(x_at(r, b) - x).abs()))
+            .unwrap_or(COLUMNS / 2)
+    };
+    let (rl, re) = (lay.lip_row, lay.eye_row);
+    let mouth_c1 = column_at(rl, p.mouth_width * 0.5 + 11.0);
+    let mouth = Hole {
+        c0: COLUMNS - mouth_c1,
+        c1: mouth_c1,
+        r0: rl - HOLE_HALF_ROWS,
+        r1: rl + HOLE_HALF_ROWS,
+    };
+    let (cx, hw) = (p.pupil_distance * 0.5, p.eye_width * 0.5);
+    let eye_c0 = column_at(re, cx - hw - 6.0).max(COLUMNS / 2 + 1);
+    let mut eye_c1 = column_at(re, cx + hw + 6.0).max(eye_c0 + 2);
+    if (eye_c1 - eye_c0) % 2 == 1 {
+        // An even width puts a loop vertex right over the pupil.
+        eye_c1 += 1;
+    }
+    let left_eye = Hole {
+        c0: eye_c0,
+        c1: eye_c1,
+        r0: re - HOLE_HALF_ROWS,
+        r1: re + HOLE_HALF_ROWS,
+    };
+    let right_eye = Hole {
+        c0: COLUMNS - eye_c1,
+        c1: COLUMNS - eye_c0,
+        ..left_eye
+    };
+    let holes = [mouth, left_eye, right_eye];
+
     for r in 0..rows {
         let mut row = Vec::with_capacity(COLUMNS);
         for i in 0..COLUMNS {
-            let uv = [i as f32 / COLUMNS as f32, (r + 1) as f32 / (rows + 1) as f32];
-            row.push(mesh.vertex(hits[r * COLUMNS + i], uv, PartLabel::Skin, 0));
+            if holes.iter().any(|h| h.contains_vertex(r, i)) {
+                row.push(None);
+                continue;
+            }
+            let q = hits[r * COLUMNS + i];
+            row.push(Some(mesh.vertex(q, skin_uv(p, q), PartLabel::Skin, 0)));
         }
         lay.grid.push(row);
     }
 
-    // Slit columns: front columns whose lip/eye-row vertex falls inside the opening.
-    let front = |i: usize| column_angle(i).abs() < 1.2;
-    let x_at = |mesh: &HeadMesh, r: usize, i: usize| mesh.positions[lay.grid[r][i] as usize].x;
-    let nearest = |mesh: &HeadMesh, r: usize, x: f32| -> usize {
-        (0..COLUMNS)
-            .filter(|&i| front(i))
-            .min_by(|&a, &b| (x_at(mesh, r, a) - x).abs().total_cmp(&(x_at(mesh, r, b) - x).abs()))
-            .unwrap_or(COLUMNS / 2)
-    };
-    let inner_corner = p.mouth_width * 0.5 - 2.0;
-    lay.mouth = (
-        nearest(mesh, lay.lip_row, -inner_corner),
-        nearest(mesh, lay.lip_row, inner_corner),
+    lay.mouth = build_loops(
+        &sdf,
+        mesh,
+        &lay.grid,
+        &mouth,
+        0.0,
+        &mouth_curves(p),
+        (PartLabel::UpperLip, PartLabel::LowerLip, 2),
     );
-    let (cx, hw) = (p.pupil_distance * 0.5, p.eye_width * 0.5);
-    lay.left_eye = (nearest(mesh, lay.eye_row, cx - hw), nearest(mesh, lay.eye_row, cx + hw));
-    lay.right_eye = (
-        nearest(mesh, lay.eye_row, -cx - hw),
-        nearest(mesh, lay.eye_row, -cx + hw),
+    lay.left_eye = build_loops(
+        &sdf,
+        mesh,
+        &lay.grid,
+        &left_eye,
+        cx,
+        &eye_curves(p, 1.0),
+        (PartLabel::UpperEyelid, PartLabel::LowerEyelid, 2),
     );
-
-    // Open the eye slits: the grid vertex is the upper lid's margin, a copy the lower lid's.
-    let r_e = lay.eye_row;
-    for (a, b) in [lay.left_eye, lay.right_eye] {
-        for i in a + 1..b {
-            let th = column_angle(i);
-            let x = x_at(mesh, r_e, i);
-            let up = horizontal(&sdf, lid_opening(p, x), th);
-            let lo = horizontal(&sdf, -lid_opening(p, x), th);
-            let g = lay.grid[r_e][i] as usize;
-            mesh.positions[g] = up;
-            mesh.parts[g] = PartLabel::UpperEyelid;
-            let uv = mesh.uvs[g];
-            let l = mesh.vertex(lo, uv, PartLabel::LowerEyelid, 0);
-            lay.lower.insert((r_e, i), l);
+    lay.right_eye = build_loops(
+        &sdf,
+        mesh,
+        &lay.grid,
+        &right_eye,
+        -cx,
+        &eye_curves(p, -1.0),
+        (PartLabel::UpperEyelid, PartLabel::LowerEyelid, 2),
+    );
+    for loops in [&lay.mouth, &lay.left_eye, &lay.right_eye] {
+        for &v in loops.rings.iter().flatten() {
+            mesh.uvs[v as usize] = skin_uv(p, mesh.positions[v as usize]);
         }
     }
-    // The lips touch at rest: the lower lip's copies start where the upper lip's vertices are.
-    let r_m = lay.lip_row;
-    for i in lay.mouth.0 + 1..lay.mouth.1 {
-        let g = lay.grid[r_m][i] as usize;
-        let (pos, uv) = (mesh.positions[g], mesh.uvs[g]);
-        mesh.parts[g] = PartLabel::UpperLip;
-        let l = mesh.vertex(pos, uv, PartLabel::LowerLip, 0);
-        lay.lower.insert((r_m, i), l);
+
+    // Skin faces: the grid outside the holes, then the loops.
+    let mut faces = Vec::new();
+    let g = |r: usize, i: usize| lay.grid[r][i % COLUMNS].unwrap_or(u32::MAX);
+    for i in 0..COLUMNS {
+        HeadMesh::tri(&mut faces, lay.pole, g(0, i), g(0, i + 1));
     }
-
-    // Part labels of the lips and lids around the slits.
-
-    for (r, row) in lay.grid.iter().enumerate() {
-        let Some(y) = lay.row_y[r] else { continue };
-        for &v in row {
-            let q = mesh.positions[v as usize];
-            if q.z < 40.0 {
+    for r in 0..rows - 1 {
+        for i in 0..COLUMNS {
+            if holes.iter().any(|h| h.contains_cell(r, i)) {
                 continue;
             }
-            let (dy_lip, ax) = (y - p.lip_y(), q.x.abs());
-            // Red lips: a lens over the lip line, as tall as each red lip at the middle, closing at the corners.
-            let lens = (1.0 - (ax / (p.mouth_width * 0.5 + 1.0)).powi(2)).max(0.0).sqrt();
-            if dy_lip > 0.0 && dy_lip <= p.upper_lip_height * lens + 0.5 {
-                mesh.parts[v as usize] = PartLabel::UpperLip;
-            } else if dy_lip < 0.0 && -dy_lip <= p.lower_lip_height * lens + 0.5 {
-                mesh.parts[v as usize] = PartLabel::LowerLip;
-            } else if eye_band(y) && (ax - cx).abs() < hw + 2.0 && r != r_e {
-                mesh.parts[v as usize] = if y > 0.0 {
-                    PartLabel::UpperEyelid
-                } else {
-                    PartLabel::LowerEyelid
-                };
+            HeadMesh::quad(&mut faces, g(r, i), g(r + 1, i), g(r + 1, i + 1), g(r, i + 1));
+        }
+    }
+    for loops in [&lay.mouth, &lay.left_eye, &lay.right_eye] {
+        let m = loops.len();
+        for pair in loops.rings.windows(2) {
+            let (a, b) = (&pair[0], &pair[1]);
+            for k in 0..m {
+                let n = (k + 1) % m;
+                HeadMesh::quad(&mut faces, a[k], a[n], b[n], b[k]);
             }
         }
     }
-
-    // Skin triangles.
-    let tris = {
-        let mut t = Vec::new();
-        let wrap = |i: usize| (i + 1) % COLUMNS;
-        for i in 0..COLUMNS {
-            HeadMesh::tri(&mut t, lay.pole, lay.grid[0][i], lay.grid[0][wrap(i)]);
-        }
-        for r in 0..rows - 1 {
-            for i in 0..COLUMNS {
-                let j = wrap(i);
-                let top = |c: usize| lay.lower.get(&(r, c)).copied().unwrap_or(lay.grid[r][c]);
-                let (a, d) = (top(i), top(j));
-                let (b, c) = (lay.grid[r + 1][i], lay.grid[r + 1][j]);
-                HeadMesh::quad(&mut t, a, b, c, d);
-            }
-        }
-        t
-    };
-    mesh.submesh("skin", "skin").extend(tris);
+    mesh.submesh("skin", "skin").extend(faces);
 
     // Lid margins tuck behind the eyeballs (inside them, so nothing shows through the opening's rim).
-    for (a, b, sign) in [
-        (lay.left_eye.0, lay.left_eye.1, 1.0f32),
-        (lay.right_eye.0, lay.right_eye.1, -1.0),
-    ] {
+    for (loops, sign) in [(&lay.left_eye, 1.0f32), (&lay.right_eye, -1.0)] {
         let c = p.left_eye_center() * Vec3::new(sign, 1.0, 1.0);
         let r_in = p.eyeball_diameter * 0.5 - 1.0;
-        let margin = |lay: &SkinLayout, i: usize, upper: bool| -> u32 {
-            if upper || i == a || i == b {
-                lay.grid[r_e][i]
-            } else {
-                lay.lower[&(r_e, i)]
-            }
-        };
-        let mut inner = std::collections::BTreeMap::new();
-        for upper in [true, false] {
-            for i in a..=b {
-                let m = margin(&lay, i, upper);
-                let key = (i, upper && i != a && i != b);
-                if inner.contains_key(&key) {
-                    continue;
-                }
-                let q = mesh.positions[m as usize];
-                let part = mesh.parts[m as usize];
-                let v = mesh.vertex(c + (q - c).normalize_or_zero() * r_in, mesh.uvs[m as usize], part, 0);
-                inner.insert(key, v);
-            }
-        }
+        let margin = &loops.rings[0];
+        let inner: Vec<u32> = margin
+            .iter()
+            .map(|&v| {
+                let (q, part, uv) = (mesh.positions[v as usize], mesh.parts[v as usize], mesh.uvs[v as usize]);
+                mesh.vertex(c + (q - c).normalize_or_zero() * r_in, uv, part, 0)
+            })
+            .collect();
+        let m = margin.len();
         let list = mesh.submesh("skin", "skin");
-        for upper in [true, false] {
-            for i in a..b {
-                let (m0, m1) = (margin(&lay, i, upper), margin(&lay, i + 1, upper));
-                let k = |i: usize| (i, upper && i != a && i != b);
-                let (n0, n1) = (inner[&k(i)], inner[&k(i + 1)]);
-                if upper {
-                    HeadMesh::quad(list, m0, n0, n1, m1);
-                } else {
-                    HeadMesh::quad(list, m0, m1, n1, n0);
-                }
-            }
+        for k in 0..m {
+            let n = (k + 1) % m;
+            HeadMesh::quad(list, inner[k], inner[n], margin[n], margin[k]);
         }
+        crease(&mut lay.creases, margin, LID_MARGIN_SHARPNESS);
     }
+    crease(&mut lay.creases, &lay.mouth.rings[0], LIP_LINE_SHARPNESS);
+    crease(&mut lay.creases, &lay.mouth.rings[1], VERMILION_SHARPNESS);
 
     // The mouth cavity: a closed bag from the upper inner lip, back and up to the palate, down the back wall, and
     // forward along the floor to the lower inner lip. Corners pinch to a line.
-    let (ma, mb) = lay.mouth;
-    let (k_sheet, m_wall) = (8usize, 4usize);
+    let (upper, lower) = (lay.mouth.upper(0), lay.mouth.lower(0));
+    let (k_sheet, m_wall) = (4usize, 2usize);
     let depth = 32.0;
-    let corner_x = inner_corner.max(1.0);
+    let corner_x = (p.mouth_width * 0.5 - 1.5).max(1.0);
     let strip_rows = 2 * k_sheet + m_wall;
-    for i in ma..=mb {
-        let top = lay.grid[r_m][i];
-        let bottom = if i == ma || i == mb { top } else { lay.lower[&(r_m, i)] };
+    let last = upper.len() - 1;
+    for (i, (&top, &bottom)) in upper.iter().zip(&lower).enumerate() {
         let lip = mesh.positions[top as usize];
         let w = (1.0 - (lip.x / (corner_x + 2.0)).powi(2)).max(0.0).sqrt();
         let mut col = Vec::with_capacity(strip_rows + 1);
-        let point = |s: usize| -> (Vec3, PartLabel, u32) {
+        let point = |s: usize| -> Vec3 {
             // s = 0 upper lip line … strip_rows lower lip line.
             let (k, upper) = if s <= k_sheet {
                 (s as f32 / k_sheet as f32, 1.0)
@@ -321,23 +544,19 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             let spread = 1.0 - 0.25 * k + 0.45 * k * k;
             let lift = if upper > 0.0 { 10.0 } else { 14.0 };
             let dy = upper * lift * w * (std::f32::consts::FRAC_PI_2 * k).sin();
-            let pos = Vec3::new(lip.x * spread, lip.y + dy, lip.z - depth * k);
-            // The inside of the mouth follows the lips it hangs from: only the red lips' patches take it.
-            let part = PartLabel::MouthCavity;
-            let rigid = 0;
-            (pos, part, rigid)
+            Vec3::new(lip.x * spread, lip.y + dy, lip.z - depth * k)
         };
         col.push(top);
         for s in 1..strip_rows {
-            if (i == ma || i == mb) && s > strip_rows / 2 {
+            if (i == 0 || i == last) && s > strip_rows / 2 {
                 // Corners: the bag's two sheets meet here.
                 let mirror = col[strip_rows - s];
                 col.push(mirror);
                 continue;
             }
-            let (pos, part, rigid) = point(s);
             let uv = mesh.uvs[top as usize];
-            col.push(mesh.vertex(pos, uv, part, rigid));
+            // The inside of the mouth follows the lips it hangs from: only the red lips' patches take it.
+            col.push(mesh.vertex(point(s), uv, PartLabel::MouthCavity, 0));
         }
         col.push(bottom);
         lay.cavity.push(col);
@@ -350,5 +569,6 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             HeadMesh::quad(list, a, d, e, b);
         }
     }
+    lay.cage_vertices = (0..mesh.positions.len() as u32).collect();
     lay
 }

@@ -1,6 +1,7 @@
-//! Catmull–Clark subdivision of the skin (and the mouth it continues into), keeping every cage vertex's index, so the
-//! feature points chosen on the cage stay known exactly on the smooth mesh. Boundary edges (the neck's rim) follow
-//! the curve rules; part labels and rigid groups of new vertices come from their parents.
+//! Catmull–Clark subdivision of the skin (and the mouth it continues into) with semi-sharp creases (DeRose, Kass and
+//! Truong 1998), keeping every cage vertex's index, so the feature points chosen on the cage stay known exactly on the
+//! smooth mesh. Boundary edges (the neck's rim, the lids' tucked edges) are infinitely sharp; part labels and rigid
+//! groups of new vertices come from their parents.
 
 use std::collections::BTreeMap;
 
@@ -9,7 +10,19 @@ use hypoface_core::PartLabel;
 
 use crate::HeadMesh;
 
-fn pick_label(labels: &[PartLabel]) -> PartLabel {
+/// Crease sharpness per edge (lower vertex index first); an edge not listed is smooth.
+pub type Creases = BTreeMap<(u32, u32), f32>;
+
+/// What one subdivision step made.
+#[derive(Clone, Debug, Default)]
+pub struct Subdivided {
+    /// The new vertex of every old edge.
+    pub edge_points: BTreeMap<(u32, u32), u32>,
+    /// The creases of the new mesh: each half of a crease edge, one level less sharp.
+    pub creases: Creases,
+}
+
+fn pick_label(labels: &[PartLabel], face: bool) -> PartLabel {
     use PartLabel as P;
     let order = [
         P::LowerLip,
@@ -22,6 +35,10 @@ fn pick_label(labels: &[PartLabel]) -> PartLabel {
     let count = |l: PartLabel| labels.iter().filter(|x| **x == l).count();
     let best = labels.iter().copied().max_by_key(|l| count(*l)).unwrap_or(P::Skin);
     let n = count(best);
+    if face && count(P::Skin) == n {
+        // A face half on a red lip or lid and half on skin lies outside its border crease.
+        return P::Skin;
+    }
     // Ties go to the more specific label (a vertex on the lower side of a slit is lower lip or lid).
     order.into_iter().find(|l| count(*l) == n && n > 0).unwrap_or(best)
 }
@@ -37,8 +54,8 @@ fn pick_group(groups: &[u32]) -> u32 {
     best.1
 }
 
-/// One Catmull–Clark step over the submeshes named in `names`. Returns the new vertex of every old edge.
-pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str]) -> BTreeMap<(u32, u32), u32> {
+/// One Catmull–Clark step over the submeshes named in `names`, with `creases`.
+pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str], creases: &Creases) -> Subdivided {
     let faces: Vec<(usize, Vec<u32>)> = mesh
         .submeshes
         .iter()
@@ -65,18 +82,28 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str]) -> BTreeMap<(u32, u32)
         let labels: Vec<PartLabel> = f.iter().map(|&v| mesh.parts[v as usize]).collect();
         let groups: Vec<u32> = f.iter().map(|&v| mesh.rigid_groups[v as usize]).collect();
         let n = f.len() as f32;
-        face_point.push(mesh.vertex(c, [uv[0] / n, uv[1] / n], pick_label(&labels), pick_group(&groups)));
+        face_point.push(mesh.vertex(c, [uv[0] / n, uv[1] / n], pick_label(&labels, true), pick_group(&groups)));
     }
     // Edge points.
+    let sharpness = |a: u32, b: u32| -> f32 {
+        if edges[&(a, b)].len() != 2 {
+            f32::INFINITY
+        } else {
+            creases.get(&(a, b)).copied().unwrap_or(0.0)
+        }
+    };
     let mut edge_point: BTreeMap<(u32, u32), u32> = BTreeMap::new();
     let mut vertex_faces: BTreeMap<u32, Vec<usize>> = BTreeMap::new();
     let mut vertex_edges: BTreeMap<u32, Vec<(u32, u32)>> = BTreeMap::new();
     for (&(a, b), fs) in &edges {
         let (pa, pb) = (old[a as usize], old[b as usize]);
+        let sharp = (pa + pb) * 0.5;
         let p = if fs.len() == 2 {
-            (pa + pb + mesh.positions[face_point[fs[0]] as usize] + mesh.positions[face_point[fs[1]] as usize]) * 0.25
+            let smooth = (pa + pb + mesh.positions[face_point[fs[0]] as usize] + mesh.positions[face_point[fs[1]] as usize])
+                * 0.25;
+            smooth.lerp(sharp, sharpness(a, b).min(1.0))
         } else {
-            (pa + pb) * 0.5
+            sharp
         };
         let uv = [
             (mesh.uvs[a as usize][0] + mesh.uvs[b as usize][0]) * 0.5,
@@ -85,7 +112,7 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str]) -> BTreeMap<(u32, u32)
         let mut labels = vec![mesh.parts[a as usize], mesh.parts[b as usize]];
         labels.extend(fs.iter().map(|&f| mesh.parts[face_point[f] as usize]));
         let groups = [mesh.rigid_groups[a as usize], mesh.rigid_groups[b as usize]];
-        let v = mesh.vertex(p, uv, pick_label(&labels), pick_group(&groups));
+        let v = mesh.vertex(p, uv, pick_label(&labels, false), pick_group(&groups));
         edge_point.insert((a, b), v);
         vertex_edges.entry(a).or_default().push((a, b));
         vertex_edges.entry(b).or_default().push((a, b));
@@ -100,12 +127,12 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str]) -> BTreeMap<(u32, u32)
     for (&v, fs) in &vertex_faces {
         let s = old[v as usize];
         let es = vertex_edges.get(&v).map(Vec::as_slice).unwrap_or(&[]);
-        let boundary: Vec<u32> = es
+        let sharp_edges: Vec<(u32, f32)> = es
             .iter()
-            .filter(|e| edges[e].len() != 2)
-            .map(|&(a, b)| if a == v { b } else { a })
+            .map(|&(a, b)| (if a == v { b } else { a }, sharpness(a, b)))
+            .filter(|e| e.1 > 0.0)
             .collect();
-        let p = if boundary.is_empty() {
+        let smooth = || {
             let n = es.len() as f32;
             let q = fs.iter().map(|&f| mesh.positions[face_point[f] as usize]).sum::<Vec3>() / fs.len() as f32;
             let r = es
@@ -114,10 +141,22 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str]) -> BTreeMap<(u32, u32)
                 .sum::<Vec3>()
                 / n;
             (q + r * 2.0 + s * (n - 3.0)) / n
-        } else if boundary.len() == 2 {
-            (old[boundary[0] as usize] + old[boundary[1] as usize] + s * 6.0) / 8.0
+        };
+        let p = if sharp_edges.len() < 2 {
+            // Smooth, or a dart (one crease ending here).
+            smooth()
         } else {
-            s
+            let sharp = if sharp_edges.len() == 2 {
+                (old[sharp_edges[0].0 as usize] + old[sharp_edges[1].0 as usize] + s * 6.0) / 8.0
+            } else {
+                s
+            };
+            let vertex_sharpness = sharp_edges.iter().map(|e| e.1).sum::<f32>() / sharp_edges.len() as f32;
+            if vertex_sharpness >= 1.0 {
+                sharp
+            } else {
+                smooth().lerp(sharp, vertex_sharpness)
+            }
         };
         moved.push((v, p));
     }
@@ -138,5 +177,16 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str]) -> BTreeMap<(u32, u32)
                 .push(vec![cur, e(cur, next), face_point[fi], e(prev, cur)]);
         }
     }
-    edge_point
+    let mut child = Creases::new();
+    for (&(a, b), &c) in creases {
+        let Some(&m) = edge_point.get(&(a, b)) else { continue };
+        if c > 1.0 {
+            child.insert((a.min(m), a.max(m)), c - 1.0);
+            child.insert((b.min(m), b.max(m)), c - 1.0);
+        }
+    }
+    Subdivided {
+        edge_points: edge_point,
+        creases: child,
+    }
 }
