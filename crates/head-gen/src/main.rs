@@ -10,15 +10,16 @@ fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.first().map(String::as_str) {
         Some("assets") => run_assets(&PathBuf::from(args.get(1).map(String::as_str).unwrap_or("assets"))),
-        Some("zoom") => run_zoom(&PathBuf::from(
-            args.get(1).map(String::as_str).unwrap_or("out/zoom.png"),
-        )),
+        Some("zoom") => run_zoom(
+            &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("out/zoom.png")),
+            args.get(2).and_then(|y| y.parse().ok()).unwrap_or(-69.0),
+        ),
         Some("render") => run_render(
             &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("out/head")),
             args.iter().any(|a| a == "--overlay"),
         ),
         _ => {
-            eprintln!("usage: hypoface-head-gen assets [DIR] | render [DIR] [--overlay]");
+            eprintln!("usage: hypoface-head-gen assets [DIR] | render [DIR] [--overlay] | zoom [PNG] [Y_MM]");
             return ExitCode::from(64);
         }
     };
@@ -60,10 +61,10 @@ fn run_render(dir: &std::path::Path, overlay: bool) -> Result<(), HeadError> {
     Ok(())
 }
 
-fn run_zoom(path: &std::path::Path) -> Result<(), HeadError> {
+fn run_zoom(path: &std::path::Path, y_mm: f32) -> Result<(), HeadError> {
     let head = generate(&HeadParams::default())?;
     let view = hypoface_head_gen::render::View {
-        target: glam::Vec3::new(0.0, -69.0, 80.0),
+        target: glam::Vec3::new(0.0, y_mm, 80.0),
         distance: 160.0,
         ..hypoface_head_gen::render::View::head(20.0, (640, 480))
     };

@@ -26,9 +26,9 @@ use crate::sdf::HeadSdf;
 use crate::{HeadMesh, HeadParams};
 
 /// Columns around the head (even; denser at the front).
-pub const COLUMNS: usize = 40;
+pub const COLUMNS: usize = 36;
 /// Rows of the polar cap.
-pub const CAP_ROWS: usize = 10;
+pub const CAP_ROWS: usize = 8;
 /// The cap's centre height (mm); the horizontal rows start one step below it.
 pub const CAP_Y: f32 = 42.0;
 /// Lowest row (mm): the neck's rim.
@@ -522,7 +522,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
     // The mouth cavity: a closed bag from the upper inner lip, back and up to the palate, down the back wall, and
     // forward along the floor to the lower inner lip. Corners pinch to a line.
     let (upper, lower) = (lay.mouth.upper(0), lay.mouth.lower(0));
-    let (k_sheet, m_wall) = (4usize, 2usize);
+    let (k_sheet, m_wall) = (3usize, 2usize);
     let depth = 32.0;
     let corner_x = (p.mouth_width * 0.5 - 1.5).max(1.0);
     let strip_rows = 2 * k_sheet + m_wall;

@@ -147,12 +147,22 @@ fn neutral_face_lips_teeth_and_eyes_sit_right() {
     assert!((fp(&h, "2.2") - fp(&h, "2.3")).length() < 1e-4);
     assert!(fp(&h, "8.1").y > fp(&h, "2.2").y && fp(&h, "8.2").y < fp(&h, "2.3").y);
     // The lips do not cross: along the mouth, the upper lip's row lies above the lip line and the lower lip's below.
-    let (r, (a, b)) = (h.skin.lip_row, h.skin.mouth);
-    for i in a + 1..b {
-        let line = h.mesh.positions[h.skin.grid[r][i] as usize].y;
-        let above = h.mesh.positions[h.skin.grid[r - 1][i] as usize].y;
-        let below = h.mesh.positions[h.skin.grid[r + 1][i] as usize].y;
-        assert!(above > line && below < line, "column {i}: {above} / {line} / {below}");
+    let y = |v: u32| h.mesh.positions[v as usize].y;
+    let mouth = &h.skin.mouth;
+    let n = mouth.len() / 2;
+    for (j, k) in (1..mouth.rings.len()).flat_map(|j| (1..n).map(move |k| (j, k))) {
+        let (line, upper, lower) = (y(mouth.upper(0)[k]), y(mouth.upper(j)[k]), y(mouth.lower(j)[k]));
+        assert!(upper > line && lower < line, "loop {j}, vertex {k}: {upper} / {line} / {lower}");
+    }
+    // On the smooth mesh, no red-lip vertex crosses the closed lip line.
+    let line: Vec<f32> = mouth.upper(0).iter().map(|&v| y(v)).collect();
+    let (lo, hi) = (line.iter().copied().fold(f32::MAX, f32::min), line.iter().copied().fold(f32::MIN, f32::max));
+    for (v, part) in h.mesh.parts.iter().enumerate() {
+        match part {
+            PartLabel::UpperLip => assert!(y(v as u32) >= lo - 0.05, "upper lip vertex {v} below the lip line"),
+            PartLabel::LowerLip => assert!(y(v as u32) <= hi + 0.05, "lower lip vertex {v} above the lip line"),
+            _ => {}
+        }
     }
     // Teeth touching, behind the lips.
     assert!((fp(&h, "9.10").y - fp(&h, "9.11").y).abs() < 1e-4);
