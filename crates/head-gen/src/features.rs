@@ -86,7 +86,11 @@ pub fn feature_points(
         let m = loops.len();
         let (lo_x, hi_x) = (loops.rings[0][0], loops.rings[0][m / 2]);
         // Loop vertex 0 is the corner at the lower x: the inner one on the left eye, the outer on the right.
-        let (inner, outer) = if x_of(lo_x).abs() < x_of(hi_x).abs() { (lo_x, hi_x) } else { (hi_x, lo_x) };
+        let (inner, outer) = if x_of(lo_x).abs() < x_of(hi_x).abs() {
+            (lo_x, hi_x)
+        } else {
+            (hi_x, lo_x)
+        };
         put(&mut out, inner_corner, inner);
         put(&mut out, outer_corner, outer);
         put(&mut out, upper, loops.rings[0][m / 4]);

@@ -50,6 +50,22 @@ pub enum HeadError {
     /// Feature points or FAPU.
     #[error(transparent)]
     Fap(#[from] fap_codec::FapError),
+    /// A head parameter that does not exist.
+    #[error("no head parameter called `{name}` (known: {known})")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The parameters there are.
+        known: String,
+    },
+    /// A head parameter setting that is not `NAME=MILLIMETRES` with a positive number.
+    #[error("head parameter `{name}`: `{value}` is not a positive length in millimetres")]
+    BadParameter {
+        /// The parameter (or the whole setting).
+        name: String,
+        /// What was given.
+        value: String,
+    },
     /// Files.
     #[error("{path}: {message}")]
     Io {

@@ -1,5 +1,5 @@
 //! `hypoface-head-gen`: writes the default head's assets (`assets DIR`) or renders views of it (`render DIR
-//! [--overlay]`).
+//! [--overlay]`). `NAME=MM` arguments (e.g. `mouth_width=56`) make a variant head.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,19 +7,35 @@ use std::process::ExitCode;
 use hypoface_head_gen::{HeadError, HeadParams, generate, render::render_views, write_assets};
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    // Parameter settings (`NAME=MM`) go anywhere after the command.
+    let (settings, args): (Vec<String>, Vec<String>) = all.into_iter().partition(|a| a.contains('='));
+    let params = match HeadParams::default().with_settings(&settings) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("hypoface-head-gen: {e}");
+            return ExitCode::from(64);
+        }
+    };
     let result = match args.first().map(String::as_str) {
-        Some("assets") => run_assets(&PathBuf::from(args.get(1).map(String::as_str).unwrap_or("assets"))),
+        Some("assets") => run_assets(
+            &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("assets")),
+            &params,
+        ),
         Some("zoom") => run_zoom(
             &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("out/zoom.png")),
             args.get(2).and_then(|y| y.parse().ok()).unwrap_or(-69.0),
+            &params,
         ),
         Some("render") => run_render(
             &PathBuf::from(args.get(1).map(String::as_str).unwrap_or("out/head")),
             args.iter().any(|a| a == "--overlay"),
+            &params,
         ),
         _ => {
-            eprintln!("usage: hypoface-head-gen assets [DIR] | render [DIR] [--overlay] | zoom [PNG] [Y_MM]");
+            eprintln!(
+                "usage: hypoface-head-gen assets [DIR] | render [DIR] [--overlay] | zoom [PNG] [Y_MM], each with [NAME=MM ...]"
+            );
             return ExitCode::from(64);
         }
     };
@@ -32,8 +48,8 @@ fn main() -> ExitCode {
     }
 }
 
-fn run_assets(dir: &std::path::Path) -> Result<(), HeadError> {
-    let head = generate(&HeadParams::default())?;
+fn run_assets(dir: &std::path::Path, params: &HeadParams) -> Result<(), HeadError> {
+    let head = generate(params)?;
     write_assets(&head, dir)?;
     let b = head.bind()?;
     println!(
@@ -49,8 +65,8 @@ fn run_assets(dir: &std::path::Path) -> Result<(), HeadError> {
     Ok(())
 }
 
-fn run_render(dir: &std::path::Path, overlay: bool) -> Result<(), HeadError> {
-    let head = generate(&HeadParams::default())?;
+fn run_render(dir: &std::path::Path, overlay: bool, params: &HeadParams) -> Result<(), HeadError> {
+    let head = generate(params)?;
     for p in render_views(&head, dir, overlay)? {
         println!("{}", p.display());
     }
@@ -61,8 +77,8 @@ fn run_render(dir: &std::path::Path, overlay: bool) -> Result<(), HeadError> {
     Ok(())
 }
 
-fn run_zoom(path: &std::path::Path, y_mm: f32) -> Result<(), HeadError> {
-    let head = generate(&HeadParams::default())?;
+fn run_zoom(path: &std::path::Path, y_mm: f32, params: &HeadParams) -> Result<(), HeadError> {
+    let head = generate(params)?;
     let view = hypoface_head_gen::render::View {
         target: glam::Vec3::new(0.0, y_mm, 80.0),
         distance: 160.0,

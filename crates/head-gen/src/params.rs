@@ -105,4 +105,74 @@ impl HeadParams {
             self.pupil_z - self.eyeball_diameter * 0.5,
         )
     }
+
+    /// The parameters' names, as [`HeadParams::set`] takes them.
+    pub fn names() -> Vec<String> {
+        match serde_json::to_value(HeadParams::default()) {
+            Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+            _ => Vec::new(),
+        }
+    }
+
+    /// Sets the parameter called `name` (a field name, e.g. `mouth_width`) to `value_mm`.
+    pub fn set(&mut self, name: &str, value_mm: f32) -> Result<(), crate::HeadError> {
+        let unknown = || crate::HeadError::UnknownParameter {
+            name: name.to_string(),
+            known: HeadParams::names().join(", "),
+        };
+        if !value_mm.is_finite() || value_mm <= 0.0 {
+            return Err(crate::HeadError::BadParameter {
+                name: name.to_string(),
+                value: value_mm.to_string(),
+            });
+        }
+        let mut v = serde_json::to_value(*self).map_err(|_| unknown())?;
+        let slot = v.get_mut(name).ok_or_else(unknown)?;
+        *slot = serde_json::json!(value_mm);
+        *self = serde_json::from_value(v).map_err(|_| unknown())?;
+        Ok(())
+    }
+
+    /// Applies `name=value` settings, e.g. `["mouth_width=56"]`.
+    pub fn with_settings<S: AsRef<str>>(mut self, settings: &[S]) -> Result<HeadParams, crate::HeadError> {
+        for setting in settings {
+            let setting = setting.as_ref();
+            let bad = || crate::HeadError::BadParameter {
+                name: setting.to_string(),
+                value: "(no value; expected NAME=MILLIMETRES)".to_string(),
+            };
+            let (name, value) = setting.split_once('=').ok_or_else(bad)?;
+            let value: f32 = value.trim().parse().map_err(|_| crate::HeadError::BadParameter {
+                name: name.trim().to_string(),
+                value: value.to_string(),
+            })?;
+            self.set(name.trim(), value)?;
+        }
+        Ok(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code")]
+
+    use super::*;
+
+    #[test]
+    fn settings_change_one_parameter_and_reject_bad_ones() {
+        let p = HeadParams::default()
+            .with_settings(&["mouth_width=56", " pupil_distance = 66 "])
+            .unwrap();
+        assert_eq!((p.mouth_width, p.pupil_distance), (56.0, 66.0));
+        assert_eq!(p.eye_width, HeadParams::default().eye_width);
+        assert!(HeadParams::names().contains(&"jaw_width".to_string()));
+        let e = HeadParams::default()
+            .with_settings(&["mouth_wdth=56"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("mouth_wdth") && e.contains("mouth_width"), "{e}");
+        assert!(HeadParams::default().with_settings(&["mouth_width"]).is_err());
+        assert!(HeadParams::default().with_settings(&["mouth_width=wide"]).is_err());
+        assert!(HeadParams::default().with_settings(&["mouth_width=-3"]).is_err());
+    }
 }

@@ -9,8 +9,8 @@
 //!     vertices that meet only at the corners), the vermilion border, and two loops around the lips.
 //!   - Each eye has three: the lid margins (a slit held open, tangent to the iris), the lid fold and one loop around
 //!     the lids.
-//!   Inner loops follow the feature's own curve (lip outline with Cupid's bow, lid arcs with a canthal tilt); outer
-//!   loops blend towards the rim. They are cast onto the field from the front.
+//! - Inner loops follow the feature's own curve (lip outline with Cupid's bow, lid arcs with a canthal tilt); outer
+//!   loops divide the way to the rim evenly. They are cast onto the field from the front.
 //! - The lid margins tuck behind the eyeballs, and a closed mouth cavity joins the inner lips.
 //! - Semi-sharp creases run along the lip line, the vermilion border and the lid margins.
 //!

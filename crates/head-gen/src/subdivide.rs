@@ -82,7 +82,12 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str], creases: &Creases) -> 
         let labels: Vec<PartLabel> = f.iter().map(|&v| mesh.parts[v as usize]).collect();
         let groups: Vec<u32> = f.iter().map(|&v| mesh.rigid_groups[v as usize]).collect();
         let n = f.len() as f32;
-        face_point.push(mesh.vertex(c, [uv[0] / n, uv[1] / n], pick_label(&labels, true), pick_group(&groups)));
+        face_point.push(mesh.vertex(
+            c,
+            [uv[0] / n, uv[1] / n],
+            pick_label(&labels, true),
+            pick_group(&groups),
+        ));
     }
     // Edge points.
     let sharpness = |a: u32, b: u32| -> f32 {
@@ -99,8 +104,9 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str], creases: &Creases) -> 
         let (pa, pb) = (old[a as usize], old[b as usize]);
         let sharp = (pa + pb) * 0.5;
         let p = if fs.len() == 2 {
-            let smooth = (pa + pb + mesh.positions[face_point[fs[0]] as usize] + mesh.positions[face_point[fs[1]] as usize])
-                * 0.25;
+            let smooth =
+                (pa + pb + mesh.positions[face_point[fs[0]] as usize] + mesh.positions[face_point[fs[1]] as usize])
+                    * 0.25;
             smooth.lerp(sharp, sharpness(a, b).min(1.0))
         } else {
             sharp
@@ -188,5 +194,83 @@ pub fn catmull_clark(mesh: &mut HeadMesh, names: &[&str], creases: &Creases) -> 
     Subdivided {
         edge_points: edge_point,
         creases: child,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code")]
+
+    use super::*;
+
+    /// A grid of `n × n` quads over x, y ∈ [0, n] with heights `z(x, y)`; returns the mesh and the vertex at (x, y).
+    fn grid(n: u32, z: impl Fn(f32, f32) -> f32) -> (HeadMesh, impl Fn(u32, u32) -> u32) {
+        let mut mesh = HeadMesh::default();
+        for y in 0..=n {
+            for x in 0..=n {
+                mesh.vertex(
+                    Vec3::new(x as f32, y as f32, z(x as f32, y as f32)),
+                    [0.0, 0.0],
+                    PartLabel::Skin,
+                    0,
+                );
+            }
+        }
+        let at = move |x: u32, y: u32| y * (n + 1) + x;
+        let faces = mesh.submesh("skin", "skin");
+        for y in 0..n {
+            for x in 0..n {
+                faces.push(vec![at(x, y), at(x + 1, y), at(x + 1, y + 1), at(x, y + 1)]);
+            }
+        }
+        (mesh, at)
+    }
+
+    #[test]
+    fn a_flat_uniform_grid_refines_to_the_uniform_grid_of_half_the_spacing() {
+        let (mut mesh, at) = grid(4, |_, _| 0.0);
+        let step = catmull_clark(&mut mesh, &["skin"], &Creases::new());
+        assert_eq!(mesh.submeshes[0].faces.len(), 64);
+        assert!(mesh.positions.iter().all(|p| p.z == 0.0));
+        // Old vertices stay put (interior: regular rule; boundary: curve rule on a straight line) and keep indices.
+        assert_eq!(mesh.positions[at(2, 2) as usize], Vec3::new(2.0, 2.0, 0.0));
+        assert_eq!(mesh.positions[at(0, 2) as usize], Vec3::new(0.0, 2.0, 0.0));
+        let e = step.edge_points[&(at(1, 1), at(2, 1))];
+        assert_eq!(mesh.positions[e as usize], Vec3::new(1.5, 1.0, 0.0));
+    }
+
+    /// A roof over y = 2 (z = 2 − |y − 2|) whose ridge edges have `sharpness`; returns the ridge's middle vertex
+    /// height, an inner ridge edge point's height and the creases of the next level.
+    fn roof(sharpness: f32) -> (f32, f32, Creases) {
+        let (mut mesh, at) = grid(4, |_, y| 2.0 - (y - 2.0).abs());
+        let creases: Creases = (0..4)
+            .map(|x| ((at(x, 2), at(x + 1, 2)), sharpness))
+            .filter(|_| sharpness > 0.0)
+            .collect();
+        let step = catmull_clark(&mut mesh, &["skin"], &creases);
+        let e = step.edge_points[&(at(1, 2), at(2, 2))];
+        (
+            mesh.positions[at(2, 2) as usize].z,
+            mesh.positions[e as usize].z,
+            step.creases,
+        )
+    }
+
+    #[test]
+    fn a_sharp_crease_keeps_the_ridge_and_a_semi_sharp_one_blends() {
+        let (smooth_v, smooth_e, none) = roof(0.0);
+        let (sharp_v, sharp_e, children) = roof(2.0);
+        let (half_v, half_e, last) = roof(0.5);
+        // Smooth: the ridge rounds off. Analytic: the vertex rule gives (Q + 2R + S)/4 with face centres Q = 1.5,
+        // edge midpoints R = 1.75 and S = 2, so 1.75; the edge rule (2 + 2 + 1.5 + 1.5)/4 = 1.75. Sharp: it stays.
+        assert_eq!((smooth_v, smooth_e), (1.75, 1.75));
+        assert_eq!((sharp_v, sharp_e), (2.0, 2.0));
+        // Sharpness 0.5: halfway between the smooth and the sharp rules.
+        assert!((half_e - 0.5 * (smooth_e + sharp_e)).abs() < 1e-6, "{half_e}");
+        assert!((half_v - 0.5 * (smooth_v + sharp_v)).abs() < 1e-6, "{half_v}");
+        // Each crease edge splits into two of sharpness one less; a crease at ≤ 1 ends.
+        assert!(none.is_empty() && last.is_empty());
+        assert_eq!(children.len(), 8);
+        assert!(children.values().all(|&s| s == 1.0));
     }
 }

@@ -152,11 +152,17 @@ fn neutral_face_lips_teeth_and_eyes_sit_right() {
     let n = mouth.len() / 2;
     for (j, k) in (1..mouth.rings.len()).flat_map(|j| (1..n).map(move |k| (j, k))) {
         let (line, upper, lower) = (y(mouth.upper(0)[k]), y(mouth.upper(j)[k]), y(mouth.lower(j)[k]));
-        assert!(upper > line && lower < line, "loop {j}, vertex {k}: {upper} / {line} / {lower}");
+        assert!(
+            upper > line && lower < line,
+            "loop {j}, vertex {k}: {upper} / {line} / {lower}"
+        );
     }
     // On the smooth mesh, no red-lip vertex crosses the closed lip line.
     let line: Vec<f32> = mouth.upper(0).iter().map(|&v| y(v)).collect();
-    let (lo, hi) = (line.iter().copied().fold(f32::MAX, f32::min), line.iter().copied().fold(f32::MIN, f32::max));
+    let (lo, hi) = (
+        line.iter().copied().fold(f32::MAX, f32::min),
+        line.iter().copied().fold(f32::MIN, f32::max),
+    );
     for (v, part) in h.mesh.parts.iter().enumerate() {
         match part {
             PartLabel::UpperLip => assert!(y(v as u32) >= lo - 0.05, "upper lip vertex {v} below the lip line"),
@@ -262,4 +268,37 @@ fn lip_encoder_round_trips_on_the_default_head_and_the_figures_render() {
     let b = image::open(dir.join("fig11_w_side_flat.png")).unwrap().to_rgb8();
     assert_ne!(a.as_raw(), b.as_raw());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_cage_follows_the_face_edge_loops_and_two_levels_refine_it() {
+    let h = head();
+    let s = &h.skin;
+    // Four loops inside the mouth's rim, three inside each eye's; every loop of a hole has the rim's vertex count.
+    assert_eq!(s.mouth.rings.len(), 5);
+    assert_eq!(s.left_eye.rings.len(), 4);
+    assert_eq!(s.right_eye.rings.len(), 4);
+    for loops in [&s.mouth, &s.left_eye, &s.right_eye] {
+        assert!(loops.len() >= 16 && loops.len() % 4 == 0, "{}", loops.len());
+        assert!(loops.rings.iter().all(|r| r.len() == loops.len()));
+    }
+    // A loop vertex sits right over each pupil and on the midline of the mouth.
+    assert!((fp(&h, "3.1").x - fp(&h, "3.5").x).abs() < 1e-3);
+    assert!(fp(&h, "2.2").x.abs() < 1e-3 && fp(&h, "8.1").x.abs() < 1e-3);
+    // Creases: the lid margins, the lip line and the vermilion border.
+    let sharp = |a: u32, b: u32| s.creases.get(&(a.min(b), a.max(b))).copied().unwrap_or(0.0);
+    let (m, e) = (&s.mouth.rings, &s.left_eye.rings);
+    assert!(sharp(m[0][1], m[0][2]) > 0.0 && sharp(m[1][1], m[1][2]) > 0.0 && sharp(e[0][1], e[0][2]) > 0.0);
+    assert_eq!(sharp(m[2][1], m[2][2]), 0.0);
+    // Two Catmull–Clark levels: every skin face is a quad, sixteen per cage quad.
+    let skin = h.mesh.submeshes.iter().find(|s| s.name == "skin").unwrap();
+    assert!(skin.faces.iter().all(|f| f.len() == 4));
+    assert!(skin.faces.len() > 16 * 1000, "{}", skin.faces.len());
+    // The red lips' colour ends at the vermilion border: the loop outside it is skin.
+    assert!(m[2].iter().all(|&v| h.mesh.parts[v as usize] == PartLabel::Skin));
+    assert!(
+        m[1][1..m[1].len() / 2]
+            .iter()
+            .all(|&v| h.mesh.parts[v as usize] == PartLabel::UpperLip)
+    );
 }

@@ -22,13 +22,18 @@ pub struct RenderArgs {
     /// Draw the feature points and the hypothetical-face net over the views.
     #[arg(long)]
     overlay: bool,
+    /// A variant head: set one of the head's anthropometric parameters, `NAME=MM` (e.g. `mouth_width=56`);
+    /// repeatable.
+    #[arg(long = "set", value_name = "NAME=MM")]
+    settings: Vec<String>,
 }
 
 /// Runs a `head` subcommand.
 pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         HeadCommand::Render(a) => {
-            let rig = hypoface_head_gen::HeadRig::default_head()?;
+            let params = hypoface_head_gen::HeadParams::default().with_settings(&a.settings)?;
+            let rig = hypoface_head_gen::HeadRig::new(hypoface_head_gen::generate(&params)?)?;
             for p in hypoface_head_gen::render::render_views(&rig.head, &a.out, a.overlay)? {
                 println!("{}", p.display());
             }
