@@ -302,3 +302,43 @@ fn the_cage_follows_the_face_edge_loops_and_two_levels_refine_it() {
             .all(|&v| h.mesh.parts[v as usize] == PartLabel::UpperLip)
     );
 }
+
+#[test]
+fn the_committed_glb_reads_back_with_an_independent_gltf_reader() {
+    let h = head();
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/head.glb");
+    let bytes = std::fs::read(&path).unwrap();
+    let gltf = gltf::Gltf::from_slice(&bytes).unwrap();
+    let blob = gltf.blob.as_deref().unwrap();
+    let mut meshes: Vec<&str> = gltf.meshes().filter_map(|m| m.name()).collect();
+    meshes.sort_unstable();
+    assert_eq!(meshes, ["eyes", "mouth", "skin", "teeth", "tongue"]);
+    let materials: HashSet<&str> = gltf.materials().filter_map(|m| m.name()).collect();
+    for m in ["skin", "lips", "teeth", "gums", "tongue", "eye_white", "iris"] {
+        assert!(materials.contains(m), "material {m} missing");
+    }
+    let (mut triangles, mut lo, mut hi) = (0, Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for mesh in gltf.meshes() {
+        for prim in mesh.primitives() {
+            let reader = prim.reader(|_| Some(blob));
+            let pos: Vec<Vec3> = reader.read_positions().unwrap().map(Vec3::from_array).collect();
+            let nor: Vec<Vec3> = reader.read_normals().unwrap().map(Vec3::from_array).collect();
+            let uv: Vec<[f32; 2]> = reader.read_tex_coords(0).unwrap().into_f32().collect();
+            let idx: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
+            assert!(nor.len() == pos.len() && uv.len() == pos.len());
+            assert!(
+                nor.iter().all(|n| (n.length() - 1.0).abs() < 1e-3),
+                "normals are unit length"
+            );
+            assert!(idx.len() % 3 == 0 && idx.iter().all(|&i| (i as usize) < pos.len()));
+            triangles += idx.len() / 3;
+            for p in &pos {
+                (lo, hi) = (lo.min(*p), hi.max(*p));
+            }
+        }
+    }
+    // Every triangle of the head, in millimetres, mirror-symmetric bounds.
+    assert_eq!(triangles, h.mesh.all_triangles().len());
+    assert!((lo.x + hi.x).abs() < 1e-3, "{lo} {hi}");
+    assert!(hi.y - lo.y > 250.0 && hi.y - lo.y < 320.0, "{lo} {hi}");
+}
