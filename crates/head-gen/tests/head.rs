@@ -279,7 +279,7 @@ fn the_cage_follows_the_face_edge_loops_and_two_levels_refine_it() {
     assert_eq!(s.left_eye.rings.len(), 4);
     assert_eq!(s.right_eye.rings.len(), 4);
     for loops in [&s.mouth, &s.left_eye, &s.right_eye] {
-        assert!(loops.len() >= 16 && loops.len() % 4 == 0, "{}", loops.len());
+        assert!(loops.len() >= 16 && loops.len().is_multiple_of(4), "{}", loops.len());
         assert!(loops.rings.iter().all(|r| r.len() == loops.len()));
     }
     // A loop vertex sits right over each pupil and on the midline of the mouth.
@@ -330,7 +330,7 @@ fn the_committed_glb_reads_back_with_an_independent_gltf_reader() {
                 nor.iter().all(|n| (n.length() - 1.0).abs() < 1e-3),
                 "normals are unit length"
             );
-            assert!(idx.len() % 3 == 0 && idx.iter().all(|&i| (i as usize) < pos.len()));
+            assert!(idx.len().is_multiple_of(3) && idx.iter().all(|&i| (i as usize) < pos.len()));
             triangles += idx.len() / 3;
             for p in &pos {
                 (lo, hi) = (lo.min(*p), hi.max(*p));
