@@ -18,6 +18,7 @@ fn material_color(name: &str) -> [f32; 4] {
         "teeth" => [0.92, 0.90, 0.82, 1.0],
         "gums" => [0.75, 0.30, 0.32, 1.0],
         "tongue" => [0.72, 0.30, 0.30, 1.0],
+        "conjunctiva" => [0.78, 0.42, 0.40, 1.0],
         _ => [0.35, 0.08, 0.08, 1.0],
     }
 }
@@ -87,6 +88,7 @@ pub fn write_glb(head: &Head, normals: &[Vec3]) -> Vec<u8> {
             let mesh = match s.name {
                 "eye_white" | "iris" | "pupil" => "eyes",
                 "teeth" | "gums" => "teeth",
+                "lid_tuck" => "skin",
                 n => n,
             };
             groups.entry(mesh).or_default().entry(material).or_default().push(*t);

@@ -94,7 +94,7 @@ pub struct Head {
 }
 
 /// The skin's submeshes, subdivided together.
-const SUBDIVIDED: [&str; 2] = ["skin", "mouth"];
+const SUBDIVIDED: [&str; 3] = ["skin", "lid_tuck", "mouth"];
 /// Catmull–Clark levels over the cage.
 pub const SUBDIVISION_LEVELS: usize = 2;
 /// Subdivides the skin `SUBDIVISION_LEVELS` times; returns the lip line's upper and lower chains, refined with it.
@@ -250,11 +250,12 @@ impl Head {
                 "gums" => Vec3::new(0.75, 0.30, 0.32),
                 "tongue" => Vec3::new(0.72, 0.30, 0.30),
                 "mouth" => Vec3::new(0.35, 0.08, 0.08),
+                "conjunctiva" => Vec3::new(0.78, 0.42, 0.40),
                 _ => continue,
             };
             for t in &s.faces {
                 for &v in t {
-                    if s.material != "mouth" || !skin.contains(&v) {
+                    if !matches!(s.material, "mouth" | "conjunctiva") || !skin.contains(&v) {
                         c[v as usize] = col;
                     }
                 }

@@ -268,10 +268,33 @@ fn eye_curves(p: &HeadParams, outward: f32) -> Vec<LoopCurve> {
         let h = if upper { r_iris + up } else { -(r_iris + lo) };
         h * smooth_arc(s, power) + tilt(s)
     };
+    // The lid margins are the net's own boundary curves: the Hermite curve with Catmull–Rom tangents (hypoface-core's,
+    // tension 1) through corner, centre and corner, so that lids closing by their FAPs meet along their whole length,
+    // not only over the pupil.
+    let margin = move |s: f32, upper: bool| {
+        let (y0, y1, y2) = (tilt(-1.0), if upper { r_iris } else { -r_iris }, tilt(1.0));
+        let basis = |t: f32| {
+            let (t2, t3) = (t * t, t * t * t);
+            (
+                2.0 * t3 - 3.0 * t2 + 1.0,
+                t3 - 2.0 * t2 + t,
+                -2.0 * t3 + 3.0 * t2,
+                t3 - t2,
+            )
+        };
+        let centre_tangent = (y2 - y0) * 0.5;
+        if s <= 0.0 {
+            let (h00, h10, h01, h11) = basis(s + 1.0);
+            h00 * y0 + h10 * (y1 - y0) + h01 * y1 + h11 * centre_tangent
+        } else {
+            let (h00, h10, h01, h11) = basis(s);
+            h00 * y1 + h10 * centre_tangent + h01 * y2 + h11 * (y2 - y1)
+        }
+    };
     vec![
         LoopCurve {
             half_width: half,
-            y: Box::new(move |s, upper| lid(s, upper, 0.0, 0.0, 0.6)),
+            y: Box::new(margin),
             to_rim: 0.0,
         },
         LoopCurve {
@@ -339,6 +362,33 @@ fn build_loops(
     }
     rings.push(rim);
     EdgeLoops { rings }
+}
+
+/// Moves the vertices of a closed loop that is a crease of sharpness ≥ 2 so that, after two subdivision levels, they
+/// land where they are now. Along such a crease both levels apply the crease rules (vertex: (6v + a + b)/8 with its
+/// two loop neighbours; edge: the midpoint), which depend on the loop alone, so the loop can be fitted on its own.
+fn fit_crease_loop(mesh: &mut HeadMesh, ring: &[u32]) {
+    let n = ring.len();
+    let target: Vec<Vec3> = ring.iter().map(|&v| mesh.positions[v as usize]).collect();
+    let mut cage = target.clone();
+    let crease_twice = |c: &[Vec3]| -> Vec<Vec3> {
+        (0..n)
+            .map(|k| {
+                let (a, v, b) = (c[(k + n - 1) % n], c[k], c[(k + 1) % n]);
+                let once = (v * 6.0 + a + b) / 8.0;
+                (once * 6.0 + (a + v) * 0.5 + (v + b) * 0.5) / 8.0
+            })
+            .collect()
+    };
+    for _ in 0..30 {
+        let after = crease_twice(&cage);
+        for k in 0..n {
+            cage[k] += target[k] - after[k];
+        }
+    }
+    for (k, &v) in ring.iter().enumerate() {
+        mesh.positions[v as usize] = cage[k];
+    }
 }
 
 fn crease(creases: &mut BTreeMap<(u32, u32), f32>, ring: &[u32], sharpness: f32) {
@@ -496,7 +546,11 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
     }
     mesh.submesh("skin", "skin").extend(faces);
 
-    // Lid margins tuck behind the eyeballs (inside them, so nothing shows through the opening's rim).
+    // Lid margins tuck behind the eyeballs (inside them, so nothing shows through the opening's rim). The margins are
+    // fitted first, so that the smooth lids pass through the cast margin (tangent to the iris).
+    for loops in [&lay.left_eye, &lay.right_eye] {
+        fit_crease_loop(mesh, &loops.rings[0]);
+    }
     for (loops, sign) in [(&lay.left_eye, 1.0f32), (&lay.right_eye, -1.0)] {
         let c = p.left_eye_center() * Vec3::new(sign, 1.0, 1.0);
         let r_in = p.eyeball_diameter * 0.5 - 1.0;
@@ -509,7 +563,8 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             })
             .collect();
         let m = margin.len();
-        let list = mesh.submesh("skin", "skin");
+        // Its own submesh: the pink of the conjunctiva, seen in the eyes' corners.
+        let list = mesh.submesh("lid_tuck", "conjunctiva");
         for k in 0..m {
             let n = (k + 1) % m;
             HeadMesh::quad(list, inner[k], inner[n], margin[n], margin[k]);

@@ -180,7 +180,7 @@ fn neutral_face_lips_teeth_and_eyes_sit_right() {
         assert!(sdf.eval(fp(&h, pupil) - Vec3::Z * p.eyeball_diameter * 0.5) < 0.0);
     }
     // Lids tangent to the iris: the opening at the pupil is the iris diameter.
-    assert!(((fp(&h, "3.1").y - fp(&h, "3.3").y) - p.iris_diameter).abs() < 0.3);
+    assert!(((fp(&h, "3.1").y - fp(&h, "3.3").y) - p.iris_diameter).abs() < 0.05);
 }
 
 #[test]
@@ -341,4 +341,33 @@ fn the_committed_glb_reads_back_with_an_independent_gltf_reader() {
     assert_eq!(triangles, h.mesh.all_triangles().len());
     assert!((lo.x + hi.x).abs() < 1e-3, "{lo} {hi}");
     assert!(hi.y - lo.y > 250.0 && hi.y - lo.y < 320.0, "{lo} {hi}");
+}
+
+#[test]
+fn the_lids_close_over_the_eyeballs() {
+    let rig = hypoface_head_gen::HeadRig::default_head().unwrap();
+    let fapu = rig.face.fapu;
+    // Each lid travels half the iris diameter (FAPs 19–22 in IRISD = IRISD0 / 1024).
+    let mut frame = fap_codec::FapFrame::new();
+    for n in 19..=22 {
+        frame.set(fap_codec::FapId::new(n).unwrap(), 512.0).unwrap();
+    }
+    let closed = rig.deform(&frame).unwrap();
+    let open = rig.deform(&fap_codec::FapFrame::new()).unwrap();
+    for loops in [&rig.head.skin.left_eye, &rig.head.skin.right_eye] {
+        let (upper, lower) = (loops.upper(0), loops.lower(0));
+        for (&u, &l) in upper.iter().zip(&lower).skip(1).take(upper.len() - 2) {
+            let gap_open = open[u as usize].y - open[l as usize].y;
+            let gap = closed[u as usize].y - closed[l as usize].y;
+            assert!(gap_open > 0.0, "the neutral eye is open");
+            assert!(
+                gap.abs() < 0.1 * fapu.IRISD0,
+                "lid margins {u}/{l} still {gap} mm apart"
+            );
+        }
+    }
+    // The upper margin over the pupil came down by about half the iris.
+    let v = rig.head.feature_points[&"3.1".parse().unwrap()].vertex.unwrap() as usize;
+    let drop = open[v].y - closed[v].y;
+    assert!((drop - 0.5 * fapu.IRISD0).abs() < 0.1 * fapu.IRISD0, "{drop}");
 }
