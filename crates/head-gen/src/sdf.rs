@@ -98,7 +98,7 @@ impl HeadSdf {
         );
         d = smin(
             d,
-            ellipsoid(q, Vec3::new(0.0, chin + 14.0, 64.0), Vec3::new(22.0, 15.0, 16.0)),
+            ellipsoid(q, Vec3::new(0.0, chin + 14.0, 68.0), Vec3::new(22.0, 15.0, 16.0)),
             14.0,
         );
         // The mound of the teeth under the lips, so the skin runs from the nose base over the lips to the chin
@@ -181,16 +181,14 @@ impl HeadSdf {
         // Lips.
         d = smin(d, self.upper_lip(q), 9.0);
         d = smin(d, self.lower_lip(q), 9.0);
-        // Ear stubs.
-        d = smin(
-            d,
-            ellipsoid(
-                q,
-                Vec3::new(p.head_breadth * 0.5 + 1.0, -12.0, -10.0),
-                Vec3::new(8.0, 30.0, 16.0),
-            ),
-            5.0,
-        );
+        // Ear stubs: an auricle leaning back 15°, standing off the head with a rim, its bowl (the concha) carved in.
+        let ear_c = Vec3::new(p.head_breadth * 0.5 + 3.0, -10.0, -12.0);
+        let (sin, cos) = 15.0f32.to_radians().sin_cos();
+        let e = q - ear_c;
+        let ear_q = ear_c + Vec3::new(e.x, e.y * cos + e.z * sin, -e.y * sin + e.z * cos);
+        let auricle = ellipsoid(ear_q, ear_c, Vec3::new(9.0, 31.0, 17.0));
+        let concha = ellipsoid(ear_q, ear_c + Vec3::new(9.0, -4.0, 2.0), Vec3::new(5.0, 11.0, 8.0));
+        d = smin(d, auricle.max(-concha), 3.0);
         // Neck.
         d = smin(
             d,
