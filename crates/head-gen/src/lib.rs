@@ -230,7 +230,6 @@ impl Head {
             .iter()
             .map(|p| match p {
                 P::UpperLip | P::LowerLip => Vec3::new(0.62, 0.27, 0.26),
-                P::MouthCavity => Vec3::new(0.35, 0.08, 0.08),
                 _ => Vec3::new(0.80, 0.55, 0.42),
             })
             .collect();
@@ -241,6 +240,17 @@ impl Head {
             .filter(|s| s.name == "skin")
             .flat_map(|s| s.faces.iter().flatten().copied())
             .collect();
+        // The inside of the mouth darkens with depth behind the lips: pink mucosa at the lip line, near black at the
+        // back, as light reaches it less.
+        let lip_z = hypoface_core::FeaturePointId::new(2, 2)
+            .ok()
+            .and_then(|id| self.feature_points.get(&id))
+            .map_or(80.0, |f| f.position.z);
+        let cavity = |q: Vec3| {
+            let t = ((lip_z - q.z - 2.0) / 16.0).clamp(0.0, 1.0);
+            let t = t * t * (3.0 - 2.0 * t);
+            Vec3::new(0.52, 0.17, 0.17).lerp(Vec3::new(0.08, 0.015, 0.015), t)
+        };
         for s in &self.mesh.submeshes {
             let col = match s.material {
                 "eye_white" => Vec3::new(0.92, 0.92, 0.90),
@@ -256,7 +266,11 @@ impl Head {
             for t in &s.faces {
                 for &v in t {
                     if !matches!(s.material, "mouth" | "conjunctiva") || !skin.contains(&v) {
-                        c[v as usize] = col;
+                        c[v as usize] = if s.material == "mouth" {
+                            cavity(self.mesh.positions[v as usize])
+                        } else {
+                            col
+                        };
                     }
                 }
             }

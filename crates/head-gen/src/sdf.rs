@@ -123,10 +123,10 @@ impl HeadSdf {
             d,
             ellipsoid(
                 q,
-                Vec3::new(p.cheekbone_width * 0.35, -16.0, 50.0),
-                Vec3::new(15.0, 11.0, 16.0),
+                Vec3::new(p.cheekbone_width * 0.35, -18.0, 50.0),
+                Vec3::new(16.0, 13.0, 16.0),
             ),
-            14.0,
+            18.0,
         );
         d = smin(
             d,
@@ -138,10 +138,10 @@ impl HeadSdf {
             d,
             ellipsoid(
                 q,
-                Vec3::new(p.pupil_distance * 0.48, 17.0, 70.0),
-                Vec3::new(21.0, 7.0, 11.0),
+                Vec3::new(p.pupil_distance * 0.46, 17.0, 70.0),
+                Vec3::new(18.0, 7.0, 11.0),
             ),
-            10.0,
+            14.0,
         );
         d = smin(
             d,

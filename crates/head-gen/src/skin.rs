@@ -107,13 +107,32 @@ pub struct SkinLayout {
     pub cage_vertices: Vec<u32>,
 }
 
-/// The column angle: 0 at the front, positive towards the face's left (+x), ±π at the back.
+/// The column angle: 0 at the front, positive towards the face's left (+x), ±π at the back. Columns are spaced by a
+/// density that is highest over the face, has a second peak over the ears and is lowest at the back of the skull.
 pub fn column_angle(i: usize) -> f32 {
+    use std::f32::consts::PI;
     // Exactly mirror-symmetric: column N − i is column i's angle negated, bit for bit.
     let half = COLUMNS / 2;
     let (k, sign) = if i >= half { (i - half, 1.0) } else { (half - i, -1.0) };
-    let t = k as f32 / half as f32;
-    sign * std::f32::consts::PI * (0.32 * t + 0.68 * t * t * t)
+    let density = |th: f32| 0.35 + 2.4 * (-(th / 0.75).powi(2)).exp() + 0.9 * (-((th - 1.55) / 0.3).powi(2)).exp();
+    // Invert the density's running integral at k / half of its total (midpoint rule, fixed steps: deterministic).
+    const STEPS: usize = 4096;
+    let dth = PI / STEPS as f32;
+    let total: f32 = (0..STEPS).map(|j| density((j as f32 + 0.5) * dth) * dth).sum();
+    let goal = total * k as f32 / half as f32;
+    if k == half {
+        return sign * PI;
+    }
+    let mut acc = 0.0f32;
+    for j in 0..STEPS {
+        let step = density((j as f32 + 0.5) * dth) * dth;
+        if acc + step >= goal {
+            let th = (j as f32 + (goal - acc) / step) * dth;
+            return sign * th;
+        }
+        acc += step;
+    }
+    sign * PI
 }
 
 fn cast(sdf: &HeadSdf, origin: Vec3, dir: Vec3) -> Vec3 {
