@@ -2,12 +2,23 @@
 //! skin with separate upper and lower lips and lids, a closed mouth cavity, teeth and gums, tongue, eyeballs with
 //! iris and pupil; every MPEG-4 feature point known by construction; FAPU; and the hypothetical-face net.
 //!
+//! The skin is a control cage ([`build_skin`]: a ray grid over skull, face and neck, with the mouth and the eyes
+//! rebuilt as concentric edge loops) refined by two Catmull–Clark levels with semi-sharp creases ([`catmull_clark`]);
+//! cage vertices keep their indices, so the lip and lid feature points are exact loop vertices.
+//!
 //! Coordinates: MPEG-4 — x the face's own left, y up, z out of the face; millimetres; origin between the pupils.
 //!
 //! # Example
-//! ```no_run
-//! let head = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default())?;
-//! assert!(head.mesh.positions.len() > 10_000);
+//! ```
+//! use hypoface_head_gen::{HeadParams, generate};
+//!
+//! // A variant of the default head, one parameter away.
+//! let params = HeadParams::default().with_settings(&["mouth_width=56"])?;
+//! let head = generate(&params)?;
+//! let corner = |n: &str| head.feature_points[&n.parse().unwrap()].position;
+//! // MW0, the mouth width FAPU, follows the parameter (outer corners 8.3 and 8.4).
+//! assert!(((corner("8.3") - corner("8.4")).length() - 56.0).abs() < 2.0);
+//! assert_eq!(head.skin.mouth.rings.len(), 5);
 //! # Ok::<(), hypoface_head_gen::HeadError>(())
 //! ```
 
