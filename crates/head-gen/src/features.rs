@@ -98,6 +98,20 @@ pub fn feature_points(
         put(&mut out, upper_outer, loops.rings[1][m / 4]);
         put(&mut out, lower_outer, loops.rings[1][3 * m / 4]);
     }
+    // Nose: the tip is the core's foremost vertex on the midline, the wings' outer borders the corners of the loop
+    // round them.
+    let core = &skin.nose_core;
+    let mid = core.first().map_or(0, |row| row.len() / 2);
+    if let Some(tip) = core
+        .iter()
+        .map(|row| row[mid])
+        .max_by(|&a, &b| mesh.positions[a as usize].z.total_cmp(&mesh.positions[b as usize].z))
+    {
+        put(&mut out, "9.3", tip);
+    }
+    let m = skin.nose.len();
+    put(&mut out, "9.1", skin.nose.rings[0][m / 2]);
+    put(&mut out, "9.2", skin.nose.rings[0][0]);
     put(&mut out, "3.5", parts.pupils[0]);
     put(&mut out, "3.6", parts.pupils[1]);
     put(&mut out, "9.8", parts.upper_teeth[0]);

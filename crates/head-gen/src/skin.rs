@@ -47,6 +47,7 @@ const HOLE_HALF_ROWS: usize = 3;
 const LID_MARGIN_SHARPNESS: f32 = 2.0;
 const LIP_LINE_SHARPNESS: f32 = 1.0;
 const VERMILION_SHARPNESS: f32 = 1.0;
+const ALAR_SHARPNESS: f32 = 1.0;
 
 /// Concentric edge loops of the mouth or an eye: `rings[0]` is the opening (the slit), the last is the hole's rim in
 /// the grid.
@@ -99,6 +100,10 @@ pub struct SkinLayout {
     pub left_eye: EdgeLoops,
     /// The right eye's loops.
     pub right_eye: EdgeLoops,
+    /// The nose's loops; `rings[0]` is the rim of its core, a small grid over the tip and wings (`nose_core`).
+    pub nose: EdgeLoops,
+    /// The nose's core grid, (row, column), rows from the top; its rim is `nose.rings[0]`.
+    pub nose_core: Vec<Vec<u32>>,
     /// Strip rows of the mouth cavity per upper-lip-line vertex (index 0 = upper lip line … last = lower lip line).
     pub cavity: Vec<Vec<u32>>,
     /// Semi-sharp creases of the cage: edge (lower index first) → sharpness.
@@ -329,6 +334,68 @@ fn eye_curves(p: &HeadParams, outward: f32) -> Vec<LoopCurve> {
     ]
 }
 
+/// The nose's loops, centred at x = 0: round the tip and the wings (the alar groove and the nose base below them,
+/// the dorsum above), and one halfway from it to the rim. The first is the rim of the nose's core grid.
+fn nose_curves(p: &HeadParams) -> Vec<LoopCurve> {
+    let (base, half) = (-p.eye_to_nose_base, p.nose_width * 0.5);
+    let wings_y = base + 7.0;
+    let around = move |s: f32, upper: bool| {
+        if upper {
+            wings_y + 14.0 * smooth_arc(s, 0.5)
+        } else {
+            wings_y - 6.5 * smooth_arc(s, 0.5)
+        }
+    };
+    [0.0, 0.5]
+        .into_iter()
+        .map(|to_rim| LoopCurve {
+            half_width: half,
+            y: Box::new(around),
+            to_rim,
+        })
+        .collect()
+}
+
+/// Fills the loop `rim` (a loop of a hole `w` columns by `h` rows) with a `w × h` grid: interior vertices by
+/// transfinite (Coons) interpolation of the loop in the front view, cast onto the field from the front.
+fn fill_loop(sdf: &HeadSdf, mesh: &mut HeadMesh, rim: &[u32], w: usize, h: usize) -> Vec<Vec<u32>> {
+    let walk = Hole {
+        c0: 0,
+        c1: w,
+        r0: 0,
+        r1: h,
+    }
+    .rim();
+    let mut grid = vec![vec![u32::MAX; w + 1]; h + 1];
+    for (k, &(r, c)) in walk.iter().enumerate() {
+        grid[r][c] = rim[k];
+    }
+    let xy = |v: u32| mesh.positions[v as usize].truncate();
+    let at = |grid: &[Vec<u32>], r: usize, c: usize| xy(grid[r][c]);
+    let mut points = Vec::new();
+    for r in 1..h {
+        for c in 1..w {
+            let (u, v) = (c as f32 / w as f32, r as f32 / h as f32);
+            let (top, bottom) = (at(&grid, 0, c), at(&grid, h, c));
+            let (left, right) = (at(&grid, r, 0), at(&grid, r, w));
+            let corners = at(&grid, 0, 0) * ((1.0 - u) * (1.0 - v))
+                + at(&grid, 0, w) * (u * (1.0 - v))
+                + at(&grid, h, 0) * ((1.0 - u) * v)
+                + at(&grid, h, w) * (u * v);
+            let q = top * (1.0 - v) + bottom * v + left * (1.0 - u) + right * u - corners;
+            points.push((r, c, q));
+        }
+    }
+    let hits: Vec<Vec3> = {
+        use rayon::prelude::*;
+        points.par_iter().map(|&(_, _, q)| frontal(sdf, q)).collect()
+    };
+    for (&(r, c, _), q) in points.iter().zip(hits) {
+        grid[r][c] = mesh.vertex(q, [0.0, 0.0], PartLabel::Skin, 0);
+    }
+    grid
+}
+
 /// Builds the loops of one hole: the rim from the grid, the inner loops cast from the front.
 #[allow(clippy::too_many_arguments, reason = "one geometric step with its inputs")]
 fn build_loops(
@@ -410,11 +477,17 @@ fn fit_crease_loop(mesh: &mut HeadMesh, ring: &[u32]) {
     }
 }
 
-fn crease(creases: &mut BTreeMap<(u32, u32), f32>, ring: &[u32], sharpness: f32) {
-    for k in 0..ring.len() {
-        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-        creases.insert((a.min(b), a.max(b)), sharpness);
+/// Creases the edges along the open path `path`.
+fn crease_path(creases: &mut BTreeMap<(u32, u32), f32>, path: &[u32], sharpness: f32) {
+    for w in path.windows(2) {
+        creases.insert((w[0].min(w[1]), w[0].max(w[1])), sharpness);
     }
+}
+
+/// Creases the edges of the closed loop `ring`.
+fn crease(creases: &mut BTreeMap<(u32, u32), f32>, ring: &[u32], sharpness: f32) {
+    let closed: Vec<u32> = ring.iter().chain(ring.first()).copied().collect();
+    crease_path(creases, &closed, sharpness);
 }
 
 /// Cylindrical texture coordinates of a skin point.
@@ -491,7 +564,15 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
         c1: COLUMNS - eye_c0,
         ..left_eye
     };
-    let holes = [mouth, left_eye, right_eye];
+    // The nose: from the eyes' lower rim row to the mouth's upper one, wider than the wings.
+    let nose_c1 = column_at(re + 2 * HOLE_HALF_ROWS, p.nose_width * 0.5 + 7.0).clamp(COLUMNS / 2 + 2, mouth_c1 - 1);
+    let nose = Hole {
+        c0: COLUMNS - nose_c1,
+        c1: nose_c1,
+        r0: re + HOLE_HALF_ROWS,
+        r1: rl - HOLE_HALF_ROWS,
+    };
+    let holes = [mouth, left_eye, right_eye, nose];
 
     for r in 0..rows {
         let mut row = Vec::with_capacity(COLUMNS);
@@ -533,7 +614,20 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
         &eye_curves(p, -1.0),
         (PartLabel::UpperEyelid, PartLabel::LowerEyelid, 2),
     );
-    for loops in [&lay.mouth, &lay.left_eye, &lay.right_eye] {
+    lay.nose = build_loops(
+        &sdf,
+        mesh,
+        &lay.grid,
+        &nose,
+        0.0,
+        &nose_curves(p),
+        (PartLabel::Skin, PartLabel::Skin, 0),
+    );
+    lay.nose_core = fill_loop(&sdf, mesh, &lay.nose.rings[0], nose.c1 - nose.c0, nose.r1 - nose.r0);
+    for &v in lay.nose_core.iter().flatten() {
+        mesh.uvs[v as usize] = skin_uv(p, mesh.positions[v as usize]);
+    }
+    for loops in [&lay.mouth, &lay.left_eye, &lay.right_eye, &lay.nose] {
         for &v in loops.rings.iter().flatten() {
             mesh.uvs[v as usize] = skin_uv(p, mesh.positions[v as usize]);
         }
@@ -553,7 +647,13 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             HeadMesh::quad(&mut faces, g(r, i), g(r + 1, i), g(r + 1, i + 1), g(r, i + 1));
         }
     }
-    for loops in [&lay.mouth, &lay.left_eye, &lay.right_eye] {
+    for r in 0..lay.nose_core.len() - 1 {
+        let (a, b) = (&lay.nose_core[r], &lay.nose_core[r + 1]);
+        for c in 0..a.len() - 1 {
+            HeadMesh::quad(&mut faces, a[c], b[c], b[c + 1], a[c + 1]);
+        }
+    }
+    for loops in [&lay.mouth, &lay.left_eye, &lay.right_eye, &lay.nose] {
         let m = loops.len();
         for pair in loops.rings.windows(2) {
             let (a, b) = (&pair[0], &pair[1]);
@@ -591,6 +691,9 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
         crease(&mut lay.creases, margin, LID_MARGIN_SHARPNESS);
     }
     crease(&mut lay.creases, &lay.mouth.rings[0], LIP_LINE_SHARPNESS);
+    // The alar groove and the nose base: the lower half of the loop round the wings, fading out at its corners.
+    let lower_wings = lay.nose.lower(0);
+    crease_path(&mut lay.creases, &lower_wings, ALAR_SHARPNESS);
     crease(&mut lay.creases, &lay.mouth.rings[1], VERMILION_SHARPNESS);
 
     // The mouth cavity: a closed bag from the upper inner lip, back and up to the palate, down the back wall, and

@@ -282,6 +282,17 @@ fn the_cage_follows_the_face_edge_loops_and_two_levels_refine_it() {
         assert!(loops.len() >= 16 && loops.len().is_multiple_of(4), "{}", loops.len());
         assert!(loops.rings.iter().all(|r| r.len() == loops.len()));
     }
+    // The nose: two loops round a core grid whose rim is the first loop; the tip is the core's foremost point.
+    assert_eq!(s.nose.rings.len(), 3);
+    let core = &s.nose_core;
+    let (rows, cols) = (core.len() - 1, core[0].len() - 1);
+    assert_eq!(2 * (rows + cols), s.nose.len());
+    assert!(core.iter().flatten().all(|&v| v != u32::MAX));
+    let tip = fp(&h, "9.3");
+    assert!(
+        tip.x.abs() < 1e-3 && tip.z > fp(&h, "9.15").z && tip.z > fp(&h, "9.1").z + 10.0,
+        "{tip}"
+    );
     // A loop vertex sits right over each pupil and on the midline of the mouth.
     assert!((fp(&h, "3.1").x - fp(&h, "3.5").x).abs() < 1e-3);
     assert!(fp(&h, "2.2").x.abs() < 1e-3 && fp(&h, "8.1").x.abs() < 1e-3);
@@ -290,6 +301,11 @@ fn the_cage_follows_the_face_edge_loops_and_two_levels_refine_it() {
     let (m, e) = (&s.mouth.rings, &s.left_eye.rings);
     assert!(sharp(m[0][1], m[0][2]) > 0.0 && sharp(m[1][1], m[1][2]) > 0.0 && sharp(e[0][1], e[0][2]) > 0.0);
     assert_eq!(sharp(m[2][1], m[2][2]), 0.0);
+    // The alar groove: the lower half of the loop round the wings is creased, the upper half (the dorsum) is not.
+    let wings = s.nose.lower(0);
+    assert!(wings.windows(2).all(|w| sharp(w[0], w[1]) > 0.0));
+    let dorsum = s.nose.upper(0);
+    assert!(dorsum.windows(2).all(|w| sharp(w[0], w[1]) == 0.0));
     // Two Catmull–Clark levels: every skin face is a quad, sixteen per cage quad.
     let skin = h.mesh.submeshes.iter().find(|s| s.name == "skin").unwrap();
     assert!(skin.faces.iter().all(|f| f.len() == 4));
