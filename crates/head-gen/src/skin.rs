@@ -3,16 +3,17 @@
 //! - **The skull, face and neck** are a grid of rays (a polar cap on top, horizontal rays from the head's vertical
 //!   axis below it) cast onto the distance field; rows are denser on the face and placed at the eye row and the lip
 //!   line.
-//! - **The mouth and each eye** replace a rectangular hole of that grid with concentric edge loops. Every loop has the
-//!   hole rim's vertex count, so they join the grid with quads only.
+//! - **The mouth, each eye and the nose** replace a rectangular hole of that grid with concentric edge loops. Every loop
+//!   has the hole rim's vertex count, so they join the grid with quads only.
 //!   - The mouth has four loops inside the rim: the lip line (a slit whose upper and lower sides are separate
 //!     vertices that meet only at the corners), the vermilion border, and two loops around the lips.
 //!   - Each eye has three: the lid margins (a slit held open, tangent to the iris), the lid fold and one loop around
 //!     the lids.
+//!   - The nose has two, round a core grid over the tip and the wings (the first loop is the core's rim).
 //! - Inner loops follow the feature's own curve (lip outline with Cupid's bow, lid arcs with a canthal tilt); outer
 //!   loops divide the way to the rim evenly. They are cast onto the field from the front.
 //! - The lid margins tuck behind the eyeballs, and a closed mouth cavity joins the inner lips.
-//! - Semi-sharp creases run along the lip line, the vermilion border and the lid margins.
+//! - Semi-sharp creases run along the lip line, the vermilion border, the lid margins and the alar groove.
 //!
 //! Loop vertex `k` of a loop with `m` vertices: `k = 0` is the corner at the lower x, `k` grows over the upper side to
 //! the other corner at `m / 2` and comes back along the lower side. Upper side `1..m/2`, lower side `m/2+1..m`.
