@@ -52,24 +52,22 @@ pub fn feature_points(
             .min_by(|&a, &b| (x_of(lip(j, a)) - x).abs().total_cmp(&(x_of(lip(j, b)) - x).abs()))
             .unwrap_or(q)
     };
-    put(&mut out, "2.4", lip(0, h));
-    put(&mut out, "2.5", lip(0, 0));
-    put(&mut out, "2.2", lip(0, q));
-    put(&mut out, "2.3", lip(0, m - q));
-    let k = upper_near(0, x_of(lip(0, h)) * 0.5);
-    put(&mut out, "2.6", lip(0, k));
-    put(&mut out, "2.7", lip(0, h - k));
-    put(&mut out, "2.8", lip(0, m - k));
-    put(&mut out, "2.9", lip(0, h + k));
-    put(&mut out, "8.3", lip(1, h));
-    put(&mut out, "8.4", lip(1, 0));
-    put(&mut out, "8.1", lip(1, q));
-    put(&mut out, "8.2", lip(1, m - q));
-    let k = upper_near(1, x_of(lip(1, h)) * 0.5);
-    put(&mut out, "8.5", lip(1, k));
-    put(&mut out, "8.6", lip(1, h - k));
-    put(&mut out, "8.7", lip(1, m - k));
-    put(&mut out, "8.8", lip(1, h + k));
+    // The same eight points on the inner contour (the lip line, loop 0) and the outer one (the vermilion border,
+    // loop 1): left and right corner, upper and lower middle, and the four midpoints between them.
+    for (j, [left, right, up, down, up_left, up_right, down_left, down_right]) in [
+        (0, ["2.4", "2.5", "2.2", "2.3", "2.6", "2.7", "2.8", "2.9"]),
+        (1, ["8.3", "8.4", "8.1", "8.2", "8.5", "8.6", "8.7", "8.8"]),
+    ] {
+        put(&mut out, left, lip(j, h));
+        put(&mut out, right, lip(j, 0));
+        put(&mut out, up, lip(j, q));
+        put(&mut out, down, lip(j, m - q));
+        let k = upper_near(j, x_of(lip(j, h)) * 0.5);
+        put(&mut out, up_left, lip(j, k));
+        put(&mut out, up_right, lip(j, h - k));
+        put(&mut out, down_left, lip(j, m - k));
+        put(&mut out, down_right, lip(j, h + k));
+    }
     // Cupid's bow: the highest vertex of the upper border on the left half.
     let y_of = |v: u32| mesh.positions[v as usize].y;
     let k = (q..h)

@@ -113,6 +113,11 @@ pub struct SkinLayout {
     pub cage_vertices: Vec<u32>,
 }
 
+/// Every column's angle ([`column_angle`]), computed once per head.
+fn column_angles() -> [f32; COLUMNS] {
+    std::array::from_fn(column_angle)
+}
+
 /// The column angle: 0 at the front, positive towards the face's left (+x), ±π at the back. Columns are spaced by a
 /// density that is highest over the face, has a second peak over the ears and is lowest at the back of the skull.
 pub fn column_angle(i: usize) -> f32 {
@@ -397,6 +402,38 @@ fn fill_loop(sdf: &HeadSdf, mesh: &mut HeadMesh, rim: &[u32], w: usize, h: usize
     grid
 }
 
+/// Part labels of a hole's loops: the first `rings` loops carry `upper` on their upper side, `lower` on their lower
+/// side and `corner` at the two corners; the loops outside them are skin.
+#[derive(Clone, Copy)]
+struct LoopLabels {
+    upper: PartLabel,
+    lower: PartLabel,
+    corner: PartLabel,
+    rings: usize,
+}
+
+impl LoopLabels {
+    /// Plain skin everywhere.
+    const SKIN: LoopLabels = LoopLabels {
+        upper: PartLabel::Skin,
+        lower: PartLabel::Skin,
+        corner: PartLabel::Skin,
+        rings: 0,
+    };
+
+    fn of(&self, j: usize, k: usize, m: usize) -> PartLabel {
+        if j >= self.rings {
+            PartLabel::Skin
+        } else if k == 0 || k == m / 2 {
+            self.corner
+        } else if k < m / 2 {
+            self.upper
+        } else {
+            self.lower
+        }
+    }
+}
+
 /// Builds the loops of one hole: the rim from the grid, the inner loops cast from the front.
 #[allow(clippy::too_many_arguments, reason = "one geometric step with its inputs")]
 fn build_loops(
@@ -406,7 +443,7 @@ fn build_loops(
     hole: &Hole,
     center_x: f32,
     curves: &[LoopCurve],
-    labels: (PartLabel, PartLabel, usize),
+    labels: LoopLabels,
 ) -> EdgeLoops {
     let rim: Vec<u32> = hole.rim().iter().filter_map(|&(r, c)| grid[r][c]).collect();
     let m = rim.len();
@@ -425,23 +462,11 @@ fn build_loops(
             })
             .collect()
     };
-    let (upper_label, lower_label, labelled_rings) = labels;
     let mut rings = Vec::with_capacity(curves.len() + 1);
     for j in 0..curves.len() {
         let ring = (0..m)
             .map(|k| {
-                let label = if j >= labelled_rings || k == 0 || k == m / 2 {
-                    if j < labelled_rings && upper_label == PartLabel::UpperLip {
-                        // The mouth's corners belong to the upper lip; the eyes' corners are skin.
-                        upper_label
-                    } else {
-                        PartLabel::Skin
-                    }
-                } else if k < m / 2 {
-                    upper_label
-                } else {
-                    lower_label
-                };
+                let label = labels.of(j, k, m);
                 mesh.vertex(hits[j * m + k], [0.0, 0.0], label, 0)
             })
             .collect();
@@ -498,6 +523,14 @@ fn skin_uv(p: &HeadParams, q: Vec3) -> [f32; 2] {
     [u, v.clamp(0.0, 1.0)]
 }
 
+/// The eyes' labels: lids on the margin and fold loops, skin at the corners.
+const EYE_LABELS: LoopLabels = LoopLabels {
+    upper: PartLabel::UpperEyelid,
+    lower: PartLabel::LowerEyelid,
+    corner: PartLabel::Skin,
+    rings: 2,
+};
+
 /// Builds the skin's cage into `mesh`.
 pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
     let sdf = HeadSdf::new(p);
@@ -511,6 +544,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
 
     let pole_pos = cast(&sdf, cap_c, Vec3::Y);
     lay.pole = mesh.vertex(pole_pos, skin_uv(p, pole_pos), PartLabel::Skin, 0);
+    let angles = column_angles();
     // Every ray is independent: cast them on all cores, then add the vertices in order (same bytes as a serial run).
     let hits: Vec<Vec3> = {
         use rayon::prelude::*;
@@ -519,7 +553,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
             .into_par_iter()
             .map(|k| {
                 let (r, i) = (k / COLUMNS, k % COLUMNS);
-                let th = column_angle(i);
+                let th = angles[i];
                 match row_y[r] {
                     None => {
                         let a = std::f32::consts::FRAC_PI_2 * (r + 1) as f32 / CAP_ROWS as f32;
@@ -535,7 +569,7 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
     let x_at = |r: usize, i: usize| hits[r * COLUMNS + i].x;
     let column_at = |r: usize, x: f32| -> usize {
         (COLUMNS / 2..COLUMNS)
-            .filter(|&i| column_angle(i) < std::f32::consts::FRAC_PI_2)
+            .filter(|&i| angles[i] < std::f32::consts::FRAC_PI_2)
             .min_by(|&a, &b| (x_at(r, a) - x).abs().total_cmp(&(x_at(r, b) - x).abs()))
             .unwrap_or(COLUMNS / 2)
     };
@@ -595,35 +629,17 @@ pub fn build_skin(p: &HeadParams, mesh: &mut HeadMesh) -> SkinLayout {
         &mouth,
         0.0,
         &mouth_curves(p),
-        (PartLabel::UpperLip, PartLabel::LowerLip, 2),
+        // The mouth's corners belong to the upper lip.
+        LoopLabels {
+            upper: PartLabel::UpperLip,
+            lower: PartLabel::LowerLip,
+            corner: PartLabel::UpperLip,
+            rings: 2,
+        },
     );
-    lay.left_eye = build_loops(
-        &sdf,
-        mesh,
-        &lay.grid,
-        &left_eye,
-        cx,
-        &eye_curves(p, 1.0),
-        (PartLabel::UpperEyelid, PartLabel::LowerEyelid, 2),
-    );
-    lay.right_eye = build_loops(
-        &sdf,
-        mesh,
-        &lay.grid,
-        &right_eye,
-        -cx,
-        &eye_curves(p, -1.0),
-        (PartLabel::UpperEyelid, PartLabel::LowerEyelid, 2),
-    );
-    lay.nose = build_loops(
-        &sdf,
-        mesh,
-        &lay.grid,
-        &nose,
-        0.0,
-        &nose_curves(p),
-        (PartLabel::Skin, PartLabel::Skin, 0),
-    );
+    lay.left_eye = build_loops(&sdf, mesh, &lay.grid, &left_eye, cx, &eye_curves(p, 1.0), EYE_LABELS);
+    lay.right_eye = build_loops(&sdf, mesh, &lay.grid, &right_eye, -cx, &eye_curves(p, -1.0), EYE_LABELS);
+    lay.nose = build_loops(&sdf, mesh, &lay.grid, &nose, 0.0, &nose_curves(p), LoopLabels::SKIN);
     lay.nose_core = fill_loop(&sdf, mesh, &lay.nose.rings[0], nose.c1 - nose.c0, nose.r1 - nose.r0);
     for &v in lay.nose_core.iter().flatten() {
         mesh.uvs[v as usize] = skin_uv(p, mesh.positions[v as usize]);
