@@ -2,8 +2,10 @@
 
 use std::collections::HashMap;
 
-use glam::{Quat, Vec3};
-use hypoface_core::FeaturePointId;
+use glam::{Mat4, Quat, Vec3};
+use hypoface_core::{
+    FeaturePointId, JAW_GROUP, LEFT_EYE_GROUP, RIGHT_EYE_GROUP, RIGID_GROUP_COUNT, RigidTransform, SKULL_GROUP,
+};
 
 use crate::fapu::fp;
 use crate::{AU_RAD, FapError, FapFrame, FapId, Fapu, FapuKind, PositiveDirection};
@@ -119,10 +121,10 @@ impl FaceGeometry {
     /// here.
     pub fn apply(&self, frame: &FapFrame) -> FacePose {
         let mut pts = self.points.clone();
-        let value = |n: u8| FapId::new(n).and_then(|id| frame.get(id)).unwrap_or(0.0);
+        let value = |id: FapId| frame.get(id).unwrap_or(0.0);
         let unit = |k: FapuKind| self.fapu.unit(k);
         // The jaw first: open_jaw is the chin's drop; the jaw turns about its hinge and carries its points.
-        let jaw = self.jaw_rotation(value(3));
+        let jaw = self.jaw_rotation(value(FapId::OPEN_JAW));
         if jaw != 0.0 {
             let q = Quat::from_rotation_x(jaw);
             for n in JAW_POINTS {
@@ -133,7 +135,7 @@ impl FaceGeometry {
         }
         for (id, v) in frame.iter() {
             let info = id.info();
-            if id.get() == 3 {
+            if id == FapId::OPEN_JAW {
                 continue;
             }
             let Some(name) = info.feature_point else {
@@ -150,7 +152,7 @@ impl FaceGeometry {
             }
         }
         // Tongue roll: the borders curl up.
-        let roll = value(47) * AU_RAD;
+        let roll = value(FapId::TONGUE_ROLL) * AU_RAD;
         if roll != 0.0
             && let (Some(a), Some(b)) = (pts.get(&fp("6.3")).copied(), pts.get(&fp("6.4")).copied())
         {
@@ -162,13 +164,16 @@ impl FaceGeometry {
             }
         }
         // Eyeballs: yaw positive = towards the face's left (+x) about +y; pitch positive = down, about +x.
-        let eye = |yaw: u8, pitch: u8| {
+        let eye = |yaw: FapId, pitch: FapId| {
             Quat::from_rotation_y(value(yaw) * AU_RAD) * Quat::from_rotation_x(value(pitch) * AU_RAD)
         };
-        let (lq, rq) = (eye(23, 25), eye(24, 26));
+        let (lq, rq) = (
+            eye(FapId::YAW_L_EYEBALL, FapId::PITCH_L_EYEBALL),
+            eye(FapId::YAW_R_EYEBALL, FapId::PITCH_R_EYEBALL),
+        );
         let (lo, ro) = (
-            Vec3::Z * value(27) * unit(FapuKind::Es),
-            Vec3::Z * value(28) * unit(FapuKind::Es),
+            Vec3::Z * value(FapId::THRUST_L_EYEBALL) * unit(FapuKind::Es),
+            Vec3::Z * value(FapId::THRUST_R_EYEBALL) * unit(FapuKind::Es),
         );
         for (n, q, c, o) in [
             ("3.5", lq, self.left_eye_center, lo),
@@ -179,9 +184,9 @@ impl FaceGeometry {
             }
         }
         // Head: pitch positive = down (about +x), yaw positive = left (about +y), roll positive = right (about +z).
-        let head = Quat::from_rotation_y(value(49) * AU_RAD)
-            * Quat::from_rotation_x(value(48) * AU_RAD)
-            * Quat::from_rotation_z(value(50) * AU_RAD);
+        let head = Quat::from_rotation_y(value(FapId::HEAD_YAW) * AU_RAD)
+            * Quat::from_rotation_x(value(FapId::HEAD_PITCH) * AU_RAD)
+            * Quat::from_rotation_z(value(FapId::HEAD_ROLL) * AU_RAD);
         if head != Quat::IDENTITY {
             for p in pts.values_mut() {
                 *p = self.head_pivot + head * (*p - self.head_pivot);
@@ -196,12 +201,50 @@ impl FaceGeometry {
             right_eye_rotation: rq,
             left_eye_offset: lo,
             right_eye_offset: ro,
-            pupil_scale: [1.0 + value(29) * irisd, 1.0 + value(30) * irisd],
+            pupil_scale: [
+                1.0 + value(FapId::DILATE_L_PUPIL) * irisd,
+                1.0 + value(FapId::DILATE_R_PUPIL) * irisd,
+            ],
         }
     }
 }
 
+impl FacePose {
+    /// The rigid groups' transforms for this pose, in the order every deformer takes them (group g ≥ 1 uses entry
+    /// g − 1: [`hypoface_core::JAW_GROUP`], the left and the right eye, [`hypoface_core::SKULL_GROUP`]): the jaw turns
+    /// about [`FaceGeometry::jaw_hinge`], each eyeball about its centre and by its offset, and all of them with the
+    /// head about [`FaceGeometry::head_pivot`]. The one place the pivots meet the pose: the CPU and GPU deformers, the
+    /// renderers and every exporter take these.
+    pub fn rigid_transforms(&self, face: &FaceGeometry) -> [RigidTransform; RIGID_GROUP_COUNT] {
+        let about = |pivot: Vec3, m: Mat4| Mat4::from_translation(pivot) * m * Mat4::from_translation(-pivot);
+        let head = about(face.head_pivot, Mat4::from_quat(self.head_rotation));
+        let jaw = about(face.jaw_hinge, Mat4::from_rotation_x(self.jaw_rotation_rad));
+        let eye = |c: Vec3, q: Quat, o: Vec3| Mat4::from_translation(o) * about(c, Mat4::from_quat(q));
+        let mut out = [Mat4::IDENTITY.to_cols_array(); RIGID_GROUP_COUNT];
+        let mut put = |group: u32, m: Mat4| out[group as usize - 1] = m.to_cols_array();
+        put(JAW_GROUP, head * jaw);
+        put(
+            LEFT_EYE_GROUP,
+            head * eye(face.left_eye_center, self.left_eye_rotation, self.left_eye_offset),
+        );
+        put(
+            RIGHT_EYE_GROUP,
+            head * eye(face.right_eye_center, self.right_eye_rotation, self.right_eye_offset),
+        );
+        put(SKULL_GROUP, head);
+        out
+    }
+}
+
 impl FaceGeometry {
+    /// The same face with its eyeball centres measured elsewhere (on the eyeball meshes, when the head has them),
+    /// in place of the estimate one iris diameter behind the pupils.
+    pub fn with_eye_centers(mut self, left: Vec3, right: Vec3) -> FaceGeometry {
+        self.left_eye_center = left;
+        self.right_eye_center = right;
+        self
+    }
+
     /// The jaw angle for an open_jaw value (MNS units of chin drop).
     pub fn jaw_rotation(&self, open_jaw: f32) -> f32 {
         if open_jaw == 0.0 {

@@ -84,6 +84,146 @@ impl PositiveDirection {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct FapId(u8);
 
+/// Every FAP by its standard name (`FapId::OPEN_JAW` is FAP 3), so code names the parameter it moves.
+impl FapId {
+    /// FAP 1, `viseme`.
+    pub const VISEME: FapId = FapId(1);
+    /// FAP 2, `expression`.
+    pub const EXPRESSION: FapId = FapId(2);
+    /// FAP 3, `open_jaw`.
+    pub const OPEN_JAW: FapId = FapId(3);
+    /// FAP 4, `lower_t_midlip`.
+    pub const LOWER_T_MIDLIP: FapId = FapId(4);
+    /// FAP 5, `raise_b_midlip`.
+    pub const RAISE_B_MIDLIP: FapId = FapId(5);
+    /// FAP 6, `stretch_l_cornerlip`.
+    pub const STRETCH_L_CORNERLIP: FapId = FapId(6);
+    /// FAP 7, `stretch_r_cornerlip`.
+    pub const STRETCH_R_CORNERLIP: FapId = FapId(7);
+    /// FAP 8, `lower_t_lip_lm`.
+    pub const LOWER_T_LIP_LM: FapId = FapId(8);
+    /// FAP 9, `lower_t_lip_rm`.
+    pub const LOWER_T_LIP_RM: FapId = FapId(9);
+    /// FAP 10, `raise_b_lip_lm`.
+    pub const RAISE_B_LIP_LM: FapId = FapId(10);
+    /// FAP 11, `raise_b_lip_rm`.
+    pub const RAISE_B_LIP_RM: FapId = FapId(11);
+    /// FAP 12, `raise_l_cornerlip`.
+    pub const RAISE_L_CORNERLIP: FapId = FapId(12);
+    /// FAP 13, `raise_r_cornerlip`.
+    pub const RAISE_R_CORNERLIP: FapId = FapId(13);
+    /// FAP 14, `thrust_jaw`.
+    pub const THRUST_JAW: FapId = FapId(14);
+    /// FAP 15, `shift_jaw`.
+    pub const SHIFT_JAW: FapId = FapId(15);
+    /// FAP 16, `push_b_lip`.
+    pub const PUSH_B_LIP: FapId = FapId(16);
+    /// FAP 17, `push_t_lip`.
+    pub const PUSH_T_LIP: FapId = FapId(17);
+    /// FAP 18, `depress_chin`.
+    pub const DEPRESS_CHIN: FapId = FapId(18);
+    /// FAP 19, `close_t_l_eyelid`.
+    pub const CLOSE_T_L_EYELID: FapId = FapId(19);
+    /// FAP 20, `close_t_r_eyelid`.
+    pub const CLOSE_T_R_EYELID: FapId = FapId(20);
+    /// FAP 21, `close_b_l_eyelid`.
+    pub const CLOSE_B_L_EYELID: FapId = FapId(21);
+    /// FAP 22, `close_b_r_eyelid`.
+    pub const CLOSE_B_R_EYELID: FapId = FapId(22);
+    /// FAP 23, `yaw_l_eyeball`.
+    pub const YAW_L_EYEBALL: FapId = FapId(23);
+    /// FAP 24, `yaw_r_eyeball`.
+    pub const YAW_R_EYEBALL: FapId = FapId(24);
+    /// FAP 25, `pitch_l_eyeball`.
+    pub const PITCH_L_EYEBALL: FapId = FapId(25);
+    /// FAP 26, `pitch_r_eyeball`.
+    pub const PITCH_R_EYEBALL: FapId = FapId(26);
+    /// FAP 27, `thrust_l_eyeball`.
+    pub const THRUST_L_EYEBALL: FapId = FapId(27);
+    /// FAP 28, `thrust_r_eyeball`.
+    pub const THRUST_R_EYEBALL: FapId = FapId(28);
+    /// FAP 29, `dilate_l_pupil`.
+    pub const DILATE_L_PUPIL: FapId = FapId(29);
+    /// FAP 30, `dilate_r_pupil`.
+    pub const DILATE_R_PUPIL: FapId = FapId(30);
+    /// FAP 31, `raise_l_i_eyebrow`.
+    pub const RAISE_L_I_EYEBROW: FapId = FapId(31);
+    /// FAP 32, `raise_r_i_eyebrow`.
+    pub const RAISE_R_I_EYEBROW: FapId = FapId(32);
+    /// FAP 33, `raise_l_m_eyebrow`.
+    pub const RAISE_L_M_EYEBROW: FapId = FapId(33);
+    /// FAP 34, `raise_r_m_eyebrow`.
+    pub const RAISE_R_M_EYEBROW: FapId = FapId(34);
+    /// FAP 35, `raise_l_o_eyebrow`.
+    pub const RAISE_L_O_EYEBROW: FapId = FapId(35);
+    /// FAP 36, `raise_r_o_eyebrow`.
+    pub const RAISE_R_O_EYEBROW: FapId = FapId(36);
+    /// FAP 37, `squeeze_l_eyebrow`.
+    pub const SQUEEZE_L_EYEBROW: FapId = FapId(37);
+    /// FAP 38, `squeeze_r_eyebrow`.
+    pub const SQUEEZE_R_EYEBROW: FapId = FapId(38);
+    /// FAP 39, `puff_l_cheek`.
+    pub const PUFF_L_CHEEK: FapId = FapId(39);
+    /// FAP 40, `puff_r_cheek`.
+    pub const PUFF_R_CHEEK: FapId = FapId(40);
+    /// FAP 41, `lift_l_cheek`.
+    pub const LIFT_L_CHEEK: FapId = FapId(41);
+    /// FAP 42, `lift_r_cheek`.
+    pub const LIFT_R_CHEEK: FapId = FapId(42);
+    /// FAP 43, `shift_tongue_tip`.
+    pub const SHIFT_TONGUE_TIP: FapId = FapId(43);
+    /// FAP 44, `raise_tongue_tip`.
+    pub const RAISE_TONGUE_TIP: FapId = FapId(44);
+    /// FAP 45, `thrust_tongue_tip`.
+    pub const THRUST_TONGUE_TIP: FapId = FapId(45);
+    /// FAP 46, `raise_tongue`.
+    pub const RAISE_TONGUE: FapId = FapId(46);
+    /// FAP 47, `tongue_roll`.
+    pub const TONGUE_ROLL: FapId = FapId(47);
+    /// FAP 48, `head_pitch`.
+    pub const HEAD_PITCH: FapId = FapId(48);
+    /// FAP 49, `head_yaw`.
+    pub const HEAD_YAW: FapId = FapId(49);
+    /// FAP 50, `head_roll`.
+    pub const HEAD_ROLL: FapId = FapId(50);
+    /// FAP 51, `lower_t_midlip_o`.
+    pub const LOWER_T_MIDLIP_O: FapId = FapId(51);
+    /// FAP 52, `raise_b_midlip_o`.
+    pub const RAISE_B_MIDLIP_O: FapId = FapId(52);
+    /// FAP 53, `stretch_l_cornerlip_o`.
+    pub const STRETCH_L_CORNERLIP_O: FapId = FapId(53);
+    /// FAP 54, `stretch_r_cornerlip_o`.
+    pub const STRETCH_R_CORNERLIP_O: FapId = FapId(54);
+    /// FAP 55, `lower_t_lip_lm_o`.
+    pub const LOWER_T_LIP_LM_O: FapId = FapId(55);
+    /// FAP 56, `lower_t_lip_rm_o`.
+    pub const LOWER_T_LIP_RM_O: FapId = FapId(56);
+    /// FAP 57, `raise_b_lip_lm_o`.
+    pub const RAISE_B_LIP_LM_O: FapId = FapId(57);
+    /// FAP 58, `raise_b_lip_rm_o`.
+    pub const RAISE_B_LIP_RM_O: FapId = FapId(58);
+    /// FAP 59, `raise_l_cornerlip_o`.
+    pub const RAISE_L_CORNERLIP_O: FapId = FapId(59);
+    /// FAP 60, `raise_r_cornerlip_o`.
+    pub const RAISE_R_CORNERLIP_O: FapId = FapId(60);
+    /// FAP 61, `stretch_l_nose`.
+    pub const STRETCH_L_NOSE: FapId = FapId(61);
+    /// FAP 62, `stretch_r_nose`.
+    pub const STRETCH_R_NOSE: FapId = FapId(62);
+    /// FAP 63, `raise_nose`.
+    pub const RAISE_NOSE: FapId = FapId(63);
+    /// FAP 64, `bend_nose`.
+    pub const BEND_NOSE: FapId = FapId(64);
+    /// FAP 65, `raise_l_ear`.
+    pub const RAISE_L_EAR: FapId = FapId(65);
+    /// FAP 66, `raise_r_ear`.
+    pub const RAISE_R_EAR: FapId = FapId(66);
+    /// FAP 67, `pull_l_ear`.
+    pub const PULL_L_EAR: FapId = FapId(67);
+    /// FAP 68, `pull_r_ear`.
+    pub const PULL_R_EAR: FapId = FapId(68);
+}
+
 impl FapId {
     /// `n` if it is 1–68.
     pub const fn new(n: u8) -> Option<FapId> {

@@ -167,9 +167,13 @@ pub fn compare_with(
     for f in 0..frames {
         let (pts, rigid) = frame_pose(f)?;
         let t0 = Instant::now();
-        scene
-            .deformer
-            .deform_with_rigid(&pts, &rigid, DeformForm::Linear, true, &mut cpu)?;
+        scene.deformer.deform_with_rigid(
+            &pts,
+            &rigid,
+            DeformForm::Linear,
+            hypoface_core::Execution::Parallel,
+            &mut cpu,
+        )?;
         vertex_normals(&cpu, &scene.rings, &mut cpu_v)?;
         cpu_t.push(t0.elapsed().as_secs_f64() * 1e3);
         let t0 = Instant::now();

@@ -40,12 +40,12 @@ pub fn asset_bytes(head: &Head) -> Result<[Vec<u8>; 3], HeadError> {
     });
     let mut side = serde_json::to_vec(&sidecar).map_err(|e| HeadError::Io {
         path: "head.json".into(),
-        message: e.to_string(),
+        source: e.into(),
     })?;
     side.push(b'\n');
     let mut net = serde_json::to_vec_pretty(&head.net.file).map_err(|e| HeadError::Io {
         path: "head_net.json".into(),
-        message: e.to_string(),
+        source: e.into(),
     })?;
     net.push(b'\n');
     Ok([glb, side, net])
@@ -53,15 +53,15 @@ pub fn asset_bytes(head: &Head) -> Result<[Vec<u8>; 3], HeadError> {
 
 /// Writes the assets into `dir`.
 pub fn write_assets(head: &Head, dir: &Path) -> Result<(), HeadError> {
-    std::fs::create_dir_all(dir).map_err(|e| HeadError::Io {
+    std::fs::create_dir_all(dir).map_err(|source| HeadError::Io {
         path: dir.display().to_string(),
-        message: e.to_string(),
+        source,
     })?;
     for (name, bytes) in ASSET_FILES.iter().zip(asset_bytes(head)?) {
         let p = dir.join(name);
-        std::fs::write(&p, bytes).map_err(|e| HeadError::Io {
+        std::fs::write(&p, bytes).map_err(|source| HeadError::Io {
             path: p.display().to_string(),
-            message: e.to_string(),
+            source,
         })?;
     }
     Ok(())

@@ -24,13 +24,11 @@
 
 mod assets;
 mod features;
-mod figures;
 mod glb;
+mod lip_figures;
 mod mesh;
-mod net;
 mod params;
 mod parts;
-pub mod render;
 mod rig;
 mod sdf;
 mod skin;
@@ -38,12 +36,12 @@ mod subdivide;
 
 pub use assets::{ASSET_FILES, asset_bytes, write_assets};
 pub use features::{FeaturePoint, feature_points};
-pub use figures::{H_SHAPE, W_SHAPE, encode_frame, render_lip_figures};
 pub use glb::write_glb;
+pub use hypoface_core::{JAW_GROUP, LEFT_EYE_GROUP, RIGHT_EYE_GROUP, SKULL_GROUP};
+pub use lip_figures::{H_SHAPE, W_SHAPE, encode_frame};
 pub use mesh::{HeadMesh, Submesh};
-pub use net::{mirror_point, net_file};
 pub use params::HeadParams;
-pub use parts::{JAW_GROUP, LEFT_EYE_GROUP, PartsLayout, RIGHT_EYE_GROUP, SKULL_GROUP, build_parts};
+pub use parts::{PartsLayout, build_parts};
 pub use rig::HeadRig;
 pub use sdf::HeadSdf;
 pub use skin::{COLUMNS, EdgeLoops, SkinLayout, build_skin, column_angle};
@@ -77,13 +75,19 @@ pub enum HeadError {
         /// What was given.
         value: String,
     },
-    /// Files.
-    #[error("{path}: {message}")]
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
     Io {
         /// The file.
         path: String,
-        /// What went wrong.
-        message: String,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// A pose that does not fit the head: the feature point is neither on a bound vertex nor in the net.
+    #[error("feature point {point} cannot be posed: it is on no bound vertex and not in the net")]
+    Pose {
+        /// The feature point.
+        point: String,
     },
 }
 
@@ -151,7 +155,7 @@ pub fn generate(params: &HeadParams) -> Result<Head, HeadError> {
     close_mouth(&mut mesh, &upper, &lower);
     let parts = build_parts(params, &mut mesh);
     let feature_points = feature_points(&mesh, &skin, &parts);
-    let net = hypoface_core::FaceNet::from_file(net_file())?;
+    let net = hypoface_core::FaceNet::standard()?;
     Ok(Head {
         params: *params,
         mesh,

@@ -1,18 +1,9 @@
 //! The rigid parts: eyeballs with iris and pupil, upper and lower teeth arches with gums, the tongue.
 
 use glam::Vec3;
-use hypoface_core::PartLabel;
+use hypoface_core::{JAW_GROUP, LEFT_EYE_GROUP, PartLabel, RIGHT_EYE_GROUP, SKULL_GROUP};
 
 use crate::{HeadMesh, HeadParams};
-
-/// Rigid groups: 0 static, 1 the jaw, 2 the left eye, 3 the right eye, 4 the skull.
-pub const JAW_GROUP: u32 = 1;
-/// The left eyeball's group.
-pub const LEFT_EYE_GROUP: u32 = 2;
-/// The right eyeball's group.
-pub const RIGHT_EYE_GROUP: u32 = 3;
-/// Parts fixed to the skull (upper teeth and gums, the mouth's roof): they turn with the head only.
-pub const SKULL_GROUP: u32 = 4;
 
 /// Indices of the special vertices of the parts.
 #[derive(Clone, Debug, Default)]

@@ -5,8 +5,9 @@
 use std::collections::{HashMap, HashSet};
 
 use glam::Vec3;
+use hypoface_core::mirror_point;
 use hypoface_core::{DeformForm, Deformer, FeaturePointId, PartLabel};
-use hypoface_head_gen::{ASSET_FILES, Head, HeadParams, HeadSdf, asset_bytes, generate, mirror_point};
+use hypoface_head_gen::{ASSET_FILES, Head, HeadParams, HeadSdf, asset_bytes, generate};
 
 fn head() -> Head {
     generate(&HeadParams::default()).unwrap()
@@ -205,7 +206,13 @@ fn the_whole_skin_binds_and_returns_with_neutral_points() {
     let neutral = h.neutral_points().unwrap();
     let mut d = Deformer::new(h.net.clone(), b);
     let mut out = vec![Vec3::ZERO; n];
-    d.deform(&neutral, DeformForm::Linear, true, &mut out).unwrap();
+    d.deform(
+        &neutral,
+        DeformForm::Linear,
+        hypoface_core::Execution::Parallel,
+        &mut out,
+    )
+    .unwrap();
     let err = out
         .iter()
         .zip(&h.mesh.positions)
@@ -230,8 +237,8 @@ fn a_variant_head_is_one_parameter_away() {
 }
 
 #[test]
-fn lip_encoder_round_trips_on_the_default_head_and_the_figures_render() {
-    use hypoface_head_gen::{H_SHAPE, HeadRig, W_SHAPE, encode_frame, render_lip_figures};
+fn lip_encoder_round_trips_on_the_default_head() {
+    use hypoface_head_gen::{H_SHAPE, HeadRig, W_SHAPE, encode_frame};
     let rig = HeadRig::new(head()).unwrap();
     for shape in [W_SHAPE, H_SHAPE] {
         let (frame, e) = encode_frame(&rig, &shape, 0.075).unwrap();
@@ -260,14 +267,6 @@ fn lip_encoder_round_trips_on_the_default_head_and_the_figures_render() {
         let v = rig.head.feature_points[&"2.3".parse().unwrap()].vertex.unwrap() as usize;
         assert!((moved[v] - rig.head.mesh.positions[v]).length() > 0.5);
     }
-    let dir = std::env::temp_dir().join(format!("hypoface-fig-{}", std::process::id()));
-    let files = render_lip_figures(&rig, &dir).unwrap();
-    assert_eq!(files.len(), 4);
-    // With and without the extrusion the side views differ.
-    let a = image::open(dir.join("fig11_w_side_extruded.png")).unwrap().to_rgb8();
-    let b = image::open(dir.join("fig11_w_side_flat.png")).unwrap().to_rgb8();
-    assert_ne!(a.as_raw(), b.as_raw());
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

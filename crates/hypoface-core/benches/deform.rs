@@ -38,9 +38,17 @@ fn deform_direct<const T: usize>(bencher: Bencher, n: usize) {
     let (mut d, moved, n) = setup(n);
     let mut out = vec![Vec3::ZERO; n];
     let pool = pool(T);
-    bencher
-        .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| pool.install(|| d.deform(&moved, DeformForm::Direct, T > 1, &mut out).expect("deforms")));
+    bencher.counter(divan::counter::ItemsCount::new(n)).bench_local(|| {
+        pool.install(|| {
+            d.deform(
+                &moved,
+                DeformForm::Direct,
+                hypoface_core::Execution::for_threads(T),
+                &mut out,
+            )
+            .expect("deforms")
+        })
+    });
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
@@ -48,9 +56,17 @@ fn deform_linear<const T: usize>(bencher: Bencher, n: usize) {
     let (mut d, moved, n) = setup(n);
     let mut out = vec![Vec3::ZERO; n];
     let pool = pool(T);
-    bencher
-        .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| pool.install(|| d.deform(&moved, DeformForm::Linear, T > 1, &mut out).expect("deforms")));
+    bencher.counter(divan::counter::ItemsCount::new(n)).bench_local(|| {
+        pool.install(|| {
+            d.deform(
+                &moved,
+                DeformForm::Linear,
+                hypoface_core::Execution::for_threads(T),
+                &mut out,
+            )
+            .expect("deforms")
+        })
+    });
 }
 
 #[divan::bench(args = [10_000, 100_000, 1_000_000], consts = [1, 2])]
@@ -63,7 +79,7 @@ fn dense_blendshape52<const T: usize>(bencher: Bencher, n: usize) {
     let pool = pool(T);
     bencher
         .counter(divan::counter::ItemsCount::new(n))
-        .bench_local(|| pool.install(|| bs.eval(&w, T > 1, &mut out)));
+        .bench_local(|| pool.install(|| bs.eval(&w, hypoface_core::Execution::for_threads(T), &mut out)));
 }
 
 #[divan::bench(sample_count = 5)]

@@ -50,7 +50,8 @@ fn main() {
             .collect();
         let mut d = Deformer::new(head.net.clone(), b);
         let mut out = vec![Vec3::ZERO; head.positions.len()];
-        d.deform(&moved, DeformForm::Direct, true, &mut out).expect("deforms");
+        d.deform(&moved, DeformForm::Direct, hypoface_core::Execution::Parallel, &mut out)
+            .expect("deforms");
         let errs: Vec<f32> = out
             .iter()
             .zip(&head.positions)

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::deform::{BindingRecord, NO_PATCH, WeightEntry, surface_frame_basis};
-use crate::{CoreError, FaceNet, PartLabel, SurfaceFrame};
+use crate::{CoreError, Execution, FaceNet, PartLabel, SurfaceFrame};
 
 /// How residuals ΔV are stored.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -29,8 +29,8 @@ pub struct BindOptions {
     pub max_iterations: u32,
     /// Residual storage.
     pub residual_frame: ResidualFrame,
-    /// Bind vertices in parallel with rayon.
-    pub parallel: bool,
+    /// Bind vertices on the calling thread or over rayon's pool (same result).
+    pub execution: Execution,
 }
 
 impl Default for BindOptions {
@@ -40,7 +40,7 @@ impl Default for BindOptions {
             seed_samples: 12,
             max_iterations: 32,
             residual_frame: ResidualFrame::World,
-            parallel: true,
+            execution: Execution::Parallel,
         }
     }
 }
@@ -315,7 +315,7 @@ impl Binding {
             best
         };
         let max_d2 = options.max_distance * options.max_distance;
-        let found: Vec<(usize, f32, f32, f32)> = if options.parallel {
+        let found: Vec<(usize, f32, f32, f32)> = if options.execution == Execution::Parallel {
             positions.par_iter().zip(parts.par_iter()).map(bind_one).collect()
         } else {
             positions.iter().zip(parts.iter()).map(bind_one).collect()

@@ -9,7 +9,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::{Binding, CoreError, FaceNet, ResidualFrame, SurfaceFrame};
+use crate::{Binding, CoreError, Execution, FaceNet, ResidualFrame, SurfaceFrame};
 
 /// `patch` of a vertex that no patch took.
 pub const NO_PATCH: u32 = u32::MAX;
@@ -147,11 +147,11 @@ pub fn deform_vertex(binding: &Binding, points: &[Vec3], rigid: &[RigidTransform
         .map(|r| deform_one_linear(&binding.weights, points, rigid, r))
 }
 
-/// `out[k] = f(records[k])`, in chunks, on rayon's pool when `parallel`.
+/// `out[k] = f(records[k])`, in chunks, on rayon's pool when `execution` is parallel.
 fn for_each_vertex(
     out: &mut [Vec3],
     records: &[BindingRecord],
-    parallel: bool,
+    execution: Execution,
     f: impl Fn(&BindingRecord) -> Vec3 + Sync,
 ) {
     const CHUNK: usize = 4096;
@@ -160,7 +160,7 @@ fn for_each_vertex(
             *o = f(r);
         }
     };
-    if parallel {
+    if execution == Execution::Parallel {
         out.par_chunks_mut(CHUNK).zip(records.par_chunks(CHUNK)).for_each(run);
     } else {
         out.chunks_mut(CHUNK).zip(records.chunks(CHUNK)).for_each(run);
@@ -168,7 +168,7 @@ fn for_each_vertex(
 }
 
 /// The CPU twin of the WGSL kernel `deform_vertices` (shaders/deform_vertices.wgsl): every vertex of `binding` from
-/// moved feature `points` and the rigid groups' transforms, into `out` (one position per record). `parallel` spreads
+/// moved feature `points` and the rigid groups' transforms, into `out` (one position per record). `execution` spreads
 /// the work over rayon's pool.
 #[allow(clippy::too_many_arguments, reason = "mirrors the kernel's bindings one to one")]
 pub fn deform_vertices(
@@ -178,7 +178,7 @@ pub fn deform_vertices(
     points: &[Vec3],
     rigid: &[RigidTransform],
     form: DeformForm,
-    parallel: bool,
+    execution: Execution,
     out: &mut [Vec3],
 ) -> Result<(), CoreError> {
     if out.len() != binding.records.len() {
@@ -195,7 +195,7 @@ pub fn deform_vertices(
     }
     let surface = binding.residual_frame == ResidualFrame::Surface;
     match form {
-        DeformForm::Direct => for_each_vertex(out, &binding.records, parallel, |r| {
+        DeformForm::Direct => for_each_vertex(out, &binding.records, execution, |r| {
             deform_one_direct(net, frame, surface, rigid, r)
         }),
         DeformForm::Linear => {
@@ -203,7 +203,7 @@ pub fn deform_vertices(
                 return Err(CoreError::LinearNeedsWorldResiduals);
             }
             let w = &binding.weights;
-            for_each_vertex(out, &binding.records, parallel, |r| {
+            for_each_vertex(out, &binding.records, execution, |r| {
                 deform_one_linear(w, points, rigid, r)
             });
         }
@@ -249,10 +249,10 @@ impl Deformer {
         &mut self,
         points: &[Vec3],
         form: DeformForm,
-        parallel: bool,
+        execution: Execution,
         out: &mut [Vec3],
     ) -> Result<(), CoreError> {
-        self.deform_with_rigid(points, &[], form, parallel, out)
+        self.deform_with_rigid(points, &[], form, execution, out)
     }
 
     /// [`Deformer::deform`] with the rigid groups' transforms (group g ≥ 1 uses `rigid[g − 1]`).
@@ -261,7 +261,7 @@ impl Deformer {
         points: &[Vec3],
         rigid: &[RigidTransform],
         form: DeformForm,
-        parallel: bool,
+        execution: Execution,
         out: &mut [Vec3],
     ) -> Result<(), CoreError> {
         self.net.check_count(points.len())?;
@@ -278,7 +278,7 @@ impl Deformer {
             points,
             rigid,
             form,
-            parallel,
+            execution,
             out,
         )
     }
@@ -295,8 +295,8 @@ pub struct DenseBlendShapes {
 
 impl DenseBlendShapes {
     /// Evaluates with `weights` (one per target) into `out`; targets with weight 0 are still read, as a dense
-    /// evaluator does. `parallel` splits the mesh in chunks over rayon.
-    pub fn eval(&self, weights: &[f32], parallel: bool, out: &mut [Vec3]) {
+    /// evaluator does. `Execution::Parallel` splits the mesh in chunks over rayon.
+    pub fn eval(&self, weights: &[f32], execution: Execution, out: &mut [Vec3]) {
         const CHUNK: usize = 4096;
         let f = |(ci, o): (usize, &mut [Vec3])| {
             let start = ci * CHUNK;
@@ -312,7 +312,7 @@ impl DenseBlendShapes {
                 }
             }
         };
-        if parallel {
+        if execution == Execution::Parallel {
             out.par_chunks_mut(CHUNK).enumerate().for_each(f);
         } else {
             out.chunks_mut(CHUNK).enumerate().for_each(f);
@@ -357,7 +357,8 @@ mod tests {
                 &[DeformForm::Direct]
             };
             for &form in forms {
-                d.deform(&head.neutral_points, form, true, &mut out).unwrap();
+                d.deform(&head.neutral_points, form, Execution::Parallel, &mut out)
+                    .unwrap();
                 let err = out
                     .iter()
                     .zip(&head.positions)
@@ -381,8 +382,9 @@ mod tests {
         let mut d = Deformer::new(head.net.clone(), b);
         let mut a = vec![Vec3::ZERO; head.positions.len()];
         let mut l = a.clone();
-        d.deform(&moved, DeformForm::Direct, false, &mut a).unwrap();
-        d.deform(&moved, DeformForm::Linear, true, &mut l).unwrap();
+        d.deform(&moved, DeformForm::Direct, Execution::Serial, &mut a).unwrap();
+        d.deform(&moved, DeformForm::Linear, Execution::Parallel, &mut l)
+            .unwrap();
         let err = a.iter().zip(&l).map(|(x, y)| (*x - *y).length()).fold(0.0, f32::max);
         assert!(err < 1e-5 * size, "{err}");
         // Something really moved.
@@ -401,8 +403,9 @@ mod tests {
         let moved: Vec<Vec3> = head.neutral_points.iter().map(|p| *p * 1.01).collect();
         let mut a = vec![Vec3::ZERO; head.positions.len()];
         let mut c = a.clone();
-        d.deform(&moved, DeformForm::Direct, true, &mut a).unwrap();
-        d.deform(&moved, DeformForm::Direct, false, &mut c).unwrap();
+        d.deform(&moved, DeformForm::Direct, Execution::Parallel, &mut a)
+            .unwrap();
+        d.deform(&moved, DeformForm::Direct, Execution::Serial, &mut c).unwrap();
         assert_eq!(
             bytemuck::cast_slice::<Vec3, u8>(&a),
             bytemuck::cast_slice::<Vec3, u8>(&c)
@@ -472,7 +475,8 @@ mod tests {
                 .unwrap();
             let mut d = Deformer::new(head.net.clone(), b);
             let mut out = vec![Vec3::ZERO; head.positions.len()];
-            d.deform(&moved, DeformForm::Direct, true, &mut out).unwrap();
+            d.deform(&moved, DeformForm::Direct, Execution::Parallel, &mut out)
+                .unwrap();
             let err = out
                 .iter()
                 .zip(&head.positions)
@@ -490,18 +494,18 @@ mod tests {
         let mut d = Deformer::new(head.net.clone(), b);
         let mut out = vec![Vec3::ZERO; 3];
         assert!(matches!(
-            d.deform(&head.neutral_points, DeformForm::Direct, false, &mut out),
+            d.deform(&head.neutral_points, DeformForm::Direct, Execution::Serial, &mut out),
             Err(CoreError::OutputSize { .. })
         ));
         let mut out = vec![Vec3::ZERO; head.positions.len()];
         let mut pts = head.neutral_points.clone();
         pts[2].y = f32::NAN;
         assert!(matches!(
-            d.deform(&pts, DeformForm::Direct, false, &mut out),
+            d.deform(&pts, DeformForm::Direct, Execution::Serial, &mut out),
             Err(CoreError::NonFinitePoint { .. })
         ));
         assert!(matches!(
-            d.deform(&pts[1..], DeformForm::Direct, false, &mut out),
+            d.deform(&pts[1..], DeformForm::Direct, Execution::Serial, &mut out),
             Err(CoreError::PointCount { .. })
         ));
     }
@@ -523,11 +527,18 @@ mod tests {
         let mut d = Deformer::new(head.net.clone(), b);
         let mut out = vec![Vec3::ZERO; head.positions.len()];
         for form in [DeformForm::Direct, DeformForm::Linear] {
-            d.deform_with_rigid(&head.neutral_points, &[m.to_cols_array()], form, false, &mut out)
-                .unwrap();
+            d.deform_with_rigid(
+                &head.neutral_points,
+                &[m.to_cols_array()],
+                form,
+                Execution::Serial,
+                &mut out,
+            )
+            .unwrap();
             assert!((out[k] - m.transform_point3(tooth)).length() < 1e-4);
             // Without transforms it stays.
-            d.deform(&head.neutral_points, form, false, &mut out).unwrap();
+            d.deform(&head.neutral_points, form, Execution::Serial, &mut out)
+                .unwrap();
             assert_eq!(out[k], tooth);
         }
         let tiled = d.binding().tiled(3, Vec3::X).unwrap();
@@ -541,7 +552,7 @@ mod tests {
         let targets = (0..3).map(|t| vec![Vec3::splat(t as f32); 10_000]).collect();
         let bs = DenseBlendShapes { base, targets };
         let mut out = vec![Vec3::ZERO; 10_000];
-        bs.eval(&[1.0, 0.5, 0.25], true, &mut out);
+        bs.eval(&[1.0, 0.5, 0.25], Execution::Parallel, &mut out);
         assert!(out.iter().all(|p| *p == Vec3::splat(1.0 + 0.5 + 0.5)));
     }
 }

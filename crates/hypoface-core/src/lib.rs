@@ -9,7 +9,7 @@
 //!
 //! # Example
 //! ```
-//! use hypoface_core::{Binding, BindOptions, DeformForm, Deformer, synthetic_head, SyntheticHeadOptions};
+//! use hypoface_core::{BindOptions, DeformForm, Deformer, Execution, synthetic_head, SyntheticHeadOptions};
 //!
 //! let head = synthetic_head(&SyntheticHeadOptions::default());
 //! let binding = head.bind(&BindOptions::default())?;
@@ -19,7 +19,7 @@
 //! let moved: Vec<_> = head.neutral_points.iter().map(|p| *p + glam::Vec3::Z * 2.0).collect();
 //! let mut deformer = Deformer::new(head.net.clone(), binding);
 //! let mut out = vec![glam::Vec3::ZERO; head.positions.len()];
-//! deformer.deform(&moved, DeformForm::Direct, true, &mut out)?;
+//! deformer.deform(&moved, DeformForm::Direct, Execution::Parallel, &mut out)?;
 //! assert!((out[0].z - head.positions[0].z - 2.0).abs() < 1e-3);
 //! # Ok::<(), hypoface_core::CoreError>(())
 //! ```
@@ -27,7 +27,8 @@
 //! # Modules
 //! - curves: [`HermiteSegment`], [`BoundaryCurve`] (eq. 2), [`catmull_rom_tangents`];
 //! - surfaces: [`CoonsPatch`] (eq. 1);
-//! - the net: [`FaceNet`] loaded from a [`NetFile`], evaluated per frame through a [`SurfaceFrame`];
+//! - the net: [`FaceNet`] loaded from a [`NetFile`], evaluated per frame through a [`SurfaceFrame`]; the standard
+//!   layout every head shares ([`FaceNet::standard`], the paper's Fig. 2);
 //! - binding: [`Binding`] (eq. 3);
 //! - deformation: [`deform_vertices`], [`Deformer`] (eq. 4, direct and linear form), and the dense
 //!   [`DenseBlendShapes`] baseline.
@@ -36,11 +37,14 @@ mod bind;
 mod coons;
 mod deform;
 mod error;
+mod execution;
 mod feature_point;
 mod hermite;
 mod net;
 mod normals;
 mod part;
+mod rigid_group;
+mod standard_net;
 mod synthetic;
 
 use std::ops::{Add, Mul, Sub};
@@ -52,6 +56,7 @@ pub use deform::{
     deform_vertices, surface_frame_basis,
 };
 pub use error::CoreError;
+pub use execution::Execution;
 pub use feature_point::{FEATURE_POINT_GROUP_SIZES, FeaturePointId};
 pub use glam::Vec3;
 pub use hermite::{
@@ -62,6 +67,8 @@ pub use net::{
 };
 pub use normals::{MeshVertex, VertexRings, vertex_normals};
 pub use part::{PartLabel, PartMask};
+pub use rigid_group::{JAW_GROUP, LEFT_EYE_GROUP, RIGHT_EYE_GROUP, RIGID_GROUP_COUNT, SKULL_GROUP, STATIC_GROUP};
+pub use standard_net::{mirror_point, standard_net_file};
 pub use synthetic::{HeadFile, SyntheticHead, SyntheticHeadOptions, synthetic_head, synthetic_net_file};
 
 /// A value the surface equations are linear in: positions (`Vec3`) or scalar weights (`f32`).

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::{Args, Subcommand};
-use hypoface_core::{
+use hypoface::core::{
     BindOptions, DeformForm, Deformer, DenseBlendShapes, HeadFile, SyntheticHead, SyntheticHeadOptions, Vec3,
     synthetic_head,
 };
@@ -69,7 +69,7 @@ fn load_head(path: Option<&PathBuf>, synthetic: Option<usize>) -> anyhow::Result
 
 /// The default head as a bindable head.
 pub fn default_head() -> anyhow::Result<SyntheticHead> {
-    let head = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default())?;
+    let head = hypoface::head_gen::generate(&hypoface::head_gen::HeadParams::default())?;
     Ok(SyntheticHead {
         neutral_points: head.neutral_points()?,
         positions: head.mesh.positions.clone(),
@@ -100,12 +100,17 @@ pub fn bind(args: &BindArgs) -> anyhow::Result<ExitCode> {
     let report = binding.report.clone();
     let mut d = Deformer::new(head.net.clone(), binding);
     let mut out = vec![Vec3::ZERO; head.positions.len()];
-    d.deform(&head.neutral_points, DeformForm::default(), true, &mut out)?;
+    d.deform(
+        &head.neutral_points,
+        DeformForm::default(),
+        hypoface::core::Execution::Parallel,
+        &mut out,
+    )?;
     let max_neutral_error = out
         .iter()
         .zip(&head.positions)
         .zip(&d.binding().records)
-        .filter(|(_, r)| r.patch != hypoface_core::NO_PATCH)
+        .filter(|(_, r)| r.patch != hypoface::core::NO_PATCH)
         .map(|((a, b), _)| (*a - *b).length())
         .fold(0.0, f32::max);
     let j = BindJson {
@@ -166,7 +171,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
     let binding = head.bind(&BindOptions::default())?;
     let mut d = Deformer::new(head.net.clone(), binding);
     let mut out = vec![Vec3::ZERO; n];
-    let parallel = a.threads > 1;
+    let execution = hypoface::core::Execution::for_threads(a.threads);
     let frame_points = |f: usize| -> Vec<Vec3> {
         head.neutral_points
             .iter()
@@ -179,7 +184,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
         for f in 0..a.frames + 3 {
             let pts = frame_points(f);
             let t0 = Instant::now();
-            pool.install(|| d.deform(&pts, form, parallel, &mut out))?;
+            pool.install(|| d.deform(&pts, form, execution, &mut out))?;
             if f >= 3 {
                 times.push(t0.elapsed().as_secs_f64());
             }
@@ -205,7 +210,7 @@ fn bench_deform(a: &BenchDeformArgs) -> anyhow::Result<ExitCode> {
     for f in 0..a.frames + 3 {
         let w: Vec<f32> = (0..52).map(|t| 0.01 + ((t + f) % 52) as f32 / 52.0).collect();
         let t0 = Instant::now();
-        pool.install(|| bs.eval(&w, parallel, &mut out));
+        pool.install(|| bs.eval(&w, execution, &mut out));
         if f >= 3 {
             bs_times.push(t0.elapsed().as_secs_f64());
         }

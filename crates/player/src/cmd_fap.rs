@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
-use fap_codec::{Expression, FapError, ReadOptions, Viseme, read_fap_file};
+use hypoface::fap::{Expression, FapError, ReadOptions, Viseme, read_fap_file};
 use serde::Serialize;
 
 /// `hypoface fap …`.

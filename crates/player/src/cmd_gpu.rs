@@ -3,9 +3,9 @@
 use std::process::ExitCode;
 
 use clap::Args;
-use fap_codec::{FapFrame, FapId};
-use hypoface_core::{Deformer, Vec3, VertexRings};
-use hypoface_gpu::{GpuError, HeadlessGpu, Scene, compare_with};
+use hypoface::core::{Deformer, Vec3, VertexRings};
+use hypoface::fap::{FapFrame, FapId};
+use hypoface::gpu::{GpuError, HeadlessGpu, Scene, compare_with};
 use serde::Serialize;
 
 /// Arguments of `hypoface gpu-check`.
@@ -84,7 +84,7 @@ pub fn gpu_check(a: &GpuCheckArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(3));
         }
     };
-    let rig = hypoface_head_gen::HeadRig::default_head()?;
+    let rig = hypoface::head_gen::HeadRig::default_head()?;
     let n = rig.head.mesh.positions.len();
     let copies = a.vertices.unwrap_or(0).div_ceil(n).max(1);
     let binding = if copies > 1 {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use fap_codec::{FaceGeometry, LipEncoder, LipMapping, LipShape, MuscleModel};
+use hypoface::fap::{FaceGeometry, LipEncoder, LipMapping, LipShape, MuscleModel};
 use serde::Serialize;
 
 /// Arguments of `hypoface lips-to-fap` (each parameter 0-255, SAPI-4 mouth semantics).
@@ -89,7 +89,7 @@ fn byte(name: &str, v: u32) -> anyhow::Result<u8> {
 
 #[derive(serde::Deserialize)]
 struct PointsOnly {
-    feature_points: std::collections::HashMap<hypoface_core::FeaturePointId, PointJson>,
+    feature_points: std::collections::HashMap<hypoface::core::FeaturePointId, PointJson>,
 }
 
 #[derive(serde::Deserialize)]
@@ -119,12 +119,12 @@ pub fn lips_to_fap(a: &LipsArgs) -> anyhow::Result<ExitCode> {
                 let p = match v {
                     PointJson::Plain(p) | PointJson::WithVertex { position: p } => p,
                 };
-                (k, hypoface_core::Vec3::from_array(p))
+                (k, hypoface::core::Vec3::from_array(p))
             });
             (pts.collect(), "file")
         }
         None => {
-            let head = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default())?;
+            let head = hypoface::head_gen::generate(&hypoface::head_gen::HeadParams::default())?;
             (head.feature_point_positions(), "default")
         }
     };

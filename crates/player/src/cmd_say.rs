@@ -9,15 +9,14 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::Args;
-use fap_codec::write_fap;
-use hypoface_core::{MeshVertex, Vec3, VertexRings, vertex_normals};
-use hypoface_head_gen::HeadRig;
-use hypoface_head_gen::render::{View, render};
-use hypoface_speech::SynthOptions;
+use hypoface::core::{Execution, MeshVertex, Vec3, VertexRings, vertex_normals};
+use hypoface::espeak::SynthOptions;
+use hypoface::fap::write_fap;
+use hypoface::{Face, Performance, SpeakSettings};
+use hypoface_render::{View, render};
 use serde::Serialize;
 
 use crate::cmd_speech::timeline_json;
-use crate::performance::{Performance, SpeakSettings};
 
 /// Arguments of `hypoface say`.
 #[derive(Args)]
@@ -85,8 +84,15 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
     let t_start = Instant::now();
     // The device starts (instance, adapter, device) on another thread while the head is generated and bound.
-    let gpu_thread = (!a.cpu).then(|| std::thread::spawn(hypoface_gpu::HeadlessGpu::new));
-    let rig = HeadRig::default_head()?;
+    let gpu_thread = (!a.cpu)
+        .then(|| {
+            std::thread::Builder::new()
+                .name("hypoface-gpu-start".into())
+                .spawn(hypoface::gpu::HeadlessGpu::new)
+                .ok()
+        })
+        .flatten();
+    let face = Face::default_head()?;
     let head_s = t_start.elapsed().as_secs_f64();
     let settings = SpeakSettings {
         synth: SynthOptions {
@@ -96,7 +102,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         fps: a.fps,
         behaviour: !a.no_behaviour,
     };
-    let performance = Performance::speak(&a.text, &settings, &rig.face)?;
+    let performance = Performance::speak(&a.text, &settings, &face.geometry)?;
     let (timeline, stream) = (&performance.timeline, &performance.stream);
     let n_frames = stream.frames.len();
     let wav = a.out.join("speech.wav");
@@ -105,9 +111,14 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     std::fs::write(a.out.join("speech.fap"), write_fap(stream))?;
 
     // Frames: deform, record the feature points, render.
-    let tris = rig.head.mesh.all_triangles();
-    let rings = VertexRings::from_triangles(rig.head.mesh.positions.len(), &tris)?;
-    let colors = rig.head.colors();
+    let n_vertices = face.mesh.positions.len();
+    let rings = VertexRings::from_triangles(n_vertices, &face.mesh.triangles)?;
+    let colors: Vec<Vec3> = face
+        .mesh
+        .materials
+        .iter()
+        .map(|m| Vec3::new(m[0], m[1], m[2]))
+        .collect();
     let view = View {
         target: Vec3::new(0.0, -25.0, 30.0),
         distance: 620.0,
@@ -117,19 +128,17 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         fps: a.fps,
         frames: Vec::with_capacity(n_frames),
     };
-    let mut mv = vec![MeshVertex::default(); rig.head.mesh.positions.len()];
-    let mut deformer = hypoface_core::Deformer::new(rig.head.net.clone(), rig.binding.clone());
-    let mut positions = vec![Vec3::ZERO; rig.head.mesh.positions.len()];
+    let mut mv = vec![MeshVertex::default(); n_vertices];
+    let mut positions = vec![Vec3::ZERO; n_vertices];
     // The GPU path: deform (compute) and draw on the device, read back only the pixels.
     let gpu = gpu_thread.and_then(|t| t.join().ok()).and_then(Result::ok);
     let mut gpu_parts = match &gpu {
         Some(g) => {
-            let d = hypoface_gpu::GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4)?;
-            let mut r = hypoface_gpu::FaceRenderer::new(&g.device, &rig.head.materials(), &tris, size)?;
-            r.set_closed_triangles(rig.head.skin_triangles());
+            let d = face.gpu_deformer(&g.device)?;
+            let mut r = face.gpu_renderer(&g.device, hypoface::gpu::RenderTarget::offscreen(size))?;
             r.set_camera(
                 &g.queue,
-                &hypoface_gpu::RenderCamera {
+                &hypoface::gpu::RenderCamera {
                     yaw_deg: view.yaw_deg,
                     target: view.target,
                     distance: view.distance,
@@ -208,34 +217,30 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     let mut next_out = 0;
     for (k, frame) in stream.frames.iter().enumerate() {
         let t_frame = Instant::now();
-        let (pose_points, rigid) = rig.pose(frame)?;
+        let pose = face.pose(frame)?;
         match (&gpu, &mut gpu_parts) {
             (Some(g), Some((d, r))) => {
                 // Two frames in flight: the device draws frame k while this thread writes frame k - 1.
-                r.submit_frame(&g.device, &g.queue, d, &pose_points, &rigid)?;
-                if r.frames_in_flight() == hypoface_gpu::FRAMES_IN_FLIGHT {
+                r.submit_frame(&g.device, &g.queue, d, &pose.points, &pose.rigid)?;
+                if r.frames_in_flight() == hypoface::gpu::FRAMES_IN_FLIGHT {
                     r.read_frame_rgba(&g.device, &mut rgba)?;
                     output_ms.push(output(&rgba, next_out)?);
                     next_out += 1;
                 }
             }
             _ => {
-                deformer.deform_with_rigid(
-                    &pose_points,
-                    &rigid,
-                    hypoface_core::DeformForm::Linear,
-                    true,
-                    &mut positions,
-                )?;
+                face.deform_with(&pose, Execution::Parallel, &mut positions)?;
                 vertex_normals(&positions, &rings, &mut mv)?;
                 let normals: Vec<Vec3> = mv.iter().map(|v| Vec3::from_array(v.normal)).collect();
-                let rgb = render(&view, &positions, &normals, &colors, &tris).0.into_raw();
+                let rgb = render(&view, &positions, &normals, &colors, &face.mesh.triangles)
+                    .0
+                    .into_raw();
                 output_ms.push(output(&rgb, next_out)?);
                 next_out += 1;
             }
         }
-        let points = rig
-            .feature_points(&pose_points, &rigid)
+        let points = face
+            .posed_feature_points(&pose)?
             .into_iter()
             .map(|(id, p)| (id.to_string(), p.to_array()))
             .collect();

@@ -7,10 +7,8 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::Args;
-use hypoface_speech::{
-    CoarticulationParams, LIP_PARAMETER_NAMES, LipTable, SynthOptions, Timeline, coarticulate, synthesize,
-    synthesize_chunks, voices,
-};
+use hypoface::espeak::{SynthOptions, synthesize, synthesize_chunks, voices};
+use hypoface::lipsync::{CoarticulationParams, LIP_PARAMETER_NAMES, LipTable, Timeline, coarticulate};
 use serde::Serialize;
 
 /// Voice options shared by the speech commands.
@@ -105,8 +103,8 @@ struct TimelineJson<'a> {
     sample_rate: u32,
     duration_ms: f64,
     phonemes: Vec<PhonemeJson<'a>>,
-    words: &'a [hypoface_speech::WordSpan],
-    marks: &'a [hypoface_speech::Mark],
+    words: &'a [hypoface::lipsync::WordSpan],
+    marks: &'a [hypoface::lipsync::Mark],
     unknown: &'a [String],
     approximated: &'a [String],
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -114,7 +112,7 @@ struct TimelineJson<'a> {
 }
 
 /// The `hypoface phonemes --json` shape (also `timeline.json` of `hypoface say`).
-pub fn timeline_json(tl: &Timeline, tracks: Option<&hypoface_speech::LipTracks>) -> anyhow::Result<String> {
+pub fn timeline_json(tl: &Timeline, tracks: Option<&hypoface::lipsync::LipTracks>) -> anyhow::Result<String> {
     let j = TimelineJson {
         sample_rate: tl.sample_rate,
         duration_ms: tl.duration_ms,
@@ -186,7 +184,7 @@ pub fn list_voices() -> anyhow::Result<ExitCode> {
 pub fn write_wav(text: &str, opts: &SynthOptions, path: &Path) -> anyhow::Result<Timeline> {
     let spec = hound::WavSpec {
         channels: 1,
-        sample_rate: hypoface_speech::ESPEAK_SAMPLE_RATE,
+        sample_rate: hypoface::espeak::ESPEAK_SAMPLE_RATE,
         bits_per_sample: 16,
         sample_format: hound::SampleFormat::Int,
     };

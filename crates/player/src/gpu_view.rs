@@ -5,9 +5,9 @@
 
 use anyhow::Context as _;
 use eframe::{egui, egui_wgpu, wgpu};
-use hypoface_core::{DeformForm, Deformer, MeshVertex, RigidTransform, Vec3, VertexRings, vertex_normals};
-use hypoface_gpu::{FaceRenderer, GpuDeformer, HeadlessGpu, RenderCamera, RenderTarget};
-use hypoface_head_gen::HeadRig;
+use hypoface::Face;
+use hypoface::core::{DeformForm, Deformer, MeshVertex, RigidTransform, Vec3, VertexRings, vertex_normals};
+use hypoface::gpu::{FaceRenderer, GpuDeformer, HeadlessGpu, RenderCamera, RenderTarget};
 
 /// The device the head is deformed and drawn on.
 pub enum HeadDevice {
@@ -90,7 +90,7 @@ impl View {
     fn new(
         device: &HeadDevice,
         ctx: &egui::Context,
-        rig: &HeadRig,
+        face: &Face,
         within: Option<(Vec3, Vec3)>,
         size: (u32, u32),
         camera: RenderCamera,
@@ -98,9 +98,9 @@ impl View {
     ) -> anyhow::Result<View> {
         let shared = matches!(device, HeadDevice::Shared(_));
         // The skin first (drawn with back faces culled), then the rest, as in the full mesh.
-        let all = rig.head.mesh.all_triangles();
-        let skin = rig.head.skin_triangles();
-        let p = &rig.head.mesh.positions;
+        let all = &face.mesh.triangles;
+        let skin = face.mesh.closed_triangles;
+        let p = &face.mesh.positions;
         let keep = |t: &[u32; 3]| match within {
             None => true,
             Some((lo, hi)) => t.iter().all(|&v| {
@@ -116,7 +116,7 @@ impl View {
             .collect();
         let mut renderer = FaceRenderer::with_target(
             device.device(),
-            &rig.head.materials(),
+            &face.mesh.materials,
             &tris,
             RenderTarget {
                 size,
@@ -234,10 +234,9 @@ pub fn side_camera() -> RenderCamera {
 impl GpuView {
     /// Uploads the rig to `device`. `msaa`: the multisample count (1 or 4); `None` picks 4 on a GPU and 1 on a
     /// software rasterizer.
-    pub fn new(device: HeadDevice, ctx: &egui::Context, rig: &HeadRig, msaa: Option<u32>) -> anyhow::Result<GpuView> {
-        let tris = rig.head.mesh.all_triangles();
-        let rings = VertexRings::from_triangles(rig.head.mesh.positions.len(), &tris)?;
-        let deformer = GpuDeformer::new(device.device(), &rig.binding, &rings, rig.head.net.points.len(), 4)?;
+    pub fn new(device: HeadDevice, ctx: &egui::Context, face: &Face, msaa: Option<u32>) -> anyhow::Result<GpuView> {
+        let rings = VertexRings::from_triangles(face.mesh.positions.len(), &face.mesh.triangles)?;
+        let deformer = face.gpu_deformer(device.device())?;
         let info = device.info();
         let msaa = msaa.unwrap_or(if info.device_type == wgpu::DeviceType::Cpu {
             1
@@ -247,13 +246,13 @@ impl GpuView {
         let software = info.device_type == wgpu::DeviceType::Cpu;
         let cpu = (matches!(device, HeadDevice::Own(_)) && software).then(|| {
             let side = HeadlessGpu::new().ok().and_then(|g| {
-                let d = GpuDeformer::new(&g.device, &rig.binding, &rings, rig.head.net.points.len(), 4).ok()?;
+                let d = face.gpu_deformer(&g.device).ok()?;
                 Some((HeadDevice::Own(Box::new(g)), d))
             });
             CpuDeform {
-                deformer: Deformer::new(rig.head.net.clone(), rig.binding.clone()),
-                positions: vec![Vec3::ZERO; rig.head.mesh.positions.len()],
-                vertices: vec![MeshVertex::default(); rig.head.mesh.positions.len()],
+                deformer: Deformer::new(face.net.clone(), face.binding.clone()),
+                positions: vec![Vec3::ZERO; face.mesh.positions.len()],
+                vertices: vec![MeshVertex::default(); face.mesh.positions.len()],
                 rings: rings.clone(),
                 side,
             }
@@ -268,13 +267,13 @@ impl GpuView {
             (HeadDevice::Own(_), Some(_)) => "own device, CPU deform, egui on glow",
         };
         Ok(GpuView {
-            main: View::new(&device, ctx, rig, None, (960, 720), front_camera(), msaa)?,
+            main: View::new(&device, ctx, face, None, (960, 720), front_camera(), msaa)?,
             // The side view frames nose to chin: it draws the front of the lower face (with room for the jaw to
             // open and the lips to push out), a fraction of the head's triangles.
             side: View::new(
                 side_device,
                 ctx,
-                rig,
+                face,
                 Some((Vec3::new(-90.0, -170.0, -20.0), Vec3::new(90.0, 10.0, 200.0))),
                 (320, 320),
                 side_camera(),
@@ -318,8 +317,13 @@ impl GpuView {
             HeadDevice::Own(g) => {
                 match &mut self.cpu {
                     Some(c) => {
-                        c.deformer
-                            .deform_with_rigid(points, rigid, DeformForm::Linear, true, &mut c.positions)?;
+                        c.deformer.deform_with_rigid(
+                            points,
+                            rigid,
+                            DeformForm::Linear,
+                            hypoface::core::Execution::Parallel,
+                            &mut c.positions,
+                        )?;
                         vertex_normals(&c.positions, &c.rings, &mut c.vertices)?;
                         self.deformer.upload_vertices(&g.queue, &c.vertices)?;
                         self.main.renderer.submit_view(&g.device, &g.queue, &self.deformer)?;

@@ -1,7 +1,6 @@
 //! `hypoface`: the text-driven MPEG-4 talking head. See `hypoface --help`.
 
 mod app;
-mod behaviour;
 mod clock;
 mod cmd_core;
 mod cmd_fap;
@@ -11,7 +10,6 @@ mod cmd_lips;
 mod cmd_say;
 mod cmd_speech;
 mod gpu_view;
-mod performance;
 
 use std::process::ExitCode;
 

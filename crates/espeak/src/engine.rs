@@ -1,0 +1,282 @@
+//! The espeak-ng owner: one process-wide, mutex-serialized instance, initialised once; synthesis into audio and a
+//! [`Timeline`] with sample-exact phoneme spans.
+
+use std::sync::{Mutex, OnceLock};
+
+use crate::EspeakError;
+use crate::ffi::{self, Espeak, RawEvent, VoiceInfo, event_type};
+use hypoface_lipsync::{Mark, PhonemeSpan, Timeline, WordSpan, is_pause, visemes_for_any_phoneme};
+
+/// The shared library loaded at run time.
+pub const ESPEAK_LIBRARY: &str = "libespeak-ng.so.1";
+
+/// espeak-ng's sample rate.
+pub const ESPEAK_SAMPLE_RATE: u32 = 22050;
+
+/// Longest piece of text handed to espeak in one call; longer text is split at sentence ends, so memory stays bounded
+/// by the chunk, not the whole text.
+pub const MAX_CHUNK_BYTES: usize = 2000;
+
+static ENGINE: OnceLock<Result<Mutex<Espeak>, String>> = OnceLock::new();
+
+fn engine() -> Result<&'static Mutex<Espeak>, EspeakError> {
+    let e = ENGINE.get_or_init(|| Espeak::load(ESPEAK_LIBRARY).map(Mutex::new).map_err(|e| e.to_string()));
+    e.as_ref().map_err(|why| EspeakError::EspeakMissing {
+        library: ESPEAK_LIBRARY.into(),
+        why: why.clone(),
+    })
+}
+
+fn lock() -> Result<std::sync::MutexGuard<'static, Espeak>, EspeakError> {
+    // A panic while holding the lock leaves espeak usable: take the guard anyway.
+    Ok(engine()?.lock().unwrap_or_else(|p| p.into_inner()))
+}
+
+/// Checks that a library can be loaded as espeak-ng (without initialising it): the error says how to install it.
+pub fn probe_espeak(library: &str) -> Result<(), EspeakError> {
+    ffi::probe(library)
+}
+
+/// How to speak.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SynthOptions {
+    /// Voice name, identifier (`gmw/en-US`) or language (`en`); default `en`.
+    pub voice: Option<String>,
+    /// Words per minute, 80–450 (espeak's default 175).
+    pub rate_wpm: Option<u32>,
+    /// Pitch 0–100 (default 50).
+    pub pitch: Option<u32>,
+    /// Treat the text as SSML (`<mark name="…"/>` gives marks). SSML text is not split into chunks.
+    pub ssml: bool,
+}
+
+/// Audio and its timeline.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Utterance {
+    /// Mono 16-bit samples at [`Timeline::sample_rate`].
+    pub samples: Vec<i16>,
+    /// What was said when.
+    pub timeline: Timeline,
+}
+
+/// Every installed voice.
+pub fn voices() -> Result<Vec<VoiceInfo>, EspeakError> {
+    Ok(lock()?.voices())
+}
+
+/// Replaces control characters (other than newline and tab) with spaces.
+fn sanitize(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() && c != '\n' && c != '\t' {
+                ' '
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// Splits text at sentence ends into pieces of at most `max` bytes (at whitespace when a sentence is longer).
+fn chunks(text: &str, max: usize) -> Vec<&str> {
+    let mut out = Vec::new();
+    let mut rest = text;
+    while rest.len() > max {
+        let window = &rest[..floor_char_boundary(rest, max)];
+        let cut = window
+            .rfind(['.', '!', '?', ';', '\n'])
+            .map(|i| i + 1)
+            .or_else(|| window.rfind(char::is_whitespace).map(|i| i + 1))
+            .filter(|&i| i > 0)
+            .unwrap_or(window.len().max(1));
+        let cut = floor_char_boundary(rest, cut).max(rest.chars().next().map(char::len_utf8).unwrap_or(1));
+        out.push(&rest[..cut]);
+        rest = &rest[cut..];
+    }
+    if !rest.is_empty() {
+        out.push(rest);
+    }
+    out
+}
+
+fn floor_char_boundary(s: &str, i: usize) -> usize {
+    let mut i = i.min(s.len());
+    while i > 0 && !s.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+fn select(e: &Espeak, opts: &SynthOptions) -> Result<(), EspeakError> {
+    let voice = opts.voice.as_deref().unwrap_or("en");
+    if !e.set_voice(voice) {
+        let mut available: Vec<String> = e.voices().into_iter().map(|v| v.identifier).collect();
+        available.sort();
+        return Err(EspeakError::UnknownVoice {
+            voice: voice.into(),
+            available,
+        });
+    }
+    let rate = opts.rate_wpm.unwrap_or(175);
+    if !(80..=450).contains(&rate) {
+        return Err(EspeakError::InvalidArgument(format!(
+            "rate {rate} wpm is outside 80-450"
+        )));
+    }
+    let pitch = opts.pitch.unwrap_or(50);
+    if pitch > 100 {
+        return Err(EspeakError::InvalidArgument(format!("pitch {pitch} is outside 0-100")));
+    }
+    e.set_rate_pitch(rate as i32, pitch as i32);
+    Ok(())
+}
+
+/// Builds a timeline from one espeak call's events: a phoneme starts at its event's sample index and ends at the
+/// next phoneme's (the last at the end of the audio); a leading stretch before the first phoneme is a pause.
+fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate: u32) -> Timeline {
+    let ms = |s: i64| s as f64 * 1000.0 / rate as f64;
+    let total = n_samples as i64;
+    let chars: Vec<char> = text.chars().collect();
+    let mut tl = Timeline {
+        sample_rate: rate,
+        duration_ms: ms(total),
+        ..Default::default()
+    };
+    let mut current_word: Option<(usize, i64)> = None;
+    let mut starts: Vec<(i64, String, Option<usize>)> = Vec::new();
+    for e in events {
+        let s = e.sample.clamp(0, total);
+        match e.kind {
+            event_type::WORD => {
+                let from = (e.text_position.max(1) - 1) as usize;
+                let len = e.length.max(0) as usize;
+                let word: String = chars.iter().skip(from).take(len).collect();
+                if word.trim().is_empty() {
+                    continue;
+                }
+                tl.words.push(WordSpan {
+                    text: word,
+                    start_ms: ms(s),
+                    text_position: from + 1,
+                });
+                current_word = Some((tl.words.len() - 1, s));
+            }
+            event_type::PHONEME => {
+                let pause = is_pause(&e.name);
+                let word = if pause { None } else { current_word.map(|w| w.0) };
+                let s = s.max(starts.last().map(|x| x.0).unwrap_or(0));
+                starts.push((s, e.name.clone(), word));
+            }
+            event_type::MARK => tl.marks.push(Mark {
+                name: e.name.clone(),
+                time_ms: ms(s),
+            }),
+            event_type::SENTENCE | event_type::END | event_type::MSG_TERMINATED => {
+                if matches!(e.kind, event_type::END | event_type::MSG_TERMINATED) {
+                    current_word = None;
+                }
+            }
+            _ => {}
+        }
+    }
+    if starts.first().is_none_or(|f| f.0 > 0) && total > 0 {
+        starts.insert(0, (0, "_".into(), None));
+    }
+    for (k, (s, symbol, word)) in starts.iter().enumerate() {
+        let end = starts.get(k + 1).map(|n| n.0).unwrap_or(total);
+        let found = visemes_for_any_phoneme(symbol);
+        match found {
+            None if !tl.unknown.contains(symbol) => tl.unknown.push(symbol.clone()),
+            Some((_, true)) if !tl.approximated.contains(symbol) => tl.approximated.push(symbol.clone()),
+            _ => {}
+        }
+        let v = found.map(|f| f.0).unwrap_or(hypoface_lipsync::VisemeIds {
+            mpeg4: 0,
+            sapi: 0,
+            oculus: "sil",
+        });
+        tl.phonemes.push(PhonemeSpan {
+            symbol: symbol.clone(),
+            start_ms: ms(*s),
+            end_ms: ms(end),
+            viseme: v.mpeg4,
+            sapi_viseme: Some(v.sapi),
+            oculus: v.oculus,
+            word: *word,
+            lips: None,
+        });
+    }
+    tl
+}
+
+/// Speaks `text` piece by piece (sentence ends, at most [`MAX_CHUNK_BYTES`] each), handing each piece's audio and
+/// timeline to `sink` as soon as it is made; memory stays bounded by one piece. Timelines start at 0 in each piece.
+pub fn synthesize_chunks(
+    text: &str,
+    opts: &SynthOptions,
+    mut sink: impl FnMut(Utterance, usize) -> Result<(), EspeakError>,
+) -> Result<(), EspeakError> {
+    let clean = sanitize(text);
+    if clean.trim().is_empty() {
+        return Err(EspeakError::InvalidText("the text is empty".into()));
+    }
+    let pieces = if opts.ssml {
+        vec![clean.as_str()]
+    } else {
+        chunks(&clean, MAX_CHUNK_BYTES)
+    };
+    let mut char_offset = 0;
+    for piece in pieces {
+        let n_chars = piece.chars().count();
+        if piece.trim().is_empty() {
+            char_offset += n_chars;
+            continue;
+        }
+        let (samples, events, rate) = {
+            let e = lock()?;
+            select(&e, opts)?;
+            let (s, ev) = e.synth(piece, if opts.ssml { ffi::SSML } else { 0 })?;
+            (s, ev, e.sample_rate())
+        };
+        let timeline = timeline_from_events(piece, &events, samples.len(), rate);
+        sink(Utterance { samples, timeline }, char_offset)?;
+        char_offset += n_chars;
+    }
+    Ok(())
+}
+
+/// Speaks `text` into one utterance (all pieces joined).
+pub fn synthesize(text: &str, opts: &SynthOptions) -> Result<Utterance, EspeakError> {
+    let mut all = Utterance {
+        samples: Vec::new(),
+        timeline: Timeline {
+            sample_rate: ESPEAK_SAMPLE_RATE,
+            ..Default::default()
+        },
+    };
+    synthesize_chunks(text, opts, |u, offset| {
+        all.timeline.sample_rate = u.timeline.sample_rate;
+        all.samples.extend_from_slice(&u.samples);
+        all.timeline.append(u.timeline, offset);
+        Ok(())
+    })?;
+    Ok(all)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunks_split_at_sentences_and_char_boundaries() {
+        let text = "Hello there. ".repeat(400);
+        let c = chunks(&text, 100);
+        assert!(c.iter().all(|p| p.len() <= 100 && p.trim().ends_with('.')));
+        assert_eq!(c.concat(), text);
+        let emoji = "😀".repeat(100);
+        let c = chunks(&emoji, 10);
+        assert_eq!(c.concat(), emoji);
+        assert!(c.iter().all(|p| p.len() <= 10));
+        assert_eq!(sanitize("a\u{7}b\nc"), "a b\nc");
+    }
+}

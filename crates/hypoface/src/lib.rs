@@ -1,0 +1,72 @@
+//! **hypoface** as a library: a text-driven 3-D talking head built on MPEG-4 facial animation. Text (or a timing
+//! file from another engine) becomes audio, a phoneme timeline and a stream of MPEG-4 FAPs with blinks, nods and gaze
+//! ([`Performance`]); each FAP frame poses a [`Face`] — any mesh with its MPEG-4 feature points, bound to the
+//! hypothetical face of Coons patches over them — and the face deforms on the CPU ([`Face::deform`]) or on the
+//! caller's wgpu device ([`Face::gpu_deformer`]).
+//!
+//! Coordinates everywhere are MPEG-4's: x towards the face's own left, y up, z out of the face (see
+//! [`core`](hypoface_core)).
+//!
+//! # Example: speak, and get the deformed vertices of every frame
+//! ```no_run
+//! use hypoface::{Face, Performance, SpeakSettings};
+//!
+//! let face = Face::default_head()?; // or Face::new(your mesh, its feature points, …)
+//! let performance = Performance::speak("Bob met Pam by the map.", &SpeakSettings::default(), &face.geometry)?;
+//! let mut vertices = face.mesh.positions.clone();
+//! for frame in &performance.stream.frames {
+//!     face.deform(&face.pose(frame)?, &mut vertices)?;
+//!     // … draw `vertices`, play `performance.samples` at `performance.sample_rate`
+//! }
+//! # Ok::<(), hypoface::Error>(())
+//! ```
+//!
+//! # Cargo features
+//!
+//! | feature | default | what it adds | licence it brings in |
+//! |---|---|---|---|
+//! | `espeak` | yes | [`Performance::speak`], [`Performance::stream`]: text to speech with espeak-ng ([`espeak`]) | **GPL-3.0-or-later** (libespeak-ng, loaded at run time): a binary built with it is GPL-3.0-or-later |
+//! | `gpu` | yes | [`Face::gpu_deformer`], [`Face::gpu_renderer`] on the caller's `wgpu::Device` ([`gpu`], [`wgpu`]) | MIT OR Apache-2.0 (wgpu: MIT OR Apache-2.0) |
+//! | `default-head` | yes | [`Face::default_head`], [`Face::from_head`]: the procedural default head ([`head_gen`]) | MIT OR Apache-2.0 |
+//!
+//! Without `espeak` (`default-features = false, features = ["gpu", "default-head"]`) the crate and everything it
+//! pulls in is MIT OR Apache-2.0 (or more permissive); a test checks that with `cargo metadata`. Speech then comes
+//! from a timing file: [`lipsync`]'s importers read Amazon Polly, Azure, Rhubarb, MBROLA and CSV timing, and
+//! [`Performance::from_timeline`] encodes it.
+//!
+//! # The crates under it
+//! One dependency is enough: each lower crate is re-exported under a short name — [`core`] (surfaces, binding,
+//! deformation), [`fap`] (FAPs, FAPU, `.fap` files, the lip encoder), [`lipsync`] (timelines, visemes, lip shapes,
+//! coarticulation, importers), and with their features [`espeak`], [`gpu`] and [`head_gen`].
+
+mod behaviour;
+#[cfg(feature = "default-head")]
+mod default_head;
+mod error;
+mod face;
+#[cfg(feature = "gpu")]
+mod gpu_face;
+mod performance;
+mod pose;
+mod stream;
+
+pub use behaviour::Behaviour;
+pub use error::Error;
+pub use face::{Face, FaceMesh};
+pub use performance::{Performance, SpeakSettings, read_wav_mono};
+pub use pose::Pose;
+pub use stream::{PerformanceStream, Segment, sentences};
+
+pub use fap_codec as fap;
+pub use fap_codec::{FapFrame, FapId, FapStream};
+pub use hypoface_core as core;
+pub use hypoface_core::{Execution, FeaturePointId, Vec3};
+#[cfg(feature = "espeak")]
+pub use hypoface_espeak as espeak;
+#[cfg(feature = "gpu")]
+pub use hypoface_gpu as gpu;
+#[cfg(feature = "default-head")]
+pub use hypoface_head_gen as head_gen;
+pub use hypoface_lipsync as lipsync;
+#[cfg(feature = "gpu")]
+pub use wgpu;

@@ -1,0 +1,217 @@
+//! The streaming form of a performance: sentence after sentence synthesized and encoded on a worker thread, so a
+//! player starts within one sentence's latency however long the text is.
+
+use std::sync::mpsc::{Receiver, channel};
+use std::thread::JoinHandle;
+
+use fap_codec::FaceGeometry;
+
+use crate::{Error, Performance, SpeakSettings};
+
+/// One sentence of a [`PerformanceStream`], ready to play.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segment {
+    /// 0, 1, 2 … in the order of the text.
+    pub index: usize,
+    /// Where it starts in the whole performance (ms): the sum of the segments before it.
+    pub start_ms: f64,
+    /// Its first frame's index in the whole performance.
+    pub first_frame: usize,
+    /// Where its text starts in the whole text (characters).
+    pub text_position: usize,
+    /// The sentence: its audio (padded with silence to a whole number of frames, so segments join without drift),
+    /// its timeline from 0 and its FAP frames, behaviour included.
+    pub performance: Performance,
+}
+
+/// Segments as a worker thread (`hypoface-speech`) makes them; an iterator of results, in order. Dropping it stops
+/// the worker after the sentence it is on.
+#[derive(Debug)]
+pub struct PerformanceStream {
+    segments: Receiver<Result<Segment, Error>>,
+    worker: Option<JoinHandle<()>>,
+    sentences: usize,
+}
+
+impl PerformanceStream {
+    /// How many sentences the text was split into (the segments to expect).
+    pub fn sentence_count(&self) -> usize {
+        self.sentences
+    }
+
+    /// Waits for every segment and joins them into one performance (the same audio and frames a player that plays
+    /// the segments one after the other shows).
+    pub fn join(self, title: &str) -> Result<Performance, Error> {
+        let mut all: Option<Performance> = None;
+        for s in self {
+            let s = s?;
+            match &mut all {
+                None => all = Some(s.performance),
+                Some(a) => {
+                    a.samples.extend_from_slice(&s.performance.samples);
+                    a.timeline.append(s.performance.timeline, s.text_position);
+                    a.stream.frames.extend(s.performance.stream.frames);
+                }
+            }
+        }
+        let mut p = all.ok_or_else(|| Error::Stream("no sentence came".into()))?;
+        p.title = title.to_string();
+        Ok(p)
+    }
+}
+
+impl Iterator for PerformanceStream {
+    type Item = Result<Segment, Error>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        match self.segments.recv() {
+            Ok(s) => Some(s),
+            Err(_) => {
+                if let Some(w) = self.worker.take()
+                    && w.join().is_err()
+                {
+                    return Some(Err(Error::Stream("the synthesis thread panicked".into())));
+                }
+                None
+            }
+        }
+    }
+}
+
+/// Splits text after sentence ends (`.`, `!`, `?`, `;` followed by white space) and at line breaks; each piece keeps
+/// its trailing white space, so the pieces put together are the text. Pieces of white space alone join the one
+/// before.
+pub fn sentences(text: &str) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    let mut start = 0;
+    let mut chars = text.char_indices().peekable();
+    while let Some((i, c)) = chars.next() {
+        let end_here = match c {
+            '\n' => true,
+            '.' | '!' | '?' | ';' => chars.peek().is_none_or(|(_, n)| n.is_whitespace()),
+            _ => false,
+        };
+        if end_here {
+            // Take the white space after the end with this sentence.
+            let mut end = i + c.len_utf8();
+            while let Some(&(j, n)) = chars.peek() {
+                if !n.is_whitespace() {
+                    break;
+                }
+                end = j + n.len_utf8();
+                chars.next();
+            }
+            out.push(&text[start..end]);
+            start = end;
+        }
+    }
+    if start < text.len() {
+        out.push(&text[start..]);
+    }
+    // White space alone is no sentence: it joins the one before (or the next, at the start).
+    let mut merged: Vec<&str> = Vec::new();
+    let mut pending_start: Option<usize> = None;
+    for piece in out {
+        let offset = piece.as_ptr() as usize - text.as_ptr() as usize;
+        if piece.trim().is_empty() {
+            match merged.last_mut() {
+                Some(last) => {
+                    let s = last.as_ptr() as usize - text.as_ptr() as usize;
+                    *last = &text[s..offset + piece.len()];
+                }
+                None => pending_start = pending_start.or(Some(offset)),
+            }
+        } else {
+            let s = pending_start.take().unwrap_or(offset);
+            merged.push(&text[s..offset + piece.len()]);
+        }
+    }
+    merged
+}
+
+#[cfg(feature = "espeak")]
+impl Performance {
+    /// Speaks `text` sentence by sentence on a worker thread: the first [`Segment`] arrives after one sentence's
+    /// synthesis and encoding, the rest while it plays. Each sentence's behaviour is planned on that sentence.
+    pub fn stream(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> Result<PerformanceStream, Error> {
+        if text.trim().is_empty() {
+            return Err(Error::InvalidArgument("the text is empty".into()));
+        }
+        let pieces: Vec<String> = sentences(text).into_iter().map(str::to_owned).collect();
+        let sentences = pieces.len();
+        let (tx, rx) = channel();
+        let (settings, face) = (settings.clone(), face.clone());
+        let worker = std::thread::Builder::new()
+            .name("hypoface-speech".into())
+            .spawn(move || {
+                let (mut start_ms, mut first_frame, mut text_position) = (0.0, 0usize, 0usize);
+                for (index, piece) in pieces.into_iter().enumerate() {
+                    let n_chars = piece.chars().count();
+                    let segment = speak_segment(&piece, &settings, &face).map(|performance| {
+                        let s = Segment {
+                            index,
+                            start_ms,
+                            first_frame,
+                            text_position,
+                            performance,
+                        };
+                        start_ms += s.performance.timeline.duration_ms;
+                        first_frame += s.performance.stream.frames.len();
+                        s
+                    });
+                    text_position += n_chars;
+                    let failed = segment.is_err();
+                    if tx.send(segment).is_err() || failed {
+                        return;
+                    }
+                }
+            })
+            .map_err(|e| Error::Stream(format!("cannot start the synthesis thread: {e}")))?;
+        Ok(PerformanceStream {
+            segments: rx,
+            worker: Some(worker),
+            sentences,
+        })
+    }
+}
+
+/// One sentence, its audio padded with silence to a whole number of frames.
+#[cfg(feature = "espeak")]
+fn speak_segment(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> Result<Performance, Error> {
+    let mut u = hypoface_espeak::synthesize(text, &settings.synth)?;
+    let rate = u.timeline.sample_rate.max(1) as f64;
+    let frames = (u.samples.len() as f64 / rate * settings.fps).ceil().max(1.0);
+    let padded = (frames / settings.fps * rate).round() as usize;
+    u.samples.resize(padded.max(u.samples.len()), 0);
+    let duration_ms = u.samples.len() as f64 * 1000.0 / rate;
+    if let Some(last) = u.timeline.phonemes.last_mut() {
+        last.end_ms = duration_ms;
+    }
+    u.timeline.duration_ms = duration_ms;
+    Performance::from_timeline(text, u.timeline, u.samples, settings, face)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sentences_split_at_ends_and_put_together_give_the_text() {
+        let t = "Hello! I am hypoface, v1.2.  How are you?\nFine; thanks.";
+        let s = sentences(t);
+        assert_eq!(
+            s,
+            [
+                "Hello! ",
+                "I am hypoface, v1.2.  ",
+                "How are you?\n",
+                "Fine; ",
+                "thanks."
+            ]
+        );
+        assert_eq!(s.concat(), t);
+        assert_eq!(sentences("  one. "), ["  one. "]);
+        assert_eq!(sentences("no end"), ["no end"]);
+        assert!(sentences("").is_empty());
+    }
+}

@@ -1,0 +1,384 @@
+//! The window (`hypoface play`): eframe 0.37 with the GPU deformer on eframe's own wgpu device. Type a sentence and
+//! press Speak (or Enter): espeak-ng speaks it, the audio output clock drives the animation, FAPs are interpolated at
+//! display rate. Around the 3-D viewport: voice and rate, play/pause/seek, a timeline of phonemes, visemes, words and
+//! FAP curves under a playhead, overlays of the feature points and the hypothetical-face net, and a side view of the
+//! lips. `--shots DIR` runs a scripted session for tests (screenshots, latency, then close).
+
+mod overlays;
+mod panels;
+mod script;
+mod timeline;
+mod window;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::Args;
+use eframe::egui;
+use hypoface::core::Vec3;
+use hypoface::espeak::SynthOptions;
+use hypoface::gpu::{HeadlessGpu, RenderCamera};
+use hypoface::{Face, FapFrame, FapId, Performance, Pose, SpeakSettings};
+
+use crate::clock::PlaybackClock;
+use crate::gpu_view::{GpuView, HeadDevice, front_camera, side_camera};
+
+use script::{Script, Shot};
+pub use window::{PlayArgs, WINDOW_SENTENCE, play};
+
+/// How long Speak waits in the UI thread for the speech before letting a later frame pick it up.
+const SPEAK_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
+
+struct Job {
+    started: Instant,
+    rx: mpsc::Receiver<anyhow::Result<Performance>>,
+}
+
+#[derive(Default)]
+struct Latency {
+    /// When Speak was pressed, until the first moving frame is drawn.
+    pressed: Option<Instant>,
+    /// Speak → performance ready (speech, FAPs), ms.
+    ready_ms: Option<f64>,
+    /// A frame drawn from the new performance: wait for the next frame to start, so it has been presented.
+    drawn: bool,
+    /// Speak → first moving frame presented, ms (the last one measured): the first frame whose FAPs differ from the
+    /// face shown before, measured when the frame after it starts (so it has been presented).
+    last_ms: Option<f64>,
+}
+
+/// The player window's state.
+pub struct PlayerApp {
+    ctx: egui::Context,
+    face: Arc<Face>,
+    gpu: GpuView,
+    clock: PlaybackClock,
+    performance: Option<Arc<Performance>>,
+    text: String,
+    voices: Vec<(String, String)>,
+    voice: String,
+    rate_wpm: u32,
+    fap_path: String,
+    job: Option<Job>,
+    error: Option<String>,
+    latency: Latency,
+    show_points: bool,
+    show_net: bool,
+    show_side: bool,
+    show_debug: bool,
+    behaviour: bool,
+    frame_ms: Vec<f64>,
+    last_frame: Instant,
+    script: Option<Script>,
+    /// The 3-D viewport's rectangle in the last frame (points).
+    viewport: egui::Rect,
+    /// The FAPs of the face drawn last.
+    last_drawn: FapFrame,
+}
+
+impl PlayerApp {
+    fn new(ctx: &egui::Context, device: HeadDevice, face: Arc<Face>, args: &PlayArgs) -> anyhow::Result<PlayerApp> {
+        let gpu = GpuView::new(device, ctx, &face, args.msaa)?;
+        let voices = match hypoface::espeak::voices() {
+            Ok(v) => v
+                .into_iter()
+                .map(|v| (v.identifier.clone(), format!("{} ({})", v.name, v.languages.join(", "))))
+                .collect(),
+            Err(e) => {
+                eprintln!("hypoface: listing voices: {e}");
+                Vec::new()
+            }
+        };
+        let script = args.shots.as_ref().map(|dir| Script {
+            dir: dir.clone(),
+            state: Shot::Warmup(0),
+            shots: Default::default(),
+            mouth_rect_pt: None,
+            face_rect_pt: None,
+            shot_t_ms: 0.0,
+            started: Instant::now(),
+        });
+        let mut app = PlayerApp {
+            ctx: ctx.clone(),
+            clock: PlaybackClock::open(args.mute),
+            performance: None,
+            text: args.say.clone().unwrap_or_else(|| WINDOW_SENTENCE.to_string()),
+            voice: args.voice.clone().unwrap_or_else(|| "en".to_string()),
+            voices,
+            rate_wpm: args.rate.clamp(80, 450),
+            fap_path: args.fap.as_ref().map(|p| p.display().to_string()).unwrap_or_default(),
+            job: None,
+            error: None,
+            latency: Latency::default(),
+            show_points: args.overlay,
+            show_net: args.overlay,
+            show_side: true,
+            show_debug: true,
+            behaviour: true,
+            frame_ms: Vec::new(),
+            last_frame: Instant::now(),
+            script,
+            viewport: egui::Rect::NOTHING,
+            last_drawn: FapFrame::new(),
+            face,
+            gpu,
+        };
+        if let Some(f) = &args.fap {
+            app.open_fap(f.clone(), args.wav.clone());
+            if let Some(e) = &app.error {
+                anyhow::bail!("{e}");
+            }
+            if app.script.is_some() {
+                // The scripted session shoots the first frame, then plays.
+                app.clock.pause();
+                app.clock.seek(0.0);
+            }
+        } else if args.say.is_some() && app.script.is_none() {
+            app.speak();
+        }
+        Ok(app)
+    }
+
+    /// Starts speaking the text box (synthesis on a worker thread; the UI keeps drawing).
+    fn speak(&mut self) {
+        let text = self.text.trim().to_string();
+        if text.is_empty() {
+            self.error = Some("type something to say".into());
+            return;
+        }
+        let settings = SpeakSettings {
+            synth: SynthOptions {
+                voice: Some(self.voice.clone()),
+                rate_wpm: Some(self.rate_wpm),
+                ..Default::default()
+            },
+            fps: 60.0,
+            behaviour: self.behaviour,
+        };
+        let face = self.face.geometry.clone();
+        let (tx, rx) = mpsc::channel();
+        let started = Instant::now();
+        let ctx = self.ctx.clone();
+        // Synthesis runs on a worker while the UI sleeps (no repaints), so it has the CPU to itself; the worker
+        // wakes the UI when the performance is ready.
+        let spawned = std::thread::Builder::new()
+            .name("hypoface-speak".into())
+            .spawn(move || {
+                // The receiver may be gone (the window closed): nothing to do then.
+                let _ = tx.send(Performance::speak(&text, &settings, &face).map_err(anyhow::Error::from));
+                ctx.request_repaint();
+            });
+        if let Err(e) = spawned {
+            self.error = Some(format!("cannot start the speech thread: {e}"));
+            return;
+        }
+        self.latency = Latency {
+            pressed: Some(started),
+            ..Default::default()
+        };
+        self.job = Some(Job { started, rx });
+        self.error = None;
+        // A sentence takes a few ms: wait for it here, so this very frame starts playing. Longer texts keep the
+        // UI responsive and arrive in a later frame.
+        self.poll_job(SPEAK_WAIT);
+    }
+
+    fn open_fap(&mut self, fap: PathBuf, wav: Option<PathBuf>) {
+        let wav = wav.or_else(|| {
+            let w = fap.with_extension("wav");
+            w.exists().then_some(w)
+        });
+        match Performance::open(&fap, wav.as_deref()) {
+            Ok(p) => self.start(p),
+            Err(e) => self.error = Some(format!("{e:#}")),
+        }
+    }
+
+    fn start(&mut self, p: Performance) {
+        self.clock.load(&p.samples, p.sample_rate, p.duration_ms());
+        self.performance = Some(Arc::new(p));
+    }
+
+    fn seek(&mut self, t_ms: f64) {
+        if self.clock.needs_reload()
+            && let Some(p) = &self.performance
+        {
+            // The audio played to its end and its source is gone: load it again, paused, then seek.
+            let p = p.clone();
+            self.clock.load(&p.samples, p.sample_rate, p.duration_ms());
+            self.clock.pause();
+        }
+        self.clock.seek(t_ms);
+    }
+
+    fn poll_job(&mut self, wait: std::time::Duration) {
+        let Some(job) = &self.job else { return };
+        match job.rx.recv_timeout(wait) {
+            Ok(Ok(p)) => {
+                self.latency.ready_ms = Some(job.started.elapsed().as_secs_f64() * 1e3);
+                self.job = None;
+                self.start(p);
+            }
+            Ok(Err(e)) => {
+                self.error = Some(format!("{e:#}"));
+                self.job = None;
+                self.latency.pressed = None;
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                self.error = Some("the speech worker stopped".into());
+                self.job = None;
+            }
+        }
+    }
+
+    fn current_frame(&self, t_ms: f64) -> FapFrame {
+        match &self.performance {
+            Some(p) => p.stream.sample(t_ms),
+            None => FapFrame::new(),
+        }
+    }
+}
+
+impl eframe::App for PlayerApp {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let now = Instant::now();
+        self.frame_ms
+            .push(now.duration_since(self.last_frame).as_secs_f64() * 1e3);
+        if self.frame_ms.len() > 120 {
+            self.frame_ms.remove(0);
+        }
+        self.last_frame = now;
+        // The frame drawn last time is on screen now: that closes the latency measurement.
+        if self.latency.drawn
+            && let Some(pressed) = self.latency.pressed.take()
+        {
+            self.latency.last_ms = Some(pressed.elapsed().as_secs_f64() * 1e3);
+            self.latency.drawn = false;
+        }
+        self.poll_job(std::time::Duration::ZERO);
+        // The scripted session acts where a click would: before this frame is drawn.
+        self.run_script(&ui.ctx().clone(), self.viewport);
+        for f in ui.input(|i| i.raw.dropped_files.clone()) {
+            let path = f.path().to_path_buf();
+            if path.extension().is_some_and(|e| e == "fap") {
+                self.fap_path = path.display().to_string();
+                self.open_fap(path, None);
+            }
+        }
+        if !ui.ctx().egui_wants_keyboard_input() && ui.input(|i| i.key_pressed(egui::Key::Space)) {
+            if self.clock.is_playing() {
+                self.clock.pause();
+            } else {
+                self.clock.play();
+            }
+        }
+
+        egui::Panel::top("controls").show(ui, |ui| {
+            ui.add_space(4.0);
+            self.controls(ui);
+            ui.add_space(2.0);
+        });
+        egui::Panel::bottom("timeline").show(ui, |ui| {
+            ui.add_space(4.0);
+            self.transport(ui);
+            self.timeline(ui);
+            ui.add_space(4.0);
+        });
+        let mut side_px = self.gpu.side.renderer.size();
+        if self.show_side {
+            egui::Panel::right("side")
+                .resizable(false)
+                .exact_size(336.0)
+                .show(ui, |ui| {
+                    ui.label("Side view: lip extrusion (Fig. 11)");
+                    let size = egui::vec2(320.0, 320.0);
+                    let ppp = ui.ctx().pixels_per_point();
+                    side_px = ((size.x * ppp) as u32, (size.y * ppp) as u32);
+                    ui.image(egui::load::SizedTexture::new(self.gpu.side.texture, size));
+                    ui.horizontal(|ui| {
+                        if ui.button("Front").clicked() {
+                            self.gpu.main.camera = front_camera();
+                        }
+                        if ui.button("Three-quarter").clicked() {
+                            self.gpu.main.camera = RenderCamera {
+                                yaw_deg: 35.0,
+                                ..front_camera()
+                            };
+                        }
+                        if ui.button("Side").clicked() {
+                            self.gpu.main.camera = RenderCamera {
+                                yaw_deg: 90.0,
+                                ..front_camera()
+                            };
+                        }
+                    });
+                    ui.label("Drag: orbit and raise; scroll: zoom; Space: play/pause.");
+                    if let Some(p) = &self.performance {
+                        ui.separator();
+                        ui.label(format!("{} FAP frames at {} fps", p.stream.frames.len(), p.stream.fps));
+                        ui.label(egui::RichText::new(&p.title).italics());
+                    }
+                });
+        }
+        self.clock.check();
+        let t_ms = self.clock.position_ms();
+        let fap_frame = self.current_frame(t_ms);
+        let pose = self.face.pose(&fap_frame);
+        let mut viewport = egui::Rect::NOTHING;
+        egui::CentralPanel::default()
+            .frame(egui::Frame::NONE.fill(egui::Color32::from_rgb(5, 6, 10)))
+            .show(ui, |ui| {
+                let rect = ui.available_rect_before_wrap();
+                viewport = rect;
+                let ppp = ui.ctx().pixels_per_point();
+                let px = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
+                if let Err(e) = self.gpu.resize(px, side_px) {
+                    self.error = Some(format!("{e:#}"));
+                }
+                let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+                self.camera_input(&response, ui);
+                let cam = self.gpu.main.camera;
+                self.gpu.set_cameras(cam, side_camera());
+                ui.painter().image(
+                    self.gpu.main.texture,
+                    rect,
+                    egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                    egui::Color32::WHITE,
+                );
+                match &pose {
+                    Ok(pose) => {
+                        let painter = ui.painter_at(rect);
+                        self.overlays(&painter, rect, pose);
+                        if self.show_debug {
+                            self.debug_overlay(&painter, rect, t_ms);
+                        }
+                    }
+                    Err(e) => self.error = Some(format!("{e}")),
+                }
+            });
+        if let Ok(pose) = &pose {
+            if let Err(e) = self.gpu.draw(&pose.points, &pose.rigid, self.show_side) {
+                self.error = Some(format!("{e:#}"));
+            }
+            // Moving: the face drawn now differs from the one drawn before (FAPs of the new performance).
+            if self.latency.pressed.is_some()
+                && self.performance.is_some()
+                && self.job.is_none()
+                && fap_frame != self.last_drawn
+            {
+                self.latency.drawn = true;
+            }
+        }
+        self.viewport = viewport;
+        self.last_drawn = fap_frame;
+        // Animate while something plays or is being made; otherwise repaint on input only.
+        let waiting_for_speech = self.job.is_some();
+        if !waiting_for_speech && (self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some()) {
+            ui.ctx().request_repaint();
+        }
+    }
+}

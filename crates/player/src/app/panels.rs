@@ -1,0 +1,101 @@
+//! The controls above the viewport (text, voice, rate, file, overlays), the transport bar, and the camera's input.
+
+#[allow(
+    unused_imports,
+    reason = "each part of the window takes what it needs from the shared list"
+)]
+use super::*;
+
+impl PlayerApp {
+    pub(super) fn controls(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let edit = ui.add(
+                egui::TextEdit::singleline(&mut self.text)
+                    .hint_text("Type a sentence")
+                    .desired_width(ui.available_width() - 420.0),
+            );
+            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            let busy = self.job.is_some();
+            if ui.add_enabled(!busy, egui::Button::new("Speak")).clicked() || (enter && !busy) {
+                self.speak();
+            }
+            let current = self
+                .voices
+                .iter()
+                .find(|(id, _)| *id == self.voice)
+                .map(|(_, n)| n.clone())
+                .unwrap_or_else(|| self.voice.clone());
+            egui::ComboBox::from_label("voice")
+                .selected_text(current)
+                .width(160.0)
+                .show_ui(ui, |ui| {
+                    for (id, name) in &self.voices {
+                        ui.selectable_value(&mut self.voice, id.clone(), name);
+                    }
+                });
+            ui.add(egui::Slider::new(&mut self.rate_wpm, 80..=450).text("wpm"));
+        });
+        ui.horizontal(|ui| {
+            ui.label(".fap file:");
+            ui.add(egui::TextEdit::singleline(&mut self.fap_path).desired_width(360.0));
+            if ui.button("Open").clicked() && !self.fap_path.trim().is_empty() {
+                self.open_fap(PathBuf::from(self.fap_path.trim()), None);
+            }
+            ui.separator();
+            ui.checkbox(&mut self.behaviour, "behaviour");
+            ui.checkbox(&mut self.show_points, "feature points");
+            ui.checkbox(&mut self.show_net, "net");
+            ui.checkbox(&mut self.show_side, "side view");
+            ui.checkbox(&mut self.show_debug, "debug");
+            if let Some(e) = &self.error {
+                ui.colored_label(egui::Color32::LIGHT_RED, e);
+            }
+        });
+    }
+
+    pub(super) fn transport(&mut self, ui: &mut egui::Ui) {
+        let duration = self.performance.as_ref().map_or(0.0, |p| p.duration_ms());
+        let mut t = self.clock.position_ms();
+        ui.horizontal(|ui| {
+            let playing = self.clock.is_playing();
+            if ui.button(if playing { "Pause" } else { "Play" }).clicked() {
+                if playing {
+                    self.clock.pause();
+                } else if self.clock.needs_reload() {
+                    self.seek(0.0);
+                    self.clock.play();
+                } else {
+                    self.clock.play();
+                }
+            }
+            let slider = ui.add(
+                egui::Slider::new(&mut t, 0.0..=duration.max(1.0))
+                    .show_value(false)
+                    .trailing_fill(true),
+            );
+            if slider.changed() {
+                self.seek(t);
+            }
+            ui.monospace(format!("{:6.2} / {:5.2} s", t / 1000.0, duration / 1000.0));
+            match self.clock.silent_reason() {
+                Some(r) => ui.colored_label(egui::Color32::YELLOW, format!("silent: {r}; wall clock")),
+                None => ui.label("audio clock"),
+            };
+        });
+    }
+
+    pub(super) fn camera_input(&mut self, response: &egui::Response, ui: &egui::Ui) {
+        let mut cam = self.gpu.main.camera;
+        if response.dragged_by(egui::PointerButton::Primary) {
+            let d = response.drag_delta();
+            cam.yaw_deg = (cam.yaw_deg - d.x * 0.4).clamp(-180.0, 180.0);
+            cam.target.y += d.y * 0.5;
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            let zoom = ui.input(|i| i.zoom_delta());
+            cam.distance = (cam.distance * (1.0 - scroll * 0.001) / zoom).clamp(150.0, 2000.0);
+        }
+        self.gpu.main.camera = cam;
+    }
+}

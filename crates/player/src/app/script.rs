@@ -1,0 +1,167 @@
+//! The scripted session of `--shots DIR` (tests and benchmarks): neutral and mid-speech screenshots, the latency from
+//! Speak to the first moving frame, a JSON report, then close.
+
+#[allow(
+    unused_imports,
+    reason = "each part of the window takes what it needs from the shared list"
+)]
+use super::*;
+
+pub(super) enum Shot {
+    /// Waiting for the window to settle.
+    Warmup(u32),
+    /// Neutral screenshot requested.
+    Neutral,
+    /// Speaking; waiting for the clock to reach the widest-open mouth.
+    Speaking { target_ms: f64 },
+    /// Paused at the target; a few frames to settle.
+    Hold(u32),
+    /// Speech screenshot requested.
+    Speech,
+    /// Done.
+    Done,
+}
+
+/// Screenshots delivered by egui's callbacks, by name.
+pub(super) type Screenshots = Arc<std::sync::Mutex<Vec<(String, Arc<egui::ColorImage>)>>>;
+
+pub(super) struct Script {
+    pub(super) dir: PathBuf,
+    pub(super) state: Shot,
+    pub(super) shots: Screenshots,
+    pub(super) mouth_rect_pt: Option<egui::Rect>,
+    pub(super) face_rect_pt: Option<egui::Rect>,
+    pub(super) shot_t_ms: f64,
+    pub(super) started: Instant,
+}
+
+impl PlayerApp {
+    pub(super) fn run_script(&mut self, ctx: &egui::Context, viewport: egui::Rect) {
+        let Some(script) = self.script.as_mut() else { return };
+        if script.started.elapsed().as_secs() > 120 {
+            eprintln!("hypoface: the scripted session took over 120 s; closing");
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        }
+        let shots = script.shots.clone();
+        let request = |name: &'static str| {
+            let shots = shots.clone();
+            ctx.request_screenshot(move |img| {
+                if let Ok(mut v) = shots.lock() {
+                    v.push((name.to_string(), img));
+                }
+            });
+        };
+        let have = |n: usize| shots.lock().map(|v| v.len() >= n).unwrap_or(false);
+        match script.state {
+            Shot::Warmup(n) if n < 10 => script.state = Shot::Warmup(n + 1),
+            Shot::Warmup(_) => {
+                request("neutral");
+                script.state = Shot::Neutral;
+            }
+            Shot::Neutral => {
+                if have(1) {
+                    script.state = Shot::Speaking { target_ms: f64::NAN };
+                    if self.performance.is_some() {
+                        // A file opened with --fap: play it from the start.
+                        self.seek(0.0);
+                        self.clock.play();
+                    } else {
+                        self.speak();
+                    }
+                }
+            }
+            Shot::Speaking { target_ms } => {
+                if let Some(p) = &self.performance {
+                    let target = if target_ms.is_nan() {
+                        widest_mouth_ms(p)
+                    } else {
+                        target_ms
+                    };
+                    script.state = Shot::Speaking { target_ms: target };
+                    if self.clock.position_ms() >= target {
+                        script.shot_t_ms = target;
+                        script.state = Shot::Hold(0);
+                        self.clock.pause();
+                        self.seek(target);
+                    }
+                }
+            }
+            Shot::Hold(n) if n < 4 => script.state = Shot::Hold(n + 1),
+            Shot::Hold(_) => {
+                request("speech");
+                script.state = Shot::Speech;
+            }
+            Shot::Speech => {
+                if have(2) {
+                    let (mouth, face) = self.neutral_rects(viewport);
+                    let script = self.script.as_mut();
+                    if let Some(s) = script {
+                        s.mouth_rect_pt = mouth;
+                        s.face_rect_pt = face;
+                        s.state = Shot::Done;
+                    }
+                    if let Err(e) = self.write_report(ctx, viewport) {
+                        eprintln!("hypoface: writing the report: {e:#}");
+                    }
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
+            }
+            Shot::Done => {}
+        }
+    }
+
+    pub(super) fn write_report(&self, ctx: &egui::Context, viewport: egui::Rect) -> anyhow::Result<()> {
+        let Some(s) = &self.script else { return Ok(()) };
+        std::fs::create_dir_all(&s.dir).with_context(|| s.dir.display().to_string())?;
+        let shots = s.shots.lock().map_err(|_| anyhow::anyhow!("screenshot lock"))?;
+        for (name, img) in shots.iter() {
+            let [w, h] = img.size;
+            let rgba: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
+            let path = s.dir.join(format!("{name}.png"));
+            image::RgbaImage::from_raw(w as u32, h as u32, rgba)
+                .context("screenshot size")?
+                .save(&path)
+                .with_context(|| path.display().to_string())?;
+        }
+        let ppp = ctx.pixels_per_point();
+        let px = |r: Option<egui::Rect>| r.map(|r| [r.left() * ppp, r.top() * ppp, r.right() * ppp, r.bottom() * ppp]);
+        let report = serde_json::json!({
+            "viewport_px": px(Some(viewport)),
+            "mouth_px": px(s.mouth_rect_pt),
+            "face_px": px(s.face_rect_pt),
+            "speech_shot_t_ms": s.shot_t_ms,
+            "latency_ms": self.latency.last_ms,
+            "ready_ms": self.latency.ready_ms,
+            "median_frame_ms": crate::median(self.frame_ms.clone()),
+            "audio_clock": self.clock.audio_driven(),
+            "silent_reason": self.clock.silent_reason(),
+            "adapter": self.gpu.adapter,
+            "duration_ms": self.performance.as_ref().map(|p| p.duration_ms()),
+            "audio_ms": self.performance.as_ref().filter(|p| p.sample_rate > 0).map(|p| {
+                p.samples.len() as f64 * 1000.0 / p.sample_rate as f64
+            }),
+        });
+        let path = s.dir.join("report.json");
+        std::fs::write(&path, serde_json::to_string_pretty(&report)?).with_context(|| path.display().to_string())?;
+        Ok(())
+    }
+}
+
+/// The time of the widest-open mouth (largest FAP 3, open_jaw, plus lip parting) in the first 80 % of `p`.
+pub(super) fn widest_mouth_ms(p: &Performance) -> f64 {
+    let (Some(jaw), Some(top), Some(bottom)) = (FapId::new(3), FapId::new(4), FapId::new(5)) else {
+        return p.duration_ms() / 2.0;
+    };
+    let n = p.stream.frames.len();
+    let best = p.stream.frames[..(n * 4 / 5).max(1).min(n)]
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let open = f.get(jaw).unwrap_or(0.0) + f.get(top).unwrap_or(0.0) - f.get(bottom).unwrap_or(0.0);
+            (k, open)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(0, |(k, _)| k);
+    best as f64 * 1000.0 / p.stream.fps as f64
+}

@@ -1,0 +1,135 @@
+//! The window's start: its arguments, the window options and the choice of device and renderer.
+
+#[allow(
+    unused_imports,
+    reason = "each part of the window takes what it needs from the shared list"
+)]
+use super::*;
+
+/// Arguments of `hypoface play`.
+#[derive(Args, Clone, Debug, Default)]
+pub struct PlayArgs {
+    /// Speak this text as soon as the window opens.
+    #[arg(long)]
+    pub say: Option<String>,
+    /// Open and play a `.fap` file.
+    #[arg(long)]
+    pub fap: Option<PathBuf>,
+    /// The `.wav` to play with `--fap`.
+    #[arg(long, requires = "fap")]
+    pub wav: Option<PathBuf>,
+    /// Voice name, identifier or language.
+    #[arg(long)]
+    pub voice: Option<String>,
+    /// Speaking rate, words per minute (80–450).
+    #[arg(long, default_value_t = 175)]
+    pub rate: u32,
+    /// No sound: play on a wall clock.
+    #[arg(long)]
+    pub mute: bool,
+    /// Window size in points, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x800")]
+    pub size: String,
+    /// Multisample anti-aliasing of the 3-D views: 1 (off) or 4. Default: 4 on a GPU, 1 on a software rasterizer
+    /// (lavapipe), where 4× costs several times the frame.
+    #[arg(long)]
+    pub msaa: Option<u32>,
+    /// The window's renderer: `wgpu` (the head on eframe's device), `glow` (egui on OpenGL, the head on a wgpu
+    /// device of its own, pixels copied) or `auto`: wgpu on a GPU, glow where the only adapter is a software
+    /// rasterizer (lavapipe), on which egui's wgpu path costs several times the glow path.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "wgpu", "glow"])]
+    pub renderer: String,
+    /// Start with the feature points and the hypothetical-face net drawn over the face.
+    #[arg(long)]
+    pub overlay: bool,
+    /// Scripted session for tests: screenshot the neutral face, speak `--say` (or a default sentence; or play the
+    /// `--fap` file), screenshot the widest-open mouth, write `DIR/report.json`, close.
+    #[arg(long)]
+    pub shots: Option<PathBuf>,
+}
+
+impl PlayArgs {
+    /// The window's defaults (what `hypoface` with no arguments opens).
+    pub fn default_window() -> PlayArgs {
+        PlayArgs {
+            rate: 175,
+            size: "1280x800".into(),
+            renderer: "auto".into(),
+            ..Default::default()
+        }
+    }
+}
+
+fn parse_size(s: &str) -> anyhow::Result<[f32; 2]> {
+    let (w, h) = s.split_once('x').context("--size is WIDTHxHEIGHT, e.g. 1280x800")?;
+    let (w, h): (f32, f32) = (w.parse()?, h.parse()?);
+    anyhow::ensure!(
+        (320.0..=7680.0).contains(&w) && (240.0..=4320.0).contains(&h),
+        "--size {s} is out of range"
+    );
+    Ok([w, h])
+}
+
+/// The default sentence of the window and the scripted session.
+pub const WINDOW_SENTENCE: &str = "Bob met Pam by the map.";
+
+/// Opens the window and runs until it is closed.
+pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
+    let size = parse_size(&args.size)?;
+    anyhow::ensure!(
+        ["DISPLAY", "WAYLAND_DISPLAY", "WAYLAND_SOCKET"]
+            .iter()
+            .any(|v| std::env::var_os(v).is_some()),
+        "no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); `hypoface say TEXT --out DIR` \
+         renders to files, `xvfb-run hypoface` opens the window on a virtual display"
+    );
+    let face = Arc::new(Face::default_head()?);
+    // The head's own device, for the glow window (and to see what adapter there is, for `auto`).
+    let own = match args.renderer.as_str() {
+        "wgpu" => None,
+        "glow" => Some(HeadlessGpu::new()?),
+        _ => HeadlessGpu::new()
+            .ok()
+            .filter(|g| g.info.device_type == eframe::wgpu::DeviceType::Cpu),
+    };
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size(size)
+            .with_title("hypoface"),
+        renderer: if own.is_some() {
+            eframe::Renderer::Glow
+        } else {
+            eframe::Renderer::Wgpu
+        },
+        ..Default::default()
+    };
+    let args = args.clone();
+    let mut failure: Option<anyhow::Error> = None;
+    let result = eframe::run_native(
+        "hypoface",
+        options,
+        Box::new(|cc| {
+            let device = match own {
+                Some(g) => HeadDevice::Own(Box::new(g)),
+                None => HeadDevice::Shared(
+                    cc.wgpu_render_state
+                        .clone()
+                        .ok_or("eframe started without a wgpu device")?,
+                ),
+            };
+            match PlayerApp::new(&cc.egui_ctx, device, face, &args) {
+                Ok(app) => Ok(Box::new(app) as Box<dyn eframe::App>),
+                Err(e) => {
+                    let msg = format!("{e:#}");
+                    failure = Some(e);
+                    Err(msg.into())
+                }
+            }
+        }),
+    );
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    result.map_err(|e| anyhow::anyhow!("the window: {e}"))?;
+    Ok(std::process::ExitCode::SUCCESS)
+}

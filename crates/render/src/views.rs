@@ -1,0 +1,61 @@
+//! The head from the front, three-quarter and side, with its feature points and net (the paper's Fig. 2).
+
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use hypoface_head_gen::Head;
+
+use crate::raster::{View, dot, polyline, render};
+use crate::{RenderError, image_error, io_error};
+
+/// Renders the head from the front, three-quarter and side into PNG files in `dir`; with `overlay`, the feature points
+/// (red) and the hypothetical-face net (yellow, occluded parts hidden) are drawn over it (the paper's Fig. 2a/2d).
+pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBuf>, RenderError> {
+    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+    let normals = head.normals()?;
+    let colors = head.colors();
+    let tris = head.mesh.all_triangles();
+    let neutral = head.neutral_points()?;
+    let frame = head.net.frame(&neutral)?;
+    let mut out = Vec::new();
+    for (name, yaw) in [("front", 0.0), ("three_quarter", 35.0), ("side", 90.0)] {
+        let view = View::head(yaw, (640, 720));
+        let (mut img, depth) = render(&view, &head.mesh.positions, &normals, &colors, &tris);
+        if overlay {
+            let visible = |p: Vec3| -> Option<(f32, f32)> {
+                let (x, y, z) = view.project(p)?;
+                let (xi, yi) = (x as i64, y as i64);
+                if xi < 0 || yi < 0 || xi >= view.size.0 as i64 || yi >= view.size.1 as i64 {
+                    return None;
+                }
+                let d = depth[(yi as u32 * view.size.0 + xi as u32) as usize];
+                (z <= d + 2e-4).then_some((x, y))
+            };
+            for patch in 0..head.net.patches.len() {
+                for side in 0..4 {
+                    let pts: Vec<Option<(f32, f32)>> = (0..=24)
+                        .map(|k| {
+                            let p = frame.side_point(&head.net, patch, side, k as f32 / 24.0);
+                            // Lift the curve a hair off the skin so the depth test keeps it.
+                            visible(p + (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero() * 0.8)
+                        })
+                        .collect();
+                    for run in pts.split(|p| p.is_none()) {
+                        let run: Vec<(f32, f32)> = run.iter().flatten().copied().collect();
+                        polyline(&mut img, &run, [255, 220, 60]);
+                    }
+                }
+            }
+            for fp in head.feature_points.values() {
+                let p = fp.position;
+                if let Some((x, y)) = visible(p + (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero() * 1.0) {
+                    dot(&mut img, x, y, 2.5, [230, 40, 40]);
+                }
+            }
+        }
+        let path = dir.join(format!("{name}.png"));
+        img.save(&path).map_err(|e| image_error(&path, e))?;
+        out.push(path);
+    }
+    Ok(out)
+}
