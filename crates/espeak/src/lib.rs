@@ -7,7 +7,7 @@
 //! `hypoface-lipsync`'s importers.
 //!
 //! # Example
-//! ```no_run
+//! ```
 //! use hypoface_espeak::{SynthOptions, synthesize};
 //! use hypoface_lipsync::{CoarticulationParams, LipTable, coarticulate};
 //!

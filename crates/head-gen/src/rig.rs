@@ -23,12 +23,18 @@ impl HeadRig {
         Self::new(generate(&HeadParams::default())?)
     }
 
-    /// Binds `head`. Its FAP geometry takes the eyeball centres from the eyeballs it was built with.
+    /// Binds `head`. Its FAP geometry measures the eyeball centres on the eyeballs, as every face does
+    /// ([`hypoface_core::sphere_center`]).
     pub fn new(head: Head) -> Result<HeadRig, HeadError> {
         let binding = head.bind()?;
-        let left = head.params.left_eye_center();
-        let face = fap_codec::FaceGeometry::new(head.feature_point_positions())?
-            .with_eye_centers(left, left * Vec3::new(-1.0, 1.0, 1.0));
+        let mut face = fap_codec::FaceGeometry::new(head.feature_point_positions())?;
+        let (p, g) = (&head.mesh.positions, &head.mesh.rigid_groups);
+        if let (Some(l), Some(r)) = (
+            hypoface_core::sphere_center(p, g, hypoface_core::LEFT_EYE_GROUP),
+            hypoface_core::sphere_center(p, g, hypoface_core::RIGHT_EYE_GROUP),
+        ) {
+            face = face.with_eye_centers(l, r);
+        }
         Ok(HeadRig { head, binding, face })
     }
 
@@ -38,27 +44,6 @@ impl HeadRig {
         let pose = self.face.apply(frame);
         let points = self.head.net.positions_from_map(&pose.points)?;
         Ok((points, pose.rigid_transforms(&self.face).to_vec()))
-    }
-
-    /// Every feature point's deformed position (model units) for a pose from [`HeadRig::pose`]: a point on a mesh
-    /// vertex moves with it, a point of the net alone with the net. A point that is neither, or a pose that does not
-    /// fit the head, is an error.
-    pub fn feature_points(
-        &self,
-        points: &[Vec3],
-        rigid: &[RigidTransform],
-    ) -> Result<std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3>, HeadError> {
-        self.head
-            .feature_points
-            .iter()
-            .map(|(id, fp)| {
-                let p = match fp.vertex {
-                    Some(v) => hypoface_core::deform_vertex(&self.binding, points, rigid, v as usize),
-                    None => self.head.net.point_index(*id).and_then(|i| points.get(i).copied()),
-                };
-                p.map(|p| (*id, p)).ok_or(HeadError::Pose { point: id.to_string() })
-            })
-            .collect()
     }
 
     /// Deforms the whole head for `frame` on the CPU.

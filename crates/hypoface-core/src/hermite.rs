@@ -67,7 +67,7 @@ impl<T: Lin> HermiteSegment<T> {
     }
 }
 
-/// Where parameter `u` ∈ [0,1] falls on a curve of `n` uniform segments (eq. 2): the segment index and local t.
+/// Where parameter `u` ∈ \[0, 1\] falls on a curve of `n` uniform segments (eq. 2): the segment index and local t.
 /// `u` is clamped to [0, 1]; u = 1 falls at the end of the last segment.
 #[inline]
 pub fn locate_segment(n: usize, u: f32) -> (usize, f32) {

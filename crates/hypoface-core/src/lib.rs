@@ -67,7 +67,9 @@ pub use net::{
 };
 pub use normals::{MeshVertex, VertexRings, vertex_normals};
 pub use part::{PartLabel, PartMask};
-pub use rigid_group::{JAW_GROUP, LEFT_EYE_GROUP, RIGHT_EYE_GROUP, RIGID_GROUP_COUNT, SKULL_GROUP, STATIC_GROUP};
+pub use rigid_group::{
+    JAW_GROUP, LEFT_EYE_GROUP, RIGHT_EYE_GROUP, RIGID_GROUP_COUNT, SKULL_GROUP, STATIC_GROUP, sphere_center,
+};
 pub use standard_net::{mirror_point, standard_net_file};
 pub use synthetic::{HeadFile, SyntheticHead, SyntheticHeadOptions, synthetic_head, synthetic_net_file};
 

@@ -27,7 +27,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             fov_deg: 24.0,
         },
     );
-    let performance = Performance::speak("Hello, world.", &SpeakSettings::default(), &face.geometry)?;
+    // Speech alone (no blinks, nods or gaze), so what changes on screen is the mouth.
+    let settings = SpeakSettings {
+        behaviour: false,
+        ..SpeakSettings::default()
+    };
+    let performance = Performance::speak("Hello, world.", &settings, &face.geometry)?;
     let neutral = face.neutral_pose()?;
     let still = renderer.frame_rgb(&device, &queue, &deformer, &neutral.points, &neutral.rigid)?;
     let mut most_changed = 0usize;

@@ -7,7 +7,7 @@ use fap_codec::{FaceGeometry, FapFrame};
 use glam::Vec3;
 use hypoface_core::{
     BindOptions, Binding, DeformForm, Execution, FaceNet, FeaturePointId, LEFT_EYE_GROUP, PartLabel, RIGHT_EYE_GROUP,
-    STATIC_GROUP, deform_vertex, deform_vertices,
+    STATIC_GROUP, deform_vertex, deform_vertices, sphere_center,
 };
 
 use crate::{Error, Pose};
@@ -139,7 +139,10 @@ impl Face {
         let map: HashMap<FeaturePointId, Vec3> = feature_points.iter().map(|(k, v)| (*k, *v)).collect();
         let neutral = net.positions_from_map(&map)?;
         let mut geometry = FaceGeometry::new(map)?;
-        if let (Some(l), Some(r)) = (eye_center(&mesh, LEFT_EYE_GROUP), eye_center(&mesh, RIGHT_EYE_GROUP)) {
+        if let (Some(l), Some(r)) = (
+            sphere_center(&mesh.positions, &mesh.rigid_groups, LEFT_EYE_GROUP),
+            sphere_center(&mesh.positions, &mesh.rigid_groups, RIGHT_EYE_GROUP),
+        ) {
             geometry = geometry.with_eye_centers(l, r);
         }
         let mut binding = Binding::new(&net, &neutral, &mesh.positions, &mesh.parts, &BindOptions::default())?;
@@ -202,18 +205,25 @@ impl Face {
         Ok(())
     }
 
-    /// Every feature point where `pose` puts it: a point on a vertex moves with that vertex, a point of the net
-    /// with the net. A point that is neither is an error, not a silent neutral position.
+    /// Every feature point where `pose` puts it: a point on a vertex moves with that vertex (so the lips' points
+    /// are where the drawn lips are), a point of the net with the net, any other point (7.1, the top of the spine)
+    /// as the FAPs move it ([`fap_codec::FacePose::points`]). A point that is none of these is an error, never a
+    /// silent neutral position.
     pub fn posed_feature_points(&self, pose: &Pose) -> Result<BTreeMap<FeaturePointId, Vec3>, Error> {
         self.feature_points
             .keys()
             .map(|id| {
                 let p = match self.feature_vertices.get(id) {
                     Some(&v) => deform_vertex(&self.binding, &pose.points, &pose.rigid, v as usize),
-                    None => self.net.point_index(*id).and_then(|i| pose.points.get(i).copied()),
+                    None => match self.net.point_index(*id) {
+                        Some(i) => pose.points.get(i).copied(),
+                        None => pose.face.points.get(id).copied(),
+                    },
                 };
                 p.map(|p| (*id, p)).ok_or_else(|| {
-                    Error::InvalidPose(format!("feature point {id} is on no bound vertex and not in the net"))
+                    Error::InvalidPose(format!(
+                        "feature point {id} is neither on a bound vertex, nor in the net, nor moved by the FAPs"
+                    ))
                 })
             })
             .collect()
@@ -228,85 +238,9 @@ impl Face {
     }
 }
 
-/// The centre of the sphere that best fits a rigid group's vertices (least squares, algebraic form), if the group has
-/// enough of them to fit one.
-fn eye_center(mesh: &FaceMesh, group: u32) -> Option<Vec3> {
-    let pts: Vec<Vec3> = mesh
-        .positions
-        .iter()
-        .zip(&mesh.rigid_groups)
-        .filter(|(_, g)| **g == group)
-        .map(|(p, _)| *p)
-        .collect();
-    if pts.len() < 8 {
-        return None;
-    }
-    // |p|² = 2c·p + k, solved in f64 through the normal equations of [2p 1]·[c k] = |p|², relative to the mean.
-    let mean = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
-    let mut a = [[0f64; 4]; 4];
-    let mut b = [0f64; 4];
-    for p in &pts {
-        let q = *p - mean;
-        let row = [2.0 * q.x as f64, 2.0 * q.y as f64, 2.0 * q.z as f64, 1.0];
-        let rhs = q.length_squared() as f64;
-        for i in 0..4 {
-            b[i] += row[i] * rhs;
-            for j in 0..4 {
-                a[i][j] += row[i] * row[j];
-            }
-        }
-    }
-    let x = solve4(a, b)?;
-    let c = mean + Vec3::new(x[0] as f32, x[1] as f32, x[2] as f32);
-    c.is_finite().then_some(c)
-}
-
-/// Gaussian elimination with partial pivoting; None for a singular system.
-fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
-    for col in 0..4 {
-        let piv = (col..4).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
-        if a[piv][col].abs() < 1e-9 {
-            return None;
-        }
-        a.swap(col, piv);
-        b.swap(col, piv);
-        let pivot = a[col];
-        for r in col + 1..4 {
-            let f = a[r][col] / pivot[col];
-            for (x, p) in a[r][col..].iter_mut().zip(&pivot[col..]) {
-                *x -= f * p;
-            }
-            b[r] -= f * b[col];
-        }
-    }
-    let mut x = [0f64; 4];
-    for r in (0..4).rev() {
-        let s: f64 = (r + 1..4).map(|c| a[r][c] * x[c]).sum();
-        x[r] = (b[r] - s) / a[r][r];
-    }
-    Some(x)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_eye_centre_is_the_fitted_sphere_centre() {
-        let c = Vec3::new(32.0, 1.0, 60.0);
-        let mut mesh = FaceMesh::skin(Vec::new(), Vec::new());
-        for i in 0..12 {
-            for j in 1..8 {
-                let (th, ph) = (i as f32 * 0.52, j as f32 * 0.39);
-                mesh.positions
-                    .push(c + 12.0 * Vec3::new(ph.sin() * th.cos(), ph.cos(), ph.sin() * th.sin()));
-                mesh.rigid_groups.push(LEFT_EYE_GROUP);
-            }
-        }
-        let got = eye_center(&mesh, LEFT_EYE_GROUP).unwrap_or(Vec3::NAN);
-        assert!((got - c).length() < 1e-3, "{got}");
-        assert_eq!(eye_center(&mesh, RIGHT_EYE_GROUP), None);
-    }
 
     #[test]
     fn a_bad_mesh_is_refused_with_what_is_wrong() {

@@ -5,10 +5,10 @@
 //! caller's wgpu device ([`Face::gpu_deformer`]).
 //!
 //! Coordinates everywhere are MPEG-4's: x towards the face's own left, y up, z out of the face (see
-//! [`core`](hypoface_core)).
+//! [`core`]).
 //!
 //! # Example: speak, and get the deformed vertices of every frame
-//! ```no_run
+//! ```
 //! use hypoface::{Face, Performance, SpeakSettings};
 //!
 //! let face = Face::default_head()?; // or Face::new(your mesh, its feature points, …)

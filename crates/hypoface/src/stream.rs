@@ -1,12 +1,15 @@
 //! The streaming form of a performance: sentence after sentence synthesized and encoded on a worker thread, so a
 //! player starts within one sentence's latency however long the text is.
 
-use std::sync::mpsc::{Receiver, channel};
+use std::sync::mpsc::Receiver;
 use std::thread::JoinHandle;
 
+#[cfg(feature = "espeak")]
 use fap_codec::FaceGeometry;
 
-use crate::{Error, Performance, SpeakSettings};
+#[cfg(feature = "espeak")]
+use crate::SpeakSettings;
+use crate::{Error, Performance};
 
 /// One sentence of a [`PerformanceStream`], ready to play.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,7 +142,7 @@ impl Performance {
         }
         let pieces: Vec<String> = sentences(text).into_iter().map(str::to_owned).collect();
         let sentences = pieces.len();
-        let (tx, rx) = channel();
+        let (tx, rx) = std::sync::mpsc::channel();
         let (settings, face) = (settings.clone(), face.clone());
         let worker = std::thread::Builder::new()
             .name("hypoface-speech".into())

@@ -28,7 +28,8 @@ fn packages(features: &[&str]) -> Vec<(String, String)> {
         .unwrap()
         .lines()
         .filter_map(|l| l.split_once('\t'))
-        .map(|(p, l)| (p.trim_end_matches(" (*)").to_string(), l.trim().to_string()))
+        // `cargo tree` marks a package it has shown before with " (*)" at the end of the line.
+        .map(|(p, l)| (p.to_string(), l.trim_end_matches(" (*)").trim().to_string()))
         .collect();
     rows.sort();
     rows.dedup();

@@ -12,7 +12,9 @@
 //! // Rhubarb's mouth cues: "Bob" — closed (A), open (D), closed (A), rest (X).
 //! let timeline = import_rhubarb_tsv("0.00\tX\n0.10\tA\n0.22\tD\n0.40\tA\n0.52\tX\n0.70\tX\n")?;
 //! let tracks = coarticulate(&timeline, &LipTable::builtin(), &CoarticulationParams::builtin(), 30.0, None)?;
-//! assert_eq!(tracks.frames.len(), (timeline.duration_ms * 30.0 / 1000.0).round() as usize);
+//! assert!(tracks.frames.len() >= (timeline.duration_ms * 30.0 / 1000.0) as usize);
+//! // Closed at 133 ms (A), open at 300 ms (D).
+//! assert!(tracks.frames[9].mouth_height > tracks.frames[4].mouth_height + 50);
 //! # Ok::<(), hypoface_lipsync::LipsyncError>(())
 //! ```
 

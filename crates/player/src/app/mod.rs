@@ -192,7 +192,12 @@ impl PlayerApp {
             w.exists().then_some(w)
         });
         match Performance::open(&fap, wav.as_deref()) {
-            Ok(p) => self.start(p),
+            Ok(p) => {
+                for n in &p.notes {
+                    eprintln!("hypoface: {n}");
+                }
+                self.start(p)
+            }
             Err(e) => self.error = Some(format!("{e:#}")),
         }
     }
