@@ -34,6 +34,8 @@ pub enum BenchCommand {
     Deform(BenchDeformArgs),
     /// Text -> audio + timeline + 60 fps lip tracks for a ten-second paragraph, against openfacefx.
     Speech(crate::cmd_speech::BenchSpeechArgs),
+    /// How soon a long text starts playing: the library's sentence-by-sentence stream against the whole text at once.
+    Stream(crate::cmd_stream::BenchStreamArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -154,6 +156,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
     match cmd {
         BenchCommand::Deform(a) => bench_deform(a),
         BenchCommand::Speech(a) => crate::cmd_speech::bench_speech(a),
+        BenchCommand::Stream(a) => crate::cmd_stream::bench_stream(a),
     }
 }
 

@@ -9,6 +9,7 @@ mod cmd_head;
 mod cmd_lips;
 mod cmd_say;
 mod cmd_speech;
+mod cmd_stream;
 mod gpu_view;
 
 use std::process::ExitCode;
