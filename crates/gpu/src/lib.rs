@@ -33,7 +33,7 @@ pub use deformer::{GpuDeformer, RECORD_SIZE};
 pub use device::HeadlessGpu;
 pub use error::GpuError;
 pub use harness::{GpuCheckReport, Scene, compare, compare_with, motion, scene};
-pub use renderer::{FRAMES_IN_FLIGHT, FaceRenderer, RenderCamera, RenderTarget};
+pub use renderer::{COLOR_FORMAT, FRAMES_IN_FLIGHT, FaceRenderer, RenderCamera, RenderTarget};
 pub use shaders::{
     CameraUniform, DEFORM_VERTICES_WGSL, DeformParams, NormalParams, RENDER_FACE_WGSL, SHADERS, VERTEX_NORMALS_WGSL,
 };

@@ -52,8 +52,12 @@ pub struct RenderTarget {
     /// Multisample count: 1 (none) or 4 (what every WebGPU device supports).
     pub sample_count: u32,
     /// Make the image samplable through an `Rgba8Unorm` view holding sRGB-encoded values, the form egui-wgpu shows
-    /// native textures in ([`FaceRenderer::display_view`]).
+    /// native textures in ([`FaceRenderer::display_view`]). Needs `format` [`COLOR_FORMAT`].
     pub display: bool,
+    /// The colour target's format: [`COLOR_FORMAT`] (RGBA, what the readback returns), or the other 8-bit sRGB
+    /// format, `Bgra8UnormSrgb`, for an app that copies [`FaceRenderer::color_texture`] into a surface that only
+    /// takes BGRA (X11 swapchains).
+    pub format: wgpu::TextureFormat,
 }
 
 impl RenderTarget {
@@ -63,6 +67,7 @@ impl RenderTarget {
             size,
             sample_count: 1,
             display: false,
+            format: COLOR_FORMAT,
         }
     }
 }
@@ -81,7 +86,9 @@ struct Targets {
 /// How many frames [`FaceRenderer::submit_frame`] keeps in flight before one must be read.
 pub const FRAMES_IN_FLIGHT: usize = 2;
 
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The colour target's format: an app that presents the face copies [`FaceRenderer::color_texture`] into a surface
+/// of this format.
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuError> {
@@ -94,6 +101,17 @@ fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuE
         return Err(GpuError::TooLarge(format!(
             "multisample count {} (1 or 4)",
             t.sample_count
+        )));
+    }
+    if !matches!(
+        t.format,
+        wgpu::TextureFormat::Rgba8UnormSrgb | wgpu::TextureFormat::Bgra8UnormSrgb
+    ) || (t.display && t.format != COLOR_FORMAT)
+    {
+        return Err(GpuError::TooLarge(format!(
+            "colour format {:?}{} (Rgba8UnormSrgb, or Bgra8UnormSrgb without display)",
+            t.format,
+            if t.display { " for display" } else { "" }
         )));
     }
     let extent = wgpu::Extent3d {
@@ -116,7 +134,7 @@ fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuE
         mip_level_count: 1,
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
-        format: COLOR_FORMAT,
+        format: t.format,
         usage,
         view_formats,
     });
@@ -134,7 +152,7 @@ fn make_targets(device: &wgpu::Device, t: &RenderTarget) -> Result<Targets, GpuE
                 mip_level_count: 1,
                 sample_count: t.sample_count,
                 dimension: wgpu::TextureDimension::D2,
-                format: COLOR_FORMAT,
+                format: t.format,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             })
@@ -278,7 +296,7 @@ impl FaceRenderer {
                     entry_point: Some("render_face_fs"),
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
+                        format: target.format,
                         blend: None,
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
@@ -369,6 +387,12 @@ impl FaceRenderer {
     /// `None` unless the target was made with [`RenderTarget::display`].
     pub fn display_view(&self) -> Option<&wgpu::TextureView> {
         self.targets.display_view.as_ref()
+    }
+
+    /// The resolved colour target ([`RenderTarget::format`], [`FaceRenderer::size`], `COPY_SRC`), drawn by
+    /// [`FaceRenderer::encode_draw`]: an app copies it into its own surface or texture.
+    pub fn color_texture(&self) -> &wgpu::Texture {
+        &self.targets.color
     }
 
     /// Sets the camera.

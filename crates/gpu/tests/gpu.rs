@@ -132,6 +132,7 @@ fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
             size: (80, 60),
             sample_count: 4,
             display: true,
+            format: hypoface_gpu::COLOR_FORMAT,
         },
     )
     .unwrap();
@@ -150,9 +151,35 @@ fn the_face_renderer_draws_the_deformed_mesh_offscreen() {
     let bad_samples = hypoface_gpu::RenderTarget {
         size: (8, 8),
         sample_count: 3,
-        display: false,
+        ..hypoface_gpu::RenderTarget::offscreen((8, 8))
     };
     assert!(hypoface_gpu::FaceRenderer::with_target(&gpu.device, &colors, &head.triangles, bad_samples).is_err());
+    // A BGRA target (what X11 swapchains take) draws the same picture, its bytes in BGRA order; formats that are not
+    // 8-bit sRGB, and BGRA for egui's display view, are refused.
+    let bgra = hypoface_gpu::RenderTarget {
+        format: wgpu::TextureFormat::Bgra8UnormSrgb,
+        ..hypoface_gpu::RenderTarget::offscreen((160, 120))
+    };
+    let mut b = hypoface_gpu::FaceRenderer::with_target(&gpu.device, &colors, &head.triangles, bgra).unwrap();
+    b.set_camera(&gpu.queue, &cam);
+    let swapped = b.frame_rgb(&gpu.device, &gpu.queue, &d, &s.points, &[]).unwrap();
+    let plain = r.frame_rgb(&gpu.device, &gpu.queue, &d, &s.points, &[]).unwrap();
+    assert_eq!(swapped.len(), plain.len());
+    assert!(
+        swapped
+            .chunks(3)
+            .zip(plain.chunks(3))
+            .all(|(x, y)| (x[0], x[1], x[2]) == (y[2], y[1], y[0]))
+    );
+    for bad in [
+        hypoface_gpu::RenderTarget {
+            format: wgpu::TextureFormat::Rgba16Float,
+            ..hypoface_gpu::RenderTarget::offscreen((8, 8))
+        },
+        hypoface_gpu::RenderTarget { display: true, ..bgra },
+    ] {
+        assert!(hypoface_gpu::FaceRenderer::with_target(&gpu.device, &colors, &head.triangles, bad).is_err());
+    }
 }
 
 struct FaceRendererSize;

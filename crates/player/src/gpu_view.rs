@@ -122,6 +122,7 @@ impl View {
                 size,
                 sample_count,
                 display: shared,
+                ..RenderTarget::offscreen(size)
             },
         )?;
         renderer.set_closed_triangles(closed);
