@@ -5,9 +5,9 @@
 
 use anyhow::Context as _;
 use eframe::{egui, egui_wgpu, wgpu};
-use hypoface::Face;
-use hypoface::core::{DeformForm, Deformer, MeshVertex, RigidTransform, Vec3, VertexRings, vertex_normals};
+use hypoface::core::{Execution, MeshVertex, Vec3, VertexRings, vertex_normals};
 use hypoface::gpu::{FaceRenderer, GpuDeformer, HeadlessGpu, RenderCamera, RenderTarget};
+use hypoface::{Face, Pose};
 
 /// The device the head is deformed and drawn on.
 pub enum HeadDevice {
@@ -54,7 +54,8 @@ pub struct View {
 
 /// The CPU twins deforming for a software rasterizer, and their buffers.
 struct CpuDeform {
-    deformer: Deformer,
+    /// The face, deformed on the CPU with the surfaces its pose already carries.
+    face: std::sync::Arc<Face>,
     rings: VertexRings,
     positions: Vec<Vec3>,
     vertices: Vec<MeshVertex>,
@@ -235,7 +236,12 @@ pub fn side_camera() -> RenderCamera {
 impl GpuView {
     /// Uploads the rig to `device`. `msaa`: the multisample count (1 or 4); `None` picks 4 on a GPU and 1 on a
     /// software rasterizer.
-    pub fn new(device: HeadDevice, ctx: &egui::Context, face: &Face, msaa: Option<u32>) -> anyhow::Result<GpuView> {
+    pub fn new(
+        device: HeadDevice,
+        ctx: &egui::Context,
+        face: &std::sync::Arc<Face>,
+        msaa: Option<u32>,
+    ) -> anyhow::Result<GpuView> {
         let rings = VertexRings::from_triangles(face.mesh.positions.len(), &face.mesh.triangles)?;
         let deformer = face.gpu_deformer(device.device())?;
         let info = device.info();
@@ -251,7 +257,7 @@ impl GpuView {
                 Some((HeadDevice::Own(Box::new(g)), d))
             });
             CpuDeform {
-                deformer: Deformer::new(face.net.clone(), face.binding.clone()),
+                face: face.clone(),
                 positions: vec![Vec3::ZERO; face.mesh.positions.len()],
                 vertices: vec![MeshVertex::default(); face.mesh.positions.len()],
                 rings: rings.clone(),
@@ -301,7 +307,8 @@ impl GpuView {
     }
 
     /// Deforms the head on the GPU and draws both views (the side one when `side`) before egui paints this frame.
-    pub fn draw(&mut self, points: &[Vec3], rigid: &[RigidTransform], side: bool) -> anyhow::Result<()> {
+    pub fn draw(&mut self, pose: &Pose, side: bool) -> anyhow::Result<()> {
+        let (points, rigid) = (&pose.points[..], &pose.rigid[..]);
         match &self.device {
             HeadDevice::Shared(rs) => {
                 self.deformer.update(&rs.queue, points, rigid)?;
@@ -318,13 +325,7 @@ impl GpuView {
             HeadDevice::Own(g) => {
                 match &mut self.cpu {
                     Some(c) => {
-                        c.deformer.deform_with_rigid(
-                            points,
-                            rigid,
-                            DeformForm::Linear,
-                            hypoface::core::Execution::Parallel,
-                            &mut c.positions,
-                        )?;
+                        c.face.deform_with(pose, Execution::Parallel, &mut c.positions)?;
                         vertex_normals(&c.positions, &c.rings, &mut c.vertices)?;
                         self.deformer.upload_vertices(&g.queue, &c.vertices)?;
                         self.main.renderer.submit_view(&g.device, &g.queue, &self.deformer)?;

@@ -366,7 +366,7 @@ impl eframe::App for PlayerApp {
                 }
             });
         if let Ok(pose) = &pose {
-            if let Err(e) = self.gpu.draw(&pose.points, &pose.rigid, self.show_side) {
+            if let Err(e) = self.gpu.draw(pose, self.show_side) {
                 self.error = Some(format!("{e:#}"));
             }
             // Moving: the face drawn now differs from the one drawn before (FAPs of the new performance).
