@@ -7,7 +7,7 @@
 //! lavapipe) are split into chunks bound by ranges.
 //!
 //! # Example
-//! ```no_run
+//! ```
 //! use hypoface_core::{Binding, BindOptions, VertexRings, synthetic_head, SyntheticHeadOptions};
 //! use hypoface_gpu::{GpuDeformer, HeadlessGpu};
 //!
