@@ -306,6 +306,29 @@ fn say_writes_every_output_in_sync_and_the_lips_close_on_bilabials() {
 }
 
 #[test]
+fn every_bilabial_of_sentences_set_aside_seals_at_24_30_and_60_fps() {
+    // tests/data/seal_heldout.txt was written before the seal was tuned (on tests/data/seal_tuning.txt) and is not
+    // tuned on; here at espeak's default rate and at 250 words a minute.
+    let sentences = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt");
+    for rate in ["175", "250"] {
+        let (code, out, err) = hypoface(&["bench", "seal", "--sentences", sentences, "--rate", rate, "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let reports: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let reports = reports.as_array().unwrap();
+        assert_eq!(reports.len(), 3);
+        for r in reports {
+            let (n, sealed) = (r["bilabials"].as_u64().unwrap(), r["sealed"].as_u64().unwrap());
+            assert!(n > 200, "{r}");
+            assert_eq!(sealed, n, "{rate} wpm: {r}");
+            assert!(
+                r["worst_midpoint_gap_mns0"].as_f64().unwrap() <= 0.05,
+                "{rate} wpm: {r}"
+            );
+        }
+    }
+}
+
+#[test]
 fn say_adds_blinks_nods_and_a_brow_raise_on_questions_unless_switched_off() {
     let dir = std::env::temp_dir().join(format!("hypoface-e2e-behave-{}", std::process::id()));
     let faps_of = |extra: &[&str]| -> Vec<serde_json::Value> {

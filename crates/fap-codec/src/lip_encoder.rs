@@ -24,6 +24,7 @@ use crate::{FaceGeometry, FapError, FapId, Fapu, LipShape, fap_value_for_displac
 /// How each lip-shape parameter drives the virtual lip object: the one table of the mapping (all lengths relative to
 /// the face's FAPU distances, so it fits any face).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct LipMapping {
     /// MouthWidth 0 gives this fraction of the neutral width (the paper: 3/5).
     pub width_min_ratio: f32,
@@ -54,6 +55,10 @@ pub struct LipMapping {
     pub alpha: f32,
     /// Cheek point gain of the muscle model (the cheek moves this fraction of what the muscles give the corner).
     pub cheek_gain: f32,
+    /// Lips closed (mouth_height 0) seal: the lower lip's inner points (2.3, 2.8, 2.9, and the outer ones with them)
+    /// go where the upper lip's partners (2.2, 2.6, 2.7) are, in height and depth, so the jaw's turn does not leave
+    /// the lower lip behind. The seal fades out as mouth_height rises to this value (0–255).
+    pub seal_fade_height: u8,
 }
 
 impl Default for LipMapping {
@@ -73,6 +78,7 @@ impl Default for LipMapping {
             midpoint_opening: 0.8,
             alpha: 0.075,
             cheek_gain: 0.5,
+            seal_fade_height: 24,
         }
     }
 }
@@ -115,6 +121,8 @@ pub struct LipIntermediate {
     pub f2: f32,
     /// The muscle system was near-singular and solved by least squares.
     pub muscles_degenerate: bool,
+    /// How far the lips were pressed together (1 closed … 0 open; [`LipMapping::seal_fade_height`]).
+    pub seal: f32,
 }
 
 /// One encoded FAP.
@@ -357,6 +365,21 @@ impl LipEncoder {
         if self.face.points.contains_key(&fp("6.2")) {
             add("6.2", Vec3::new(0.0, 0.4 * raise, 0.0));
         }
+
+        // Lips that seal: closed lips press together, whatever the jaw does. Each lower inner point moves as its
+        // upper partner moves (on the neutral face, closed by definition, they touch; the outer lower point moves
+        // with it, keeping the lip's thickness), fading out as the mouth opens.
+        let seal = 1.0 - (lips.mouth_height as f32 / f32::from(m.seal_fade_height.max(1))).min(1.0);
+        if seal > 0.0 {
+            for (upper, lower, outer) in [("2.2", "2.3", "8.2"), ("2.6", "2.8", "8.7"), ("2.7", "2.9", "8.8")] {
+                let moved = |n: &str| disp.get(&fp(n)).copied().unwrap_or(Vec3::ZERO);
+                let pull = (moved(upper) - moved(lower)) * seal;
+                for n in [lower, outer] {
+                    *disp.entry(fp(n)).or_insert(Vec3::ZERO) += pull;
+                }
+            }
+        }
+        inter.seal = seal;
 
         // Step 3, encoding (§4.4): each displacement along its FAP's axis in the FAP's FAPU. Lower-lip and tongue FAPs
         // are relative to the jaw; open_jaw is the chin's drop.

@@ -189,3 +189,49 @@ fn a_face_without_lip_points_is_an_error() {
     let face = FaceGeometry::new(pts).unwrap();
     assert!(LipEncoder::new(face, LipMapping::default(), MuscleModel::default()).is_err());
 }
+
+#[test]
+fn closed_lips_seal_in_three_dimensions_whatever_the_jaw_does() {
+    let enc = encoder();
+    let face = enc.face().clone();
+    let p = |pose: &fap_codec::FacePose, n: &str| pose.points[&n.parse().unwrap()];
+    let posed = |shape: &LipShape| {
+        let e = enc.encode(shape);
+        let mut f = FapFrame::new();
+        for x in &e.faps {
+            f.set(x.id, x.value).unwrap();
+        }
+        (face.apply(&f), e.intermediate.seal)
+    };
+    let mns0 = face.fapu.MNS0;
+    for jaw_open in [0u8, 60, 120, 200] {
+        let closed = LipShape {
+            mouth_height: 0,
+            jaw_open,
+            lip_tension: 170,
+            ..LipShape::NEUTRAL
+        };
+        let (pose, seal) = posed(&closed);
+        assert_eq!(seal, 1.0);
+        // The lips stay as they are on the neutral face (closed, by MPEG-4's definition): the middles in height and
+        // depth, even with the jaw turned (which swings the lower lip back), the midpoints in height (their FAPs
+        // move them only vertically).
+        let apart = |u: &str, l: &str| {
+            (p(&pose, u) - p(&pose, l)) - (face.points[&u.parse().unwrap()] - face.points[&l.parse().unwrap()])
+        };
+        let gap = apart("2.2", "2.3").length();
+        assert!(gap < 0.01 * mns0, "jaw {jaw_open}: middle gap {gap}");
+        for (u, l) in [("2.6", "2.8"), ("2.7", "2.9")] {
+            let dy = apart(u, l).y.abs();
+            assert!(dy < 0.01 * mns0, "jaw {jaw_open}: {u}/{l} apart by {dy} in height");
+        }
+    }
+    // An open mouth is not pulled shut: the seal has faded out.
+    let (open, seal) = posed(&LipShape {
+        mouth_height: 200,
+        jaw_open: 150,
+        ..LipShape::NEUTRAL
+    });
+    assert_eq!(seal, 0.0);
+    assert!(p(&open, "2.2").distance(p(&open, "2.3")) > 0.3 * mns0);
+}

@@ -55,12 +55,36 @@ pub struct CoarticulationParams {
     pub articulators: Articulators,
     /// The middle fraction of a bilabial segment over which the lips are fully closed.
     pub bilabial_closure_fraction: f64,
+    /// The shortest seal a bilabial is shown with, ms, ending at its release (the segment's end); at least one frame
+    /// period too, so every p, b and m is sealed on at least one frame at any frame rate. The time is borrowed from
+    /// the segment before, not taken from the audio.
+    #[serde(default = "default_bilabial_min_hold_ms")]
+    pub bilabial_min_hold_ms: f64,
+    /// How long the lips take to close before the seal and to part after the release, ms (raised cosine).
+    #[serde(default = "default_bilabial_ramp_ms")]
+    pub bilabial_ramp_ms: f64,
+    /// How far a sealed bilabial brings jaw_open to its own table value (0 = the blended jaw, 1 = the bilabial's),
+    /// so the jaw's turn does not pull the lower lip back from the upper one. Sealed lips hide the teeth.
+    #[serde(default = "default_bilabial_jaw_follow")]
+    pub bilabial_jaw_follow: f64,
     /// Upper-teeth visibility forced at a labiodental's centre.
     pub labiodental_teeth_upper: u8,
     /// Mouth height at a labiodental's centre (lower lip at the upper teeth).
     pub labiodental_mouth_height: u8,
     /// Scale jaw_open by the synthesized audio's RMS envelope (0 = off).
     pub audio_jaw_gain: f64,
+}
+
+fn default_bilabial_min_hold_ms() -> f64 {
+    50.0
+}
+
+fn default_bilabial_ramp_ms() -> f64 {
+    40.0
+}
+
+fn default_bilabial_jaw_follow() -> f64 {
+    0.9
 }
 
 impl CoarticulationParams {
@@ -191,8 +215,11 @@ pub fn coarticulate(
                 out[j] = if den > 0.0 { num[j] / den } else { segs[i].target[j] };
             }
         }
-        // Hard constraints: a raised-cosine weight, 1 over the middle fraction of the segment, 0 at its edges.
-        for s in &segs[lo..hi] {
+        // Hard constraints. Labiodentals: a raised-cosine weight, 1 over the middle fraction of the segment, 0 at its
+        // edges. Bilabials: sealed from the hold's start to the release, with raised-cosine ramps either side.
+        let hold_s = (params.bilabial_min_hold_ms * 1e-3).max(1.0001 / fps);
+        let ramp_s = (params.bilabial_ramp_ms * 1e-3).max(1e-6);
+        for (k_seg, s) in segs[lo..hi].iter().enumerate() {
             if s.viseme != 1 && s.viseme != 2 {
                 continue;
             }
@@ -201,19 +228,42 @@ pub fn coarticulate(
                 continue;
             }
             let core = half * params.bilabial_closure_fraction.clamp(0.0, 1.0);
-            let d = (t - s.centre_s).abs();
-            let wgt = if d <= core {
-                1.0
-            } else if d < half {
-                0.5 * (1.0 + (std::f64::consts::PI * (d - core) / (half - core).max(1e-9)).cos())
+            let raised = |x: f64| 0.5 * (1.0 + (std::f64::consts::PI * x.clamp(0.0, 1.0)).cos());
+            let wgt = if s.viseme == 1 {
+                let seal_end = s.end_s;
+                let mut seal_start = (s.centre_s - core).min(seal_end - hold_s);
+                // A bilabial right after another (the m-p of "bumped") seals from where that one's seal ends.
+                if let Some(prev) = (lo + k_seg).checked_sub(1).map(|j| &segs[j])
+                    && prev.viseme == 1
+                {
+                    seal_start = seal_start.min(prev.end_s);
+                }
+                if t < seal_start {
+                    raised((seal_start - t) / ramp_s)
+                } else if t <= seal_end {
+                    1.0
+                } else {
+                    raised((t - seal_end) / ramp_s)
+                }
             } else {
-                0.0
+                let d = (t - s.centre_s).abs();
+                if d <= core {
+                    1.0
+                } else if d < half {
+                    raised((d - core) / (half - core).max(1e-9))
+                } else {
+                    0.0
+                }
             };
             if wgt <= 0.0 {
                 continue;
             }
             if s.viseme == 1 {
                 out[0] *= 1.0 - wgt;
+                let follow = wgt * params.bilabial_jaw_follow.clamp(0.0, 1.0);
+                out[3] += (s.target[3] - out[3]) * follow;
+                out[4] *= 1.0 - wgt;
+                out[5] *= 1.0 - wgt;
             } else {
                 let h = f64::from(params.labiodental_mouth_height);
                 out[0] += (h - out[0]) * wgt;
@@ -288,9 +338,60 @@ mod tests {
         .unwrap();
         assert_eq!(tr.frames[190].mouth_height, 0);
         assert!(tr.frames[75].mouth_height > 150);
-        // Blending: the jaw does not snap shut for the m.
-        assert!(tr.frames[190].jaw_open > 20);
+        // Sealed, the jaw is drawn towards the m's own (12) but not past it, and the teeth are hidden.
+        let m = tr.frames[200];
+        assert!((12..60).contains(&m.jaw_open), "{m:?}");
+        assert_eq!(
+            (m.mouth_height, m.teeth_upper_visible, m.teeth_lower_visible),
+            (0, 0, 0)
+        );
+        // Sealed up to the release (230 ms), parting over the ramp after it.
+        assert_eq!(tr.frames[230].mouth_height, 0);
+        assert!(tr.frames[250].mouth_height > 0);
+        assert!(tr.frames[300].mouth_height > 150);
         assert_eq!(tr.frames.len(), 401);
+    }
+
+    #[test]
+    fn a_short_stop_is_sealed_on_a_frame_at_every_frame_rate() {
+        // "bring": a 20 ms /b/ between a pause and an /r/, at 24 to 120 fps and at every phase of the frame grid.
+        for fps in [24.0, 25.0, 30.0, 50.0, 60.0, 120.0] {
+            for shift in 0..8 {
+                let t0 = 300.0 + shift as f64 * 5.3;
+                let tl = Timeline {
+                    sample_rate: 22050,
+                    duration_ms: t0 + 400.0,
+                    phonemes: vec![
+                        span("A:", 10, 0.0, t0),
+                        span("b", 1, t0, t0 + 20.0),
+                        span("r", 9, t0 + 20.0, t0 + 100.0),
+                        span("I", 12, t0 + 100.0, t0 + 400.0),
+                    ],
+                    ..Default::default()
+                };
+                let p = CoarticulationParams::builtin();
+                let tr = coarticulate(&tl, &LipTable::builtin(), &p, fps, None).unwrap();
+                let hold = p.bilabial_min_hold_ms.max(1000.0 / fps);
+                let sealed: Vec<f64> = (0..tr.frames.len())
+                    .filter(|&k| tr.frames[k].mouth_height == 0)
+                    .map(|k| k as f64 * 1000.0 / fps)
+                    .filter(|&t| t > t0 - 200.0 && t < t0 + 200.0)
+                    .collect();
+                let release = t0 + 20.0;
+                assert!(
+                    sealed
+                        .iter()
+                        .any(|&t| t >= release - hold - 1e-6 && t <= release + 1e-6),
+                    "{fps} fps, /b/ at {t0} ms: no sealed frame in the hold before the release: {sealed:?}"
+                );
+                // Not sealed after the release, but for the first instants of the ramp that round to closed.
+                let rounding_ms = 0.05 * p.bilabial_ramp_ms;
+                assert!(
+                    sealed.iter().all(|&t| t <= release + rounding_ms),
+                    "{fps} fps, /b/ at {t0} ms: {sealed:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -36,6 +36,8 @@ pub enum BenchCommand {
     Speech(crate::cmd_speech::BenchSpeechArgs),
     /// How soon a long text starts playing: the library's sentence-by-sentence stream against the whole text at once.
     Stream(crate::cmd_stream::BenchStreamArgs),
+    /// Whether the lips seal at every p, b and m: the 3-D inner-lip gap on the frames that show each bilabial.
+    Seal(crate::cmd_seal::BenchSealArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -157,6 +159,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Deform(a) => bench_deform(a),
         BenchCommand::Speech(a) => crate::cmd_speech::bench_speech(a),
         BenchCommand::Stream(a) => crate::cmd_stream::bench_stream(a),
+        BenchCommand::Seal(a) => crate::cmd_seal::bench_seal(a),
     }
 }
 

@@ -8,6 +8,7 @@ mod cmd_gpu;
 mod cmd_head;
 mod cmd_lips;
 mod cmd_say;
+mod cmd_seal;
 mod cmd_speech;
 mod cmd_stream;
 mod gpu_view;
