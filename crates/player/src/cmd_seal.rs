@@ -1,7 +1,10 @@
 //! `hypoface bench seal`: do the lips seal at every p, b and m? Speaks each line of a text file at each frame rate,
 //! poses the default head frame by frame, and measures the 3-D gap between the inner lips (2.2–2.3 at the middle,
 //! 2.6–2.8 and 2.7–2.9 at the midpoints) in MNS0 on the frames that show each bilabial: those from the hold's start
-//! (max(50 ms, one frame) before the segment) to its release (the segment's end).
+//! (max(50 ms, one frame) before the segment) to its release (the segment's end). Beside it, the labiodentals (f, v:
+//! the lower lip's middle 2.3 against the upper teeth's edge 9.10, in mm, on the best frame of the segment) and the
+//! rounded vowels (oh, ou: the mouth's width 8.3–8.4 in MW0 and the upper lip's push 8.1 forward, at their
+//! narrowest frame).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -45,6 +48,13 @@ struct RateReport {
     worst_gap_mns0: f32,
     median_midpoint_gap_mns0: f32,
     worst_midpoint_gap_mns0: f32,
+    labiodentals: usize,
+    labiodentals_touching: usize,
+    median_lip_to_teeth_mm: f32,
+    rounded_vowels: usize,
+    rounded_narrowed: usize,
+    median_rounded_width_mw0: f32,
+    rounded_pushed_forward: usize,
 }
 
 fn median(mut v: Vec<f32>) -> f32 {
@@ -65,6 +75,10 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
         (id("2.6")?, id("2.8")?),
         (id("2.7")?, id("2.9")?),
     ];
+    let (lower_lip, upper_teeth, upper_outer) = (id("2.3")?, id("9.10")?, id("8.1")?);
+    let corners = (id("8.3")?, id("8.4")?);
+    let mw0 = face.geometry.fapu.MW0;
+    let neutral_upper_outer_z = face.feature_points.get(&upper_outer).map_or(0.0, |p| p.z);
     let mut reports = Vec::new();
     for &fps in &a.fps {
         let settings = SpeakSettings {
@@ -76,23 +90,44 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             behaviour: true,
         };
         let (mut gaps, mut mids) = (Vec::new(), Vec::new());
+        let (mut teeth_mm, mut widths, mut pushed) = (Vec::new(), Vec::new(), 0usize);
         for line in &lines {
             let p = Performance::speak(line, &settings, &face.geometry)?;
-            // Per frame: the middle gap and the worse midpoint gap, in MNS0.
-            let per_frame: Vec<(f32, f32)> = p
+            // Per frame: the middle gap and the worse midpoint gap (MNS0), the lower lip to the upper teeth (mm), the
+            // mouth's width (MW0) and the upper lip's push forward (mm).
+            let per_frame: Vec<(f32, f32, f32, f32, f32)> = p
                 .stream
                 .frames
                 .iter()
                 .map(|f| {
                     let pts = face.posed_feature_points(&face.pose(f)?)?;
-                    let gap = |(u, l): (FeaturePointId, FeaturePointId)| {
-                        pts.get(&u)
-                            .zip(pts.get(&l))
-                            .map_or(f32::INFINITY, |(u, l)| u.distance(*l) / mns0)
-                    };
-                    Ok((gap(pairs[0]), gap(pairs[1]).max(gap(pairs[2]))))
+                    let at = |n: FeaturePointId| pts.get(&n).copied().unwrap_or(hypoface::Vec3::NAN);
+                    let gap = |(u, l): (FeaturePointId, FeaturePointId)| at(u).distance(at(l)) / mns0;
+                    Ok((
+                        gap(pairs[0]),
+                        gap(pairs[1]).max(gap(pairs[2])),
+                        at(lower_lip).distance(at(upper_teeth)),
+                        at(corners.0).distance(at(corners.1)) / mw0,
+                        at(upper_outer).z - neutral_upper_outer_z,
+                    ))
                 })
                 .collect::<anyhow::Result<_>>()?;
+            // The frames inside a segment.
+            let in_segment = |s: &hypoface::lipsync::PhonemeSpan| {
+                let first = (s.start_ms * fps / 1000.0).ceil().max(0.0) as usize;
+                let last = ((s.end_ms * fps / 1000.0).floor().max(0.0) as usize).min(per_frame.len().saturating_sub(1));
+                per_frame.get(first..=last).unwrap_or(&[]).iter().enumerate()
+            };
+            for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 2) {
+                let d = in_segment(s).map(|(_, g)| g.2).fold(f32::INFINITY, f32::min);
+                teeth_mm.push(d);
+            }
+            for s in p.timeline.phonemes.iter().filter(|s| matches!(s.viseme, 13 | 14)) {
+                if let Some((_, g)) = in_segment(s).min_by(|a, b| a.1.3.total_cmp(&b.1.3)) {
+                    widths.push(g.3);
+                    pushed += usize::from(g.4 > 0.0);
+                }
+            }
             let hold_ms = (1000.0 / fps).max(50.0);
             for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 1) {
                 let best = per_frame
@@ -102,7 +137,7 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                         let t = *k as f64 * 1000.0 / fps;
                         t >= s.start_ms - hold_ms && t <= s.end_ms
                     })
-                    .map(|(_, g)| *g)
+                    .map(|(_, g)| (g.0, g.1))
                     .min_by(|x, y| x.0.total_cmp(&y.0))
                     .unwrap_or((f32::INFINITY, f32::INFINITY));
                 if a.verbose && best.0 > SEAL_MNS0 {
@@ -132,6 +167,13 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             worst_gap_mns0: gaps.iter().copied().fold(0.0, f32::max),
             median_midpoint_gap_mns0: median(mids.clone()),
             worst_midpoint_gap_mns0: mids.iter().copied().fold(0.0, f32::max),
+            labiodentals: teeth_mm.len(),
+            labiodentals_touching: teeth_mm.iter().filter(|d| **d <= 1.0).count(),
+            median_lip_to_teeth_mm: median(teeth_mm.clone()),
+            rounded_vowels: widths.len(),
+            rounded_narrowed: widths.iter().filter(|w| **w <= 0.9).count(),
+            median_rounded_width_mw0: median(widths.clone()),
+            rounded_pushed_forward: pushed,
         });
     }
     if a.json {
@@ -148,6 +190,16 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                 r.worst_gap_mns0,
                 r.median_midpoint_gap_mns0,
                 r.worst_midpoint_gap_mns0
+            );
+            println!(
+                "           {}/{} f/v with the lower lip within 1 mm of the upper teeth (median {:.1} mm); {}/{} rounded vowels at ≤ 0.9 MW0 (median {:.2}), {} pushed forward",
+                r.labiodentals_touching,
+                r.labiodentals,
+                r.median_lip_to_teeth_mm,
+                r.rounded_narrowed,
+                r.rounded_vowels,
+                r.median_rounded_width_mw0,
+                r.rounded_pushed_forward
             );
         }
     }
