@@ -59,6 +59,12 @@ pub struct LipMapping {
     /// go where the upper lip's partners (2.2, 2.6, 2.7) are, in height and depth, so the jaw's turn does not leave
     /// the lower lip behind. The seal fades out as mouth_height rises to this value (0–255).
     pub seal_fade_height: u8,
+    /// Labiodentals (f, v): upper teeth shown this much or more (0–255) with the lips nearly closed (mouth_height
+    /// at most [`LipMapping::tuck_max_height`]) tuck the lower lip's middle up and back against the upper teeth's
+    /// edge (9.10), fully at 200. Only the FF viseme's shape shows the upper teeth so far with the lips so close.
+    pub tuck_teeth_from: u8,
+    /// The largest mouth_height that still tucks the lower lip (the tuck fades out towards it).
+    pub tuck_max_height: u8,
 }
 
 impl Default for LipMapping {
@@ -79,6 +85,8 @@ impl Default for LipMapping {
             alpha: 0.075,
             cheek_gain: 0.5,
             seal_fade_height: 24,
+            tuck_teeth_from: 185,
+            tuck_max_height: 60,
         }
     }
 }
@@ -123,6 +131,8 @@ pub struct LipIntermediate {
     pub muscles_degenerate: bool,
     /// How far the lips were pressed together (1 closed … 0 open; [`LipMapping::seal_fade_height`]).
     pub seal: f32,
+    /// How far the lower lip was tucked against the upper teeth (1 … 0; [`LipMapping::tuck_teeth_from`]).
+    pub tuck: f32,
 }
 
 /// One encoded FAP.
@@ -380,6 +390,31 @@ impl LipEncoder {
             }
         }
         inter.seal = seal;
+
+        // Labiodentals: the lower lip's middle goes up and back to the upper teeth's edge (just below and in front of
+        // it), its midpoints and outer contour part of the way with it.
+        let teeth_from = f32::from(m.tuck_teeth_from.min(199));
+        let by_teeth = ((lips.teeth_upper_visible as f32 - teeth_from) / (200.0 - teeth_from)).clamp(0.0, 1.0);
+        let by_height = (1.0 - lips.mouth_height as f32 / f32::from(m.tuck_max_height.max(1))).clamp(0.0, 1.0);
+        let tuck = by_teeth * (by_height * 2.0).min(1.0);
+        if tuck > 0.0
+            && let Some(edge) = self.face.points.get(&fp("9.10")).copied()
+        {
+            let target = edge + Vec3::new(0.0, -0.005, 0.005) * f.MNS0;
+            let at = |n: &str| self.p(n) + disp.get(&fp(n)).copied().unwrap_or(Vec3::ZERO);
+            let pull = (target - at("2.3")) * tuck;
+            for (n, share) in [
+                ("2.3", 1.0),
+                ("8.2", 1.0),
+                ("2.8", 0.6),
+                ("2.9", 0.6),
+                ("8.7", 0.6),
+                ("8.8", 0.6),
+            ] {
+                *disp.entry(fp(n)).or_insert(Vec3::ZERO) += pull * share;
+            }
+        }
+        inter.tuck = tuck;
 
         // Step 3, encoding (§4.4): each displacement along its FAP's axis in the FAP's FAPU. Lower-lip and tongue FAPs
         // are relative to the jaw; open_jaw is the chin's drop.

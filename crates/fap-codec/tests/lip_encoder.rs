@@ -235,3 +235,39 @@ fn closed_lips_seal_in_three_dimensions_whatever_the_jaw_does() {
     assert_eq!(seal, 0.0);
     assert!(p(&open, "2.2").distance(p(&open, "2.3")) > 0.3 * mns0);
 }
+
+#[test]
+fn a_labiodental_tucks_the_lower_lip_against_the_upper_teeth() {
+    let enc = encoder();
+    let face = enc.face().clone();
+    let ff = LipShape {
+        mouth_height: 25,
+        mouth_width: 126,
+        mouth_upturn: 130,
+        jaw_open: 28,
+        teeth_upper_visible: 200,
+        teeth_lower_visible: 0,
+        tongue_posn: 0,
+        lip_tension: 110,
+    };
+    let e = enc.encode(&ff);
+    assert_eq!(e.intermediate.tuck, 1.0);
+    let mut f = FapFrame::new();
+    for x in &e.faps {
+        f.set(x.id, x.value).unwrap();
+    }
+    let pose = face.apply(&f);
+    let p = |n: &str| pose.points[&n.parse().unwrap()];
+    let d = p("2.3").distance(p("9.10"));
+    assert!(
+        d < 0.02 * face.fapu.MNS0,
+        "the lower lip is {d} from the upper teeth's edge"
+    );
+    // An /s/ shows the teeth too, but less, and keeps its lower lip where it is.
+    let s = LipShape {
+        teeth_upper_visible: 180,
+        mouth_height: 40,
+        ..ff
+    };
+    assert_eq!(enc.encode(&s).intermediate.tuck, 0.0);
+}

@@ -215,8 +215,9 @@ pub fn coarticulate(
                 out[j] = if den > 0.0 { num[j] / den } else { segs[i].target[j] };
             }
         }
-        // Hard constraints. Labiodentals: a raised-cosine weight, 1 over the middle fraction of the segment, 0 at its
-        // edges. Bilabials: sealed from the hold's start to the release, with raised-cosine ramps either side.
+        // Hard constraints. Labiodentals: 1 over the middle fraction of the segment (one frame period at least), a
+        // raised-cosine ramp to its edges. Bilabials: sealed from the hold's start to the release, with raised-cosine
+        // ramps either side.
         let hold_s = (params.bilabial_min_hold_ms * 1e-3).max(1.0001 / fps);
         let ramp_s = (params.bilabial_ramp_ms * 1e-3).max(1e-6);
         for (k_seg, s) in segs[lo..hi].iter().enumerate() {
@@ -246,14 +247,12 @@ pub fn coarticulate(
                     raised((t - seal_end) / ramp_s)
                 }
             } else {
+                // At least one frame period of full contact about the centre, so a short f or v reaches the teeth
+                // on a frame at any frame rate; the ramp takes at least half a bilabial ramp.
+                let core = core.max(0.5001 / fps);
+                let ramp = (half - core).max(0.5 * ramp_s);
                 let d = (t - s.centre_s).abs();
-                if d <= core {
-                    1.0
-                } else if d < half {
-                    raised((d - core) / (half - core).max(1e-9))
-                } else {
-                    0.0
-                }
+                if d <= core { 1.0 } else { raised((d - core) / ramp) }
             };
             if wgt <= 0.0 {
                 continue;

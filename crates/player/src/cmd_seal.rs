@@ -120,6 +120,17 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             };
             for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 2) {
                 let d = in_segment(s).map(|(_, g)| g.2).fold(f32::INFINITY, f32::min);
+                if a.verbose && d > 1.0 {
+                    let word = s
+                        .word
+                        .and_then(|w| p.timeline.words.get(w))
+                        .map_or("", |w| w.text.as_str());
+                    eprintln!(
+                        "{fps} fps: /{}/ in {word:?} ({:.0} ms): the lower lip {d:.1} mm from the upper teeth",
+                        s.symbol,
+                        s.end_ms - s.start_ms
+                    );
+                }
                 teeth_mm.push(d);
             }
             for s in p.timeline.phonemes.iter().filter(|s| matches!(s.viseme, 13 | 14)) {
