@@ -112,53 +112,48 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                     ))
                 })
                 .collect::<anyhow::Result<_>>()?;
-            // The frames inside a segment.
-            let in_segment = |s: &hypoface::lipsync::PhonemeSpan| {
-                let first = (s.start_ms * fps / 1000.0).ceil().max(0.0) as usize;
-                let last = ((s.end_ms * fps / 1000.0).floor().max(0.0) as usize).min(per_frame.len().saturating_sub(1));
-                per_frame.get(first..=last).unwrap_or(&[]).iter().enumerate()
+            // The frames from `from_ms` to `to_ms`, and the word a segment is in.
+            let frames_between = |from_ms: f64, to_ms: f64| {
+                let first = (from_ms * fps / 1000.0).ceil().max(0.0) as usize;
+                let last = ((to_ms * fps / 1000.0).floor().max(0.0) as usize).min(per_frame.len().saturating_sub(1));
+                per_frame.get(first..=last).unwrap_or(&[]).iter()
+            };
+            let word_of = |s: &hypoface::lipsync::PhonemeSpan| {
+                s.word
+                    .and_then(|w| p.timeline.words.get(w))
+                    .map_or(String::new(), |w| w.text.clone())
             };
             for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 2) {
-                let d = in_segment(s).map(|(_, g)| g.2).fold(f32::INFINITY, f32::min);
+                let d = frames_between(s.start_ms, s.end_ms)
+                    .map(|g| g.2)
+                    .fold(f32::INFINITY, f32::min);
                 if a.verbose && d > 1.0 {
-                    let word = s
-                        .word
-                        .and_then(|w| p.timeline.words.get(w))
-                        .map_or("", |w| w.text.as_str());
                     eprintln!(
-                        "{fps} fps: /{}/ in {word:?} ({:.0} ms): the lower lip {d:.1} mm from the upper teeth",
+                        "{fps} fps: /{}/ in {:?} ({:.0} ms): the lower lip {d:.1} mm from the upper teeth",
                         s.symbol,
+                        word_of(s),
                         s.end_ms - s.start_ms
                     );
                 }
                 teeth_mm.push(d);
             }
             for s in p.timeline.phonemes.iter().filter(|s| matches!(s.viseme, 13 | 14)) {
-                if let Some((_, g)) = in_segment(s).min_by(|a, b| a.1.3.total_cmp(&b.1.3)) {
+                if let Some(g) = frames_between(s.start_ms, s.end_ms).min_by(|a, b| a.3.total_cmp(&b.3)) {
                     widths.push(g.3);
                     pushed += usize::from(g.4 > 0.0);
                 }
             }
             let hold_ms = (1000.0 / fps).max(50.0);
             for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 1) {
-                let best = per_frame
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| {
-                        let t = *k as f64 * 1000.0 / fps;
-                        t >= s.start_ms - hold_ms && t <= s.end_ms
-                    })
-                    .map(|(_, g)| (g.0, g.1))
+                let best = frames_between(s.start_ms - hold_ms, s.end_ms)
+                    .map(|g| (g.0, g.1))
                     .min_by(|x, y| x.0.total_cmp(&y.0))
                     .unwrap_or((f32::INFINITY, f32::INFINITY));
                 if a.verbose && best.0 > SEAL_MNS0 {
-                    let word = s
-                        .word
-                        .and_then(|w| p.timeline.words.get(w))
-                        .map_or("", |w| w.text.as_str());
                     eprintln!(
-                        "{fps} fps: /{}/ in {word:?} ({:.0} ms at {:.0} ms) of {line:?}: gap {:.3} MNS0",
+                        "{fps} fps: /{}/ in {:?} ({:.0} ms at {:.0} ms) of {line:?}: gap {:.3} MNS0",
                         s.symbol,
+                        word_of(s),
                         s.end_ms - s.start_ms,
                         s.start_ms,
                         best.0
