@@ -57,9 +57,9 @@ struct RateReport {
     rounded_pushed_forward: usize,
 }
 
-fn median(mut v: Vec<f32>) -> f32 {
-    v.sort_by(f32::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(f32::NAN)
+/// The player's median over f32 values.
+fn median(v: &[f32]) -> f32 {
+    crate::median(v.iter().map(|&x| f64::from(x)).collect()) as f32
 }
 
 /// Runs the measurement.
@@ -169,16 +169,16 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             bilabials: gaps.len(),
             sealed,
             sealed_share: sealed as f64 / gaps.len().max(1) as f64,
-            median_gap_mns0: median(gaps.clone()),
+            median_gap_mns0: median(&gaps),
             worst_gap_mns0: gaps.iter().copied().fold(0.0, f32::max),
-            median_midpoint_gap_mns0: median(mids.clone()),
+            median_midpoint_gap_mns0: median(&mids),
             worst_midpoint_gap_mns0: mids.iter().copied().fold(0.0, f32::max),
             labiodentals: teeth_mm.len(),
             labiodentals_touching: teeth_mm.iter().filter(|d| **d <= 1.0).count(),
-            median_lip_to_teeth_mm: median(teeth_mm.clone()),
+            median_lip_to_teeth_mm: median(&teeth_mm),
             rounded_vowels: widths.len(),
             rounded_narrowed: widths.iter().filter(|w| **w <= 0.9).count(),
-            median_rounded_width_mw0: median(widths.clone()),
+            median_rounded_width_mw0: median(&widths),
             rounded_pushed_forward: pushed,
         });
     }
