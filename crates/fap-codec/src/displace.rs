@@ -117,9 +117,16 @@ impl FaceGeometry {
     /// carrying [`JAW_POINTS`]; the other translation FAPs then move their feature point along the FAP's positive
     /// direction by value × FAPU; eyeball yaw/pitch rotate the pupils about the eyeball centres; tongue roll raises
     /// 6.3 and 6.4 by the angle × half the tongue width; head pitch/yaw/roll (R = yaw·pitch·roll) turn everything
-    /// about the head pivot last. Viseme and expression (FAP 1, 2) need a face's own shape tables and are not applied
-    /// here.
+    /// about the head pivot last. An expression (FAP 2) is first expanded into the low-level FAPs the frame leaves
+    /// unset ([`crate::expand_expression`]); a viseme (FAP 1) needs a face's own shape table and is not applied here.
     pub fn apply(&self, frame: &FapFrame) -> FacePose {
+        if frame.expression.is_some() {
+            return self.apply_low_level(&crate::expand_expression(frame, self));
+        }
+        self.apply_low_level(frame)
+    }
+
+    fn apply_low_level(&self, frame: &FapFrame) -> FacePose {
         let mut pts = self.points.clone();
         let value = |id: FapId| frame.get(id).unwrap_or(0.0);
         let unit = |k: FapuKind| self.fapu.unit(k);

@@ -52,6 +52,12 @@ pub enum FapError {
         /// What.
         what: String,
     },
+    /// An argument outside what it may be (an expression name or intensity …).
+    #[error("{what}")]
+    InvalidArgument {
+        /// What was wrong and what was expected.
+        what: String,
+    },
     /// A FAP stream with a frame rate that is not positive and finite.
     #[error("frame rate {0} is not positive")]
     BadFrameRate(f32),

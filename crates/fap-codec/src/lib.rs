@@ -19,6 +19,7 @@
 
 mod displace;
 mod error;
+mod expression;
 mod fap;
 mod fapu;
 mod file;
@@ -29,6 +30,7 @@ mod reference_face;
 
 pub use displace::{FaceGeometry, FacePose, JAW_POINTS, fap_value_for_displacement, jaw_angle_for_drop};
 pub use error::FapError;
+pub use expression::{ExpressionKind, ExpressionMix, expand_expression, opening_gate};
 pub use fap::{FAP_COUNT, FAP_GROUP_STARTS, FAPS, FapId, FapInfo, FapuKind, PositiveDirection};
 pub use fapu::{AU_RAD, Fapu};
 pub use file::{FapRead, ReadMode, ReadNote, ReadOptions, read_fap_bytes, read_fap_file, read_fap_str, write_fap};

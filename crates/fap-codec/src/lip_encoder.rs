@@ -67,6 +67,14 @@ pub struct LipMapping {
     pub tuck_max_height: u8,
 }
 
+impl LipMapping {
+    /// How far `lips` press the lips together: 1 with the mouth closed (mouth_height 0), fading to 0 at
+    /// [`LipMapping::seal_fade_height`].
+    pub fn seal(&self, lips: &LipShape) -> f32 {
+        1.0 - (lips.mouth_height as f32 / f32::from(self.seal_fade_height.max(1))).min(1.0)
+    }
+}
+
 impl Default for LipMapping {
     fn default() -> Self {
         LipMapping {
@@ -239,6 +247,11 @@ impl LipEncoder {
         Ok(LipEncoder { face, mapping, muscles })
     }
 
+    /// The mapping it encodes with.
+    pub fn mapping(&self) -> &LipMapping {
+        &self.mapping
+    }
+
     /// The face.
     pub fn face(&self) -> &FaceGeometry {
         &self.face
@@ -379,7 +392,7 @@ impl LipEncoder {
         // Lips that seal: closed lips press together, whatever the jaw does. Each lower inner point moves as its
         // upper partner moves (on the neutral face, closed by definition, they touch; the outer lower point moves
         // with it, keeping the lip's thickness), fading out as the mouth opens.
-        let seal = 1.0 - (lips.mouth_height as f32 / f32::from(m.seal_fade_height.max(1))).min(1.0);
+        let seal = m.seal(lips);
         if seal > 0.0 {
             for (upper, lower, outer) in [("2.2", "2.3", "8.2"), ("2.6", "2.8", "8.7"), ("2.7", "2.9", "8.8")] {
                 let moved = |n: &str| disp.get(&fp(n)).copied().unwrap_or(Vec3::ZERO);

@@ -159,7 +159,7 @@ pub fn build_parts(p: &HeadParams, mesh: &mut HeadMesh) -> PartsLayout {
         edge,
         6.5,
         PartLabel::UpperTeeth,
-        0,
+        SKULL_GROUP,
     );
     let lo = arch_band(
         mesh,

@@ -1,5 +1,6 @@
 //! Behaviour around the speech (the paper's §1): blinks (every 2–10 s, and at phrase pauses), small head nods on the
-//! long stressed-looking vowels of words, an eyebrow raise on questions, and idle breathing and gaze micro-motion —
+//! long stressed-looking vowels of words, an eyebrow raise on questions, a small brow raise and nod on emphasized
+//! words (SSML `<emphasis>`), and idle breathing and gaze micro-motion —
 //! all as FAPs (19–22, 31–36, 23–26, 48–50), so they land in the `.fap` file too. Deterministic for a given text.
 
 use fap_codec::FapId;
@@ -34,6 +35,7 @@ pub struct Behaviour {
     blinks_s: Vec<f64>,
     nods_s: Vec<f64>,
     questions_s: Vec<(f64, f64)>,
+    emphasis_s: Vec<(f64, f64)>,
     saccades: Vec<(f64, f64, f64)>,
 }
 
@@ -101,8 +103,21 @@ impl Behaviour {
             blinks_s,
             nods_s,
             questions_s,
+            emphasis_s: Vec::new(),
             saccades,
         }
+    }
+
+    /// Adds emphasis over the spans `emphasis_ms` (ms): the brows rise a little over each, and the head nods at its
+    /// middle, as people do on a stressed word.
+    pub fn with_emphasis(mut self, emphasis_ms: &[(f64, f64)]) -> Behaviour {
+        for &(a, b) in emphasis_ms {
+            let (a, b) = (a / 1000.0, b.max(a) / 1000.0);
+            self.emphasis_s.push((a, b));
+            self.nods_s.push((a + b) * 0.5);
+        }
+        self.nods_s.sort_by(f64::total_cmp);
+        self
     }
 
     /// The behaviour FAPs at time `t` seconds: (FAP, value).
@@ -130,19 +145,21 @@ impl Behaviour {
             FapId::HEAD_YAW,
             (900.0 * (std::f64::consts::TAU * 0.11 * t).sin()) as f32,
         ));
-        // Brows: up over a question, easing in and out over 0.15 s.
+        // Brows: up over a question, half as far over an emphasized word, easing in and out over 0.15 s.
+        let over = |&(a, b): &(f64, f64)| {
+            if t < a {
+                bump(t, a, 0.15)
+            } else if t > b {
+                bump(t, b, 0.15)
+            } else {
+                1.0
+            }
+        };
         let brows = self
             .questions_s
             .iter()
-            .map(|&(a, b)| {
-                if t < a {
-                    bump(t, a, 0.15)
-                } else if t > b {
-                    bump(t, b, 0.15)
-                } else {
-                    1.0
-                }
-            })
+            .map(over)
+            .chain(self.emphasis_s.iter().map(|s| 0.5 * over(s)))
             .fold(0.0, f64::max);
         if brows > 0.0 {
             let v = (brows * 120.0) as f32;
@@ -278,6 +295,17 @@ mod tests {
         assert_eq!(value(&b, 1.0, FapId::RAISE_L_I_EYEBROW), 0.0);
         let statement = Behaviour::plan("Is it far. Yes.", &timeline(2.0));
         assert!(statement.questions_s.is_empty());
+    }
+
+    #[test]
+    fn emphasis_raises_the_brows_a_little_and_nods() {
+        let plain = Behaviour::plan("Is it far. Yes.", &timeline(2.0));
+        let b = plain.clone().with_emphasis(&[(900.0, 1100.0)]);
+        assert!(b.nods_s.contains(&1.0), "{:?}", b.nods_s);
+        let brow = value(&b, 1.0, FapId::RAISE_L_I_EYEBROW);
+        assert!(brow > 40.0 && brow < 100.0, "{brow}");
+        assert_eq!(value(&plain, 1.0, FapId::RAISE_L_I_EYEBROW), 0.0);
+        assert!(value(&b, 1.0, FapId::HEAD_PITCH) > value(&plain, 1.0, FapId::HEAD_PITCH) + 3000.0);
     }
 
     #[test]

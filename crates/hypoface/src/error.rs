@@ -32,6 +32,16 @@ pub enum Error {
     /// A FAP frame that moves the face somewhere it cannot be posed.
     #[error("invalid pose: {0}")]
     InvalidPose(String),
+    /// Bad text markup (SSML and the face's `<express>`), at its 1-based line and column.
+    #[error("markup {line}:{column}: {message}")]
+    Markup {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
     /// An argument out of range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

@@ -44,6 +44,7 @@ mod behaviour;
 mod default_head;
 mod error;
 mod face;
+mod markup;
 #[cfg(feature = "gpu")]
 mod gpu_face;
 mod performance;
@@ -53,12 +54,13 @@ mod stream;
 pub use behaviour::Behaviour;
 pub use error::Error;
 pub use face::{Face, FaceMesh};
+pub use markup::{ExpressionSpan, MarkupSpans, is_markup, prepare_markup, take_markup_spans};
 pub use performance::{Performance, SpeakSettings, read_wav_mono};
 pub use pose::Pose;
 pub use stream::{PerformanceStream, Segment, sentences};
 
 pub use fap_codec as fap;
-pub use fap_codec::{FapFrame, FapId, FapStream};
+pub use fap_codec::{ExpressionKind, ExpressionMix, FapFrame, FapId, FapStream};
 pub use hypoface_core as core;
 pub use hypoface_core::{Execution, FeaturePointId, Vec3};
 #[cfg(feature = "espeak")]

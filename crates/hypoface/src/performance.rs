@@ -5,10 +5,21 @@
 
 use std::path::Path;
 
-use fap_codec::{FaceGeometry, FapFrame, FapStream, LipEncoder, LipMapping, MuscleModel, ReadOptions};
-use hypoface_lipsync::{CoarticulationParams, LipTable, Timeline, coarticulate};
+use fap_codec::{
+    ExpressionMix, FaceGeometry, FapFrame, FapId, FapStream, LipEncoder, LipMapping, LipShape, MuscleModel,
+    ReadOptions, opening_gate,
+};
+use hypoface_lipsync::{CoarticulationParams, LipTable, Timeline, coarticulate, is_pause};
 
+use crate::markup::{MarkupSpans, take_markup_spans};
 use crate::{Behaviour, Error};
+
+/// An expression eases in and out over this long, centred on its span's edges (ms).
+const EXPRESSION_EASE_MS: f64 = 150.0;
+/// A pause this close before a p, b or m is the bilabial's hold, not a pause (ms; the hold is 50 ms or a frame).
+const BILABIAL_LEAD_MS: f64 = 120.0;
+/// The opening an expression adds ramps into and out of a closure over this long (s).
+const GATE_RAMP_S: f64 = 0.08;
 
 /// Audio, timeline and FAPs of one thing the head says.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +36,14 @@ pub struct Performance {
     pub stream: FapStream,
     /// Notes on what was read: repairs and warnings of a lenient `.fap` read, with their line.
     pub notes: Vec<String>,
+    /// The speech's lip shape per frame, before any expression (empty for a `.fap` file).
+    pub lips: Vec<LipShape>,
+    /// Per frame, how far the speech lets an expression open the lips (0 at closures; [`opening_gate`]).
+    pub opening_gate: Vec<f32>,
+    /// Per frame, the expression shown (the settings' and the markup's; also in FAP 2 of each frame).
+    pub expressions: Vec<ExpressionMix>,
+    /// What the text's markup asked of the face (`<express>`, `<emphasis>` spans).
+    pub markup: MarkupSpans,
 }
 
 /// How to make a performance.
@@ -37,6 +56,8 @@ pub struct SpeakSettings {
     pub fps: f64,
     /// Add blinks, nods, brow raises, breathing and gaze.
     pub behaviour: bool,
+    /// An expression over the whole performance (FAP 2), under any the markup adds.
+    pub expression: ExpressionMix,
 }
 
 impl Default for SpeakSettings {
@@ -46,25 +67,31 @@ impl Default for SpeakSettings {
             synth: hypoface_espeak::SynthOptions::default(),
             fps: 30.0,
             behaviour: true,
+            expression: ExpressionMix::NEUTRAL,
         }
     }
 }
 
 impl Performance {
-    /// Speaks `text` with espeak-ng and encodes it as FAPs for a face of geometry `face`.
+    /// Speaks `text` with espeak-ng and encodes it as FAPs for a face of geometry `face`. Text that starts with
+    /// `<` is markup: SSML with the face's `<express>` ([`crate::prepare_markup`]); bad markup is
+    /// [`Error::Markup`] with its line and column.
     #[cfg(feature = "espeak")]
     pub fn speak(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> Result<Performance, Error> {
         check_fps(settings.fps)?;
-        let utterance = hypoface_espeak::synthesize(text, &settings.synth)?;
-        Self::from_timeline(text, utterance.timeline, utterance.samples, settings, face)
+        let (espeak_text, utterance) = synthesize_text(text, settings)?;
+        let mut p = Self::from_timeline(&espeak_text, utterance.timeline, utterance.samples, settings, face)?;
+        p.title = text.to_string();
+        Ok(p)
     }
 
     /// Encodes a timeline of any source (espeak-ng, or imported from Polly, Azure, Rhubarb …) as FAPs for a face of
     /// geometry `face`, with `samples` (at the timeline's sample rate; may be empty) as its audio. `text` plans the
-    /// behaviour (brows on questions) and titles the performance.
+    /// behaviour (brows on questions) and titles the performance. Marks the markup left in the timeline
+    /// ([`crate::take_markup_spans`]) become expressions and emphasis.
     pub fn from_timeline(
         text: &str,
-        timeline: Timeline,
+        mut timeline: Timeline,
         samples: Vec<i16>,
         settings: &SpeakSettings,
         face: &FaceGeometry,
@@ -77,12 +104,41 @@ impl Performance {
             settings.fps,
             None,
         )?;
-        let encoder = LipEncoder::new(face.clone(), LipMapping::default(), MuscleModel::default())?;
+        let markup = take_markup_spans(&mut timeline);
+        let mapping = LipMapping::default();
+        let encoder = LipEncoder::new(face.clone(), mapping, MuscleModel::default())?;
         let mut stream = FapStream::new("hypoface", settings.fps as f32)?;
-        let behaviour = settings.behaviour.then(|| Behaviour::plan(text, &timeline));
+        let behaviour = settings
+            .behaviour
+            .then(|| Behaviour::plan(text, &timeline).with_emphasis(&markup.emphasis_ms));
         let n_frames = ((timeline.duration_ms * settings.fps / 1000.0).round() as usize).max(1);
+        let t_ms = |k: usize| k as f64 * 1000.0 / settings.fps;
+        let lips: Vec<LipShape> = (0..n_frames)
+            .map(|k| tracks.frames.get(k).copied().unwrap_or_default())
+            .collect();
+        let seal: Vec<f32> = lips.iter().map(|l| mapping.seal(l)).collect();
+        // A pause lets an expression open the mouth, except where a p, b or m that follows borrows it for its hold.
+        let bilabial_starts: Vec<f64> = timeline
+            .phonemes
+            .iter()
+            .filter(|p| p.viseme == 1)
+            .map(|p| p.start_ms)
+            .collect();
+        let pause: Vec<bool> = (0..n_frames)
+            .map(|k| {
+                let t = t_ms(k);
+                let next = bilabial_starts.partition_point(|&s| s < t);
+                let held = bilabial_starts.get(next).is_some_and(|&s| s - t <= BILABIAL_LEAD_MS);
+                !held && timeline.span_at(t).is_none_or(|p| is_pause(&p.symbol))
+            })
+            .collect();
+        let gate = opening_gate(&seal, &pause, (GATE_RAMP_S * settings.fps) as f32);
+        let expressions: Vec<ExpressionMix> = (0..n_frames)
+            .map(|k| settings.expression.plus(&markup.mix_at(t_ms(k), EXPRESSION_EASE_MS)))
+            .collect();
         for k in 0..n_frames {
-            let shape = tracks.frames.get(k).copied().unwrap_or_default();
+            let mix = &expressions[k];
+            let shape = mix.apply_to_lips(lips[k], gate[k], mapping.tuck_teeth_from);
             let e = encoder.encode(&shape);
             let mut f = FapFrame::new();
             for x in &e.faps {
@@ -93,6 +149,8 @@ impl Performance {
                     f.set(id, v.round())?;
                 }
             }
+            add_faps(&mut f, &mix.faps(gate[k]), 1.0)?;
+            f.expression = mix.to_fap();
             stream.frames.push(f);
         }
         Ok(Performance {
@@ -102,7 +160,43 @@ impl Performance {
             timeline,
             stream,
             notes: Vec::new(),
+            lips,
+            opening_gate: gate,
+            expressions,
+            markup,
         })
+    }
+
+    /// Frame `k` with `extra` expression on top of the performance's own, blended with the speech as the
+    /// performance's own expressions are (closures stay closed): the mouth re-encoded by `encoder` from the
+    /// speech's lip shape, the rest of the face moved by the difference. A performance without lip shapes (a
+    /// `.fap` file) gets the expression's FAPs beyond the mouth only. `None` past the last frame.
+    pub fn frame_with_expression(
+        &self,
+        k: usize,
+        extra: &ExpressionMix,
+        encoder: &LipEncoder,
+    ) -> Result<Option<FapFrame>, Error> {
+        let Some(frame) = self.stream.frames.get(k) else {
+            return Ok(None);
+        };
+        let mut f = frame.clone();
+        if extra.is_neutral() {
+            return Ok(Some(f));
+        }
+        let own = self.expressions.get(k).copied().unwrap_or_default();
+        let mix = own.plus(extra);
+        let gate = self.opening_gate.get(k).copied().unwrap_or(1.0);
+        if let Some(&lips) = self.lips.get(k) {
+            let shape = mix.apply_to_lips(lips, gate, encoder.mapping().tuck_teeth_from);
+            for x in encoder.encode(&shape).faps {
+                f.set(x.id, x.value.round())?;
+            }
+        }
+        add_faps(&mut f, &own.faps(gate), -1.0)?;
+        add_faps(&mut f, &mix.faps(gate), 1.0)?;
+        f.expression = mix.to_fap();
+        Ok(Some(f))
     }
 
     /// Reads a `.fap` file (lenient: its repairs and warnings land in [`Performance::notes`]) and, when given, the
@@ -129,6 +223,10 @@ impl Performance {
             timeline: Timeline::default(),
             stream: read.stream,
             notes,
+            lips: Vec::new(),
+            opening_gate: Vec::new(),
+            expressions: Vec::new(),
+            markup: MarkupSpans::default(),
         })
     }
 
@@ -194,6 +292,33 @@ pub fn read_wav_mono(path: &Path) -> Result<(Vec<i16>, u32), Error> {
         })
         .collect();
     Ok((mono, spec.sample_rate))
+}
+
+/// Adds `sign` × each value to the frame's FAP (0 where unset), rounded to whole FAPU.
+fn add_faps(f: &mut FapFrame, faps: &[(FapId, f32)], sign: f32) -> Result<(), Error> {
+    for &(id, v) in faps {
+        f.set(id, (f.get(id).unwrap_or(0.0) + sign * v).round())?;
+    }
+    Ok(())
+}
+
+/// The text as espeak-ng reads it (markup checked and its face elements turned into marks), and its speech.
+#[cfg(feature = "espeak")]
+pub(crate) fn synthesize_text(
+    text: &str,
+    settings: &SpeakSettings,
+) -> Result<(String, hypoface_espeak::Utterance), Error> {
+    if crate::is_markup(text) {
+        let ssml = crate::prepare_markup(text)?;
+        let synth = hypoface_espeak::SynthOptions {
+            ssml: true,
+            ..settings.synth.clone()
+        };
+        let u = hypoface_espeak::synthesize(&ssml, &synth)?;
+        Ok((ssml, u))
+    } else {
+        Ok((text.to_string(), hypoface_espeak::synthesize(text, &settings.synth)?))
+    }
 }
 
 fn check_fps(fps: f64) -> Result<(), Error> {

@@ -54,6 +54,19 @@ impl PerformanceStream {
                     a.samples.extend_from_slice(&s.performance.samples);
                     a.timeline.append(s.performance.timeline, s.text_position);
                     a.stream.frames.extend(s.performance.stream.frames);
+                    a.lips.extend(s.performance.lips);
+                    a.opening_gate.extend(s.performance.opening_gate);
+                    a.expressions.extend(s.performance.expressions);
+                    let dt = s.start_ms;
+                    for e in s.performance.markup.expressions {
+                        a.markup.expressions.push(crate::ExpressionSpan {
+                            start_ms: e.start_ms + dt,
+                            end_ms: e.end_ms + dt,
+                            ..e
+                        });
+                    }
+                    let shifted = s.performance.markup.emphasis_ms.iter().map(|&(a, b)| (a + dt, b + dt));
+                    a.markup.emphasis_ms.extend(shifted);
                 }
             }
         }
@@ -140,7 +153,13 @@ impl Performance {
         if text.trim().is_empty() {
             return Err(Error::InvalidArgument("the text is empty".into()));
         }
-        let pieces: Vec<String> = sentences(text).into_iter().map(str::to_owned).collect();
+        // Markup is one piece: its elements may span sentences.
+        let pieces: Vec<String> = if crate::is_markup(text) {
+            crate::prepare_markup(text)?;
+            vec![text.to_owned()]
+        } else {
+            sentences(text).into_iter().map(str::to_owned).collect()
+        };
         let sentences = pieces.len();
         let (tx, rx) = std::sync::mpsc::channel();
         let (settings, face) = (settings.clone(), face.clone());
@@ -181,7 +200,7 @@ impl Performance {
 /// One sentence, its audio padded with silence to a whole number of frames.
 #[cfg(feature = "espeak")]
 fn speak_segment(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> Result<Performance, Error> {
-    let mut u = hypoface_espeak::synthesize(text, &settings.synth)?;
+    let (espeak_text, mut u) = crate::performance::synthesize_text(text, settings)?;
     let rate = u.timeline.sample_rate.max(1) as f64;
     let frames = (u.samples.len() as f64 / rate * settings.fps).ceil().max(1.0);
     let padded = (frames / settings.fps * rate).round() as usize;
@@ -191,7 +210,9 @@ fn speak_segment(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> R
         last.end_ms = duration_ms;
     }
     u.timeline.duration_ms = duration_ms;
-    Performance::from_timeline(text, u.timeline, u.samples, settings, face)
+    let mut p = Performance::from_timeline(&espeak_text, u.timeline, u.samples, settings, face)?;
+    p.title = text.to_string();
+    Ok(p)
 }
 
 #[cfg(test)]

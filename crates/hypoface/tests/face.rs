@@ -117,6 +117,26 @@ fn open_jaw_turns_the_jaw_and_drops_the_chin_by_its_fapu() {
 }
 
 #[test]
+fn a_nod_turns_every_part_with_the_head_the_upper_teeth_too() {
+    // Head pitch alone: every feature point (skin, lips, lids, teeth, tongue, eyes) turns about the head pivot as
+    // the FAP model turns it. The upper teeth once stayed behind (no rigid group), so the lower lip missed their edge
+    // by the nod's lever at every f and v.
+    let f = face();
+    let pose = f.pose(&frame(&[(FapId::HEAD_PITCH, 3000.0)])).unwrap();
+    let posed = f.posed_feature_points(&pose).unwrap();
+    let mut checked = 0;
+    for (id, p) in &posed {
+        if let Some(model) = pose.face.points.get(id) {
+            assert!(p.distance(*model) < 0.1, "{id}: {p} is not at {model}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 60, "{checked}");
+    let teeth = posed[&fp("9.10")];
+    assert!(teeth.distance(f.feature_points[&fp("9.10")]) > 2.0, "the upper teeth did not move");
+}
+
+#[test]
 fn bad_faces_are_typed_errors_that_say_what_is_wrong() {
     let h = head();
     let mesh = || {

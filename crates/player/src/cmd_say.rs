@@ -44,6 +44,10 @@ pub struct SayArgs {
     /// Speech only: no blinks, nods, brow raises, breathing or gaze.
     #[arg(long)]
     no_behaviour: bool,
+    /// An expression over the whole text (FAP 2): NAME[:INTENSITY 0-1], e.g. joy:0.7; several joined by `+`.
+    /// Names: joy, sadness, anger, fear, disgust, surprise. Markup's `<express>` adds to it.
+    #[arg(long, value_name = "NAME:INTENSITY")]
+    express: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -101,6 +105,10 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         },
         fps: a.fps,
         behaviour: !a.no_behaviour,
+        expression: match &a.express {
+            Some(e) => hypoface::ExpressionMix::parse(e).context("--express")?,
+            None => hypoface::ExpressionMix::NEUTRAL,
+        },
     };
     let performance = Performance::speak(&a.text, &settings, &face.geometry)?;
     let (timeline, stream) = (&performance.timeline, &performance.stream);
@@ -301,6 +309,7 @@ pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
         png: false,
         cpu: false,
         no_behaviour: false,
+        express: None,
     })
 }
 

@@ -36,6 +36,9 @@ pub struct BenchSealArgs {
     /// List every bilabial that does not seal.
     #[arg(long)]
     verbose: bool,
+    /// Speak every sentence with this expression (NAME[:INTENSITY], e.g. joy:0.8), to check it keeps the seals.
+    #[arg(long, value_name = "NAME:INTENSITY")]
+    express: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -88,6 +91,10 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             },
             fps,
             behaviour: true,
+            expression: match &a.express {
+                Some(e) => hypoface::ExpressionMix::parse(e).context("--express")?,
+                None => hypoface::ExpressionMix::NEUTRAL,
+            },
         };
         let (mut gaps, mut mids) = (Vec::new(), Vec::new());
         let (mut teeth_mm, mut widths, mut pushed) = (Vec::new(), Vec::new(), 0usize);

@@ -157,6 +157,7 @@ impl PlayerApp {
             },
             fps: 60.0,
             behaviour: self.behaviour,
+            expression: hypoface::ExpressionMix::NEUTRAL,
         };
         let face = self.face.geometry.clone();
         let (tx, rx) = mpsc::channel();
