@@ -105,10 +105,10 @@ const SHAPES: [ExpressionShape; 6] = [
         faps: &[
             (41, 300.0),
             (42, 300.0),
-            (21, 220.0),
-            (22, 220.0),
-            (19, 90.0),
-            (20, 90.0),
+            (21, 140.0),
+            (22, 140.0),
+            (19, 40.0),
+            (20, 40.0),
             (61, 40.0),
             (62, 40.0),
         ],
@@ -138,14 +138,14 @@ const SHAPES: [ExpressionShape; 6] = [
     ExpressionShape {
         lips: [0.0, -25.0, -40.0, 0.0, 0.0, 0.0, 0.0, 180.0],
         faps: &[
-            (31, -260.0),
-            (32, -260.0),
-            (33, -150.0),
-            (34, -150.0),
+            (31, -200.0),
+            (32, -200.0),
+            (33, -130.0),
+            (34, -130.0),
             (35, -40.0),
             (36, -40.0),
-            (37, 220.0),
-            (38, 220.0),
+            (37, 150.0),
+            (38, 150.0),
             (19, -160.0),
             (20, -160.0),
             (21, 80.0),
@@ -180,7 +180,7 @@ const SHAPES: [ExpressionShape; 6] = [
     ExpressionShape {
         lips: [20.0, -10.0, -50.0, 0.0, 140.0, 0.0, 0.0, 40.0],
         faps: &[
-            (63, 180.0),
+            (63, 250.0),
             (41, 260.0),
             (42, 150.0),
             (21, 160.0),
@@ -192,19 +192,19 @@ const SHAPES: [ExpressionShape; 6] = [
             (37, 60.0),
             (38, 60.0),
         ],
-        gated_faps: &[(8, -90.0), (55, -150.0)],
+        gated_faps: &[(8, -140.0), (55, -220.0)],
     },
     // Surprise: brows high, upper lids wide open, lower lids relaxed, the jaw dropped and the lips apart, a little
     // rounded.
     ExpressionShape {
         lips: [110.0, -30.0, 0.0, 150.0, 0.0, 30.0, 0.0, 0.0],
         faps: &[
-            (31, 380.0),
-            (32, 380.0),
-            (33, 420.0),
-            (34, 420.0),
-            (35, 320.0),
-            (36, 320.0),
+            (31, 300.0),
+            (32, 300.0),
+            (33, 310.0),
+            (34, 310.0),
+            (35, 240.0),
+            (36, 240.0),
             (19, -300.0),
             (20, -300.0),
             (21, -40.0),
@@ -570,7 +570,7 @@ mod tests {
         let x = expand_expression(&f, &face);
         assert_eq!(x.expression, None);
         assert_eq!(x.get(FapId::RAISE_L_I_EYEBROW), Some(10.0), "a set FAP takes precedence");
-        assert_eq!(x.get(FapId::RAISE_R_I_EYEBROW), Some(380.0));
+        assert_eq!(x.get(FapId::RAISE_R_I_EYEBROW), Some(300.0));
         assert!(x.get(FapId::OPEN_JAW).unwrap() > 100.0, "surprise drops the jaw");
         let none = FapFrame::new();
         assert_eq!(expand_expression(&none, &face), none);

@@ -12,6 +12,23 @@ use clap::{Args, Subcommand};
 pub enum HeadCommand {
     /// Render front, three-quarter and side views (and Fig. 10/11) to PNG.
     Render(RenderArgs),
+    /// Render the six expressions of FAP 2 (joy, sadness, anger, fear, disgust, surprise) beside the neutral face,
+    /// front (top row) and three-quarter (bottom row), into one PNG.
+    Expressions(ExpressionsArgs),
+}
+
+/// Arguments of `hypoface head expressions`.
+#[derive(Args)]
+pub struct ExpressionsArgs {
+    /// Output PNG.
+    #[arg(long, default_value = "out/expressions.png")]
+    out: PathBuf,
+    /// Intensity of each expression, 0-1.
+    #[arg(long, default_value_t = 1.0)]
+    intensity: f32,
+    /// Size of one tile, WIDTHxHEIGHT.
+    #[arg(long, default_value = "300x340")]
+    tile: String,
 }
 
 /// Arguments of `hypoface head render`.
@@ -64,5 +81,47 @@ pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        HeadCommand::Expressions(a) => expressions(a),
     }
+}
+
+/// The neutral face and each expression as a FAP 2 frame alone (the face expands it: [`hypoface::fap::expand_expression`]),
+/// rendered by the CPU rasterizer, tiled.
+fn expressions(a: &ExpressionsArgs) -> anyhow::Result<ExitCode> {
+    use hypoface::{ExpressionKind, ExpressionMix, Face, FapFrame, Vec3};
+    anyhow::ensure!((0.0..=1.0).contains(&a.intensity), "--intensity must be in [0, 1]");
+    let (tw, th) = a
+        .tile
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
+        .filter(|&(w, h)| (32..=2000).contains(&w) && (32..=2000).contains(&h))
+        .context("--tile is WIDTHxHEIGHT, each 32-2000")?;
+    let face = Face::default_head()?;
+    let colors: Vec<Vec3> = face.mesh.materials.iter().map(|m| Vec3::new(m[0], m[1], m[2])).collect();
+    let mut kinds: Vec<Option<ExpressionKind>> = vec![None];
+    kinds.extend(ExpressionKind::ALL.map(Some));
+    let mut sheet = image::RgbImage::new(tw * kinds.len() as u32, th * 2);
+    let mut positions = face.mesh.positions.clone();
+    for (col, kind) in kinds.iter().enumerate() {
+        let mut frame = FapFrame::new();
+        frame.expression = kind.and_then(|k| ExpressionMix::single(k, a.intensity).to_fap());
+        face.deform(&face.pose(&frame)?, &mut positions)?;
+        let normals = face.normals(&positions)?;
+        for (row, yaw) in [(0u32, 0.0f32), (1, 35.0)] {
+            let view = hypoface_render::View {
+                target: Vec3::new(0.0, -22.0, 40.0),
+                distance: 500.0,
+                ..hypoface_render::View::head(yaw, (tw, th))
+            };
+            let (img, _) = hypoface_render::render(&view, &positions, &normals, &colors, &face.mesh.triangles);
+            image::imageops::replace(&mut sheet, &img, i64::from(tw) * col as i64, i64::from(th * row));
+        }
+    }
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
+    }
+    sheet.save(&a.out).with_context(|| a.out.display().to_string())?;
+    let names: Vec<&str> = kinds.iter().map(|k| k.map_or("neutral", ExpressionKind::name)).collect();
+    println!("{}: {} (front above, three-quarter below)", a.out.display(), names.join(", "));
+    Ok(ExitCode::SUCCESS)
 }

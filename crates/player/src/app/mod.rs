@@ -21,7 +21,8 @@ use eframe::egui;
 use hypoface::core::Vec3;
 use hypoface::espeak::SynthOptions;
 use hypoface::gpu::{HeadlessGpu, RenderCamera};
-use hypoface::{Face, FapFrame, FapId, Performance, Pose, SpeakSettings};
+use hypoface::fap::{LipEncoder, LipMapping, MuscleModel};
+use hypoface::{ExpressionKind, ExpressionMix, Face, FapFrame, FapId, Performance, Pose, SpeakSettings};
 
 use crate::clock::PlaybackClock;
 use crate::gpu_view::{GpuView, HeadDevice, front_camera, side_camera};
@@ -77,6 +78,13 @@ pub struct PlayerApp {
     viewport: egui::Rect,
     /// The FAPs of the face drawn last.
     last_drawn: FapFrame,
+    /// The expression chosen with the buttons (none: neutral), and its intensity (0–1).
+    expression: Option<ExpressionKind>,
+    expression_intensity: f32,
+    /// The expression on the face now: it eases towards the chosen one.
+    expression_shown: ExpressionMix,
+    /// Re-encodes the mouth of a frame with the live expression on it.
+    encoder: LipEncoder,
 }
 
 impl PlayerApp {
@@ -101,8 +109,24 @@ impl PlayerApp {
             shot_t_ms: 0.0,
             started: Instant::now(),
         });
+        let start_expression = match &args.express {
+            Some(e) => ExpressionMix::parse(e).context("--express")?,
+            None => ExpressionMix::NEUTRAL,
+        };
+        let strongest = start_expression
+            .weights
+            .iter()
+            .copied()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+            .filter(|(_, w)| *w > 0.0);
+        let encoder = LipEncoder::new(face.geometry.clone(), LipMapping::default(), MuscleModel::default())?;
         let mut app = PlayerApp {
             ctx: ctx.clone(),
+            expression: strongest.map(|(i, _)| ExpressionKind::ALL[i]),
+            expression_intensity: strongest.map_or(0.7, |(_, w)| w),
+            expression_shown: start_expression,
+            encoder,
             clock: PlaybackClock::open(args.mute),
             performance: None,
             text: args.say.clone().unwrap_or_else(|| WINDOW_SENTENCE.to_string()),
@@ -157,7 +181,7 @@ impl PlayerApp {
             },
             fps: 60.0,
             behaviour: self.behaviour,
-            expression: hypoface::ExpressionMix::NEUTRAL,
+            expression: ExpressionMix::NEUTRAL,
         };
         let face = self.face.geometry.clone();
         let (tx, rx) = mpsc::channel();
@@ -241,11 +265,42 @@ impl PlayerApp {
         }
     }
 
+    /// The frame at `t_ms`, with the live expression (the buttons') on it, blended with the speech as the
+    /// performance's own expressions are: closures stay closed.
     fn current_frame(&self, t_ms: f64) -> FapFrame {
+        let extra = &self.expression_shown;
         match &self.performance {
-            Some(p) => p.stream.sample(t_ms),
-            None => FapFrame::new(),
+            Some(p) if extra.is_neutral() => p.stream.sample(t_ms),
+            Some(p) => {
+                let last = p.stream.frames.len().saturating_sub(1);
+                let k = ((t_ms.max(0.0) * f64::from(p.stream.fps) / 1000.0).round() as usize).min(last);
+                match p.frame_with_expression(k, extra, &self.encoder) {
+                    Ok(Some(f)) => f,
+                    _ => p.stream.sample(t_ms),
+                }
+            }
+            None => {
+                let mut f = FapFrame::new();
+                f.expression = extra.to_fap();
+                f
+            }
         }
+    }
+
+    /// Eases the expression shown towards the one chosen (about 0.15 s), and says whether it is still moving.
+    fn ease_expression(&mut self, dt_s: f64) -> bool {
+        let target = match self.expression {
+            Some(k) => ExpressionMix::single(k, self.expression_intensity),
+            None => ExpressionMix::NEUTRAL,
+        };
+        let a = (dt_s / 0.15).clamp(0.0, 1.0) as f32;
+        let mut moving = false;
+        for (w, t) in self.expression_shown.weights.iter_mut().zip(target.weights) {
+            let next = *w + (t - *w) * a;
+            *w = if (next - t).abs() < 0.01 { t } else { next };
+            moving |= *w != t;
+        }
+        moving
     }
 }
 
@@ -257,7 +312,9 @@ impl eframe::App for PlayerApp {
         if self.frame_ms.len() > 120 {
             self.frame_ms.remove(0);
         }
+        let dt_s = now.duration_since(self.last_frame).as_secs_f64();
         self.last_frame = now;
+        let expression_moving = self.ease_expression(dt_s);
         // The frame drawn last time is on screen now: that closes the latency measurement.
         if self.latency.drawn
             && let Some(pressed) = self.latency.pressed.take()
@@ -383,7 +440,8 @@ impl eframe::App for PlayerApp {
         self.last_drawn = fap_frame;
         // Animate while something plays or is being made; otherwise repaint on input only.
         let waiting_for_speech = self.job.is_some();
-        if !waiting_for_speech && (self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some()) {
+        let animating = self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some();
+        if !waiting_for_speech && (animating || expression_moving) {
             ui.ctx().request_repaint();
         }
     }

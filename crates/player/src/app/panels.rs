@@ -51,6 +51,14 @@ impl PlayerApp {
                 ui.colored_label(egui::Color32::LIGHT_RED, e);
             }
         });
+        ui.horizontal(|ui| {
+            ui.label("expression:");
+            ui.selectable_value(&mut self.expression, None, "neutral");
+            for k in ExpressionKind::ALL {
+                ui.selectable_value(&mut self.expression, Some(k), k.name());
+            }
+            ui.add(egui::Slider::new(&mut self.expression_intensity, 0.0..=1.0).text("intensity"));
+        });
     }
 
     pub(super) fn transport(&mut self, ui: &mut egui::Ui) {

@@ -46,6 +46,9 @@ pub struct PlayArgs {
     /// `--fap` file), screenshot the widest-open mouth, write `DIR/report.json`, close.
     #[arg(long)]
     pub shots: Option<PathBuf>,
+    /// Start with an expression on (the row of expression buttons): NAME[:INTENSITY 0-1], e.g. joy:0.7.
+    #[arg(long, value_name = "NAME:INTENSITY")]
+    pub express: Option<String>,
 }
 
 impl PlayArgs {
