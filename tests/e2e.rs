@@ -310,8 +310,14 @@ fn every_bilabial_of_sentences_set_aside_seals_at_24_30_and_60_fps() {
     // tests/data/seal_heldout.txt was written before the seal was tuned (on tests/data/seal_tuning.txt) and is not
     // tuned on; here at espeak's default rate and at 250 words a minute.
     let sentences = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt");
-    for rate in ["175", "250"] {
-        let (code, out, err) = hypoface(&["bench", "seal", "--sentences", sentences, "--rate", rate, "--json"]);
+    // At 175 wpm the frames are rendered too (a label render of the mouth): no tooth, gum, tongue or mouth-cavity
+    // pixel shows between the lips on a sealed frame, while the open vowels show thousands.
+    for (rate, pixels) in [("175", true), ("250", false)] {
+        let mut args = vec!["bench", "seal", "--sentences", sentences, "--rate", rate, "--json"];
+        if pixels {
+            args.push("--pixels");
+        }
+        let (code, out, err) = hypoface(&args);
         assert_eq!(code, 0, "{err}");
         let reports: serde_json::Value = serde_json::from_str(&out).unwrap();
         let reports = reports.as_array().unwrap();
@@ -324,8 +330,66 @@ fn every_bilabial_of_sentences_set_aside_seals_at_24_30_and_60_fps() {
                 r["worst_midpoint_gap_mns0"].as_f64().unwrap() <= 0.05,
                 "{rate} wpm: {r}"
             );
+            assert_eq!(r["labiodentals_touching"], r["labiodentals"], "{rate} wpm: {r}");
+            if pixels {
+                assert_eq!(r["pixel_sealed"].as_u64(), Some(n), "{r}");
+                assert_eq!(r["neutral_inner_mouth_pixels"].as_u64(), Some(0), "{r}");
+                assert!(
+                    r["median_open_vowel_inner_mouth_pixels"].as_f64().unwrap() > 1000.0,
+                    "{r}"
+                );
+            }
         }
     }
+}
+
+#[test]
+fn a_smiling_sentence_in_markup_smiles_and_seals_every_bilabial() {
+    // The issue's own check: <express name='joy'> over a sentence full of b, m and p.
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-joy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let ssml = "<speak><express name='joy'>Maybe Bob will bring the map.</express></speak>";
+    let lines = dir.join("joy.txt");
+    std::fs::write(&lines, format!("{ssml}\n")).unwrap();
+    let (code, out, err) = hypoface(&["bench", "seal", "--sentences", lines.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let reports: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for r in reports.as_array().unwrap() {
+        assert!(r["bilabials"].as_u64().unwrap() >= 5, "{r}");
+        assert_eq!(r["sealed"], r["bilabials"], "{r}");
+    }
+    let (code, _, err) = hypoface(&["say", ssml, "--out", dir.to_str().unwrap(), "--size", "64x48", "--png"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, dump, _) = hypoface(&["fap", "dump", dir.join("speech.fap").to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&dump).unwrap();
+    let frames = v["frames"].as_array().unwrap();
+    let joyful: Vec<&serde_json::Value> = frames
+        .iter()
+        .filter(|f| f["expression"]["select1"] == 1 && f["expression"]["intensity1"] == 63)
+        .collect();
+    assert!(
+        joyful.len() * 2 > frames.len(),
+        "{} of {} frames smile fully",
+        joyful.len(),
+        frames.len()
+    );
+    // The corners go up and out (the zygomaticus), the cheeks rise.
+    for f in &joyful {
+        assert!(f["faps"]["12"].as_f64().unwrap() > 100.0, "{f}");
+        assert!(f["faps"]["41"].as_f64().unwrap() > 200.0, "{f}");
+    }
+    // Bad markup is an error with its line and column, and nothing is written.
+    let bad = dir.join("bad");
+    let (code, _, err) = hypoface(&[
+        "say",
+        "<speak>\n<express name='glee'>Hi</express></speak>",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("2:1") && err.contains("glee"), "{err}");
+    assert!(!bad.join("speech.wav").exists());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

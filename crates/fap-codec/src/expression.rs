@@ -276,9 +276,7 @@ impl ExpressionMix {
         for part in text.split([',', '+']).map(str::trim).filter(|p| !p.is_empty()) {
             let (name, value) = part.split_once(':').unwrap_or((part, "1"));
             let kind = ExpressionKind::from_name(name).ok_or_else(|| FapError::InvalidArgument {
-                what: format!(
-                    "expression {name:?}: expected one of joy, sadness, anger, fear, disgust, surprise"
-                ),
+                what: format!("expression {name:?}: expected one of joy, sadness, anger, fear, disgust, surprise"),
             })?;
             let w: f32 = value.trim().parse().map_err(|_| FapError::InvalidArgument {
                 what: format!("expression intensity {value:?}: expected a number in [0, 1]"),
@@ -481,7 +479,10 @@ mod tests {
         assert!((back.weights[5] - 16.0 / 63.0).abs() < 1e-6);
         assert_eq!(ExpressionMix::NEUTRAL.to_fap(), None);
         let one = ExpressionMix::single(ExpressionKind::Fear, 1.0).to_fap().unwrap();
-        assert_eq!((one.select1, one.intensity1, one.select2, one.intensity2), (4, 63, 0, 0));
+        assert_eq!(
+            (one.select1, one.intensity1, one.select2, one.intensity2),
+            (4, 63, 0, 0)
+        );
     }
 
     #[test]
@@ -569,7 +570,11 @@ mod tests {
         f.set(FapId::RAISE_L_I_EYEBROW, 10.0).unwrap();
         let x = expand_expression(&f, &face);
         assert_eq!(x.expression, None);
-        assert_eq!(x.get(FapId::RAISE_L_I_EYEBROW), Some(10.0), "a set FAP takes precedence");
+        assert_eq!(
+            x.get(FapId::RAISE_L_I_EYEBROW),
+            Some(10.0),
+            "a set FAP takes precedence"
+        );
         assert_eq!(x.get(FapId::RAISE_R_I_EYEBROW), Some(300.0));
         assert!(x.get(FapId::OPEN_JAW).unwrap() > 100.0, "surprise drops the jaw");
         let none = FapFrame::new();

@@ -59,6 +59,10 @@ pub struct LipMapping {
     /// go where the upper lip's partners (2.2, 2.6, 2.7) are, in height and depth, so the jaw's turn does not leave
     /// the lower lip behind. The seal fades out as mouth_height rises to this value (0–255).
     pub seal_fade_height: u8,
+    /// Sealed lips press into each other: the lower lip's inner points go up to this far (MNS0) above their upper
+    /// partners, so the two lip surfaces overlap along the whole slit and no sliver of the mouth shows between them
+    /// (fully once the lower lip had 0.02 MNS0 or more to come; not at all on the neutral face).
+    pub seal_press_mns: f32,
     /// Labiodentals (f, v): upper teeth shown this much or more (0–255) with the lips nearly closed (mouth_height
     /// at most [`LipMapping::tuck_max_height`]) tuck the lower lip's middle up and back against the upper teeth's
     /// edge (9.10), fully at 200. Only the FF viseme's shape shows the upper teeth so far with the lips so close.
@@ -93,6 +97,7 @@ impl Default for LipMapping {
             alpha: 0.075,
             cheek_gain: 0.5,
             seal_fade_height: 24,
+            seal_press_mns: 0.015,
             tuck_teeth_from: 185,
             tuck_max_height: 60,
         }
@@ -217,6 +222,9 @@ pub fn solve_muscles(d1: Vec3, d2: Vec3, dx: f32, dy: f32) -> (f32, f32, bool) {
         true,
     )
 }
+
+/// The seal's press is full once the lower lip has this far to come to its upper partner (MNS0).
+const PRESS_FULL_AT_MNS: f32 = 0.02;
 
 /// The encoder for one face.
 #[derive(Clone, Debug)]
@@ -396,7 +404,12 @@ impl LipEncoder {
         if seal > 0.0 {
             for (upper, lower, outer) in [("2.2", "2.3", "8.2"), ("2.6", "2.8", "8.7"), ("2.7", "2.9", "8.8")] {
                 let moved = |n: &str| disp.get(&fp(n)).copied().unwrap_or(Vec3::ZERO);
-                let pull = (moved(upper) - moved(lower)) * seal;
+                // The press grows with how far the lower lip had to come (none on the neutral face, which is
+                // closed as it is).
+                let raw = moved(upper) - moved(lower);
+                let reach = (raw.length() / (PRESS_FULL_AT_MNS * f.MNS0)).min(1.0);
+                let press = Vec3::Y * m.seal_press_mns * f.MNS0 * reach;
+                let pull = (raw + press) * seal;
                 for n in [lower, outer] {
                     *disp.entry(fp(n)).or_insert(Vec3::ZERO) += pull;
                 }

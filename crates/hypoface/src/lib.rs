@@ -44,9 +44,9 @@ mod behaviour;
 mod default_head;
 mod error;
 mod face;
-mod markup;
 #[cfg(feature = "gpu")]
 mod gpu_face;
+mod markup;
 mod performance;
 mod pose;
 mod stream;

@@ -94,14 +94,22 @@ pub fn prepare_markup(text: &str) -> Result<String, Error> {
                 continue;
             }
             if cur.rest().starts_with("<!") {
-                return Err(err(line, column, "document types and CDATA are not supported in SSML here"));
+                return Err(err(
+                    line,
+                    column,
+                    "document types and CDATA are not supported in SSML here",
+                ));
             }
             let tag = cur.tag()?;
             if !ELEMENTS.contains(&tag.name.as_str()) {
                 return Err(err(
                     line,
                     column,
-                    &format!("unknown element <{}>; expected one of {}", tag.name, ELEMENTS.join(", ")),
+                    &format!(
+                        "unknown element <{}>; expected one of {}",
+                        tag.name,
+                        ELEMENTS.join(", ")
+                    ),
                 ));
             }
             if tag.closing {
@@ -111,7 +119,10 @@ pub fn prepare_markup(text: &str) -> Result<String, Error> {
                         return Err(err(
                             line,
                             column,
-                            &format!("</{}> closes <{open}> (opened at {l}:{c}); expected </{open}>", tag.name),
+                            &format!(
+                                "</{}> closes <{open}> (opened at {l}:{c}); expected </{open}>",
+                                tag.name
+                            ),
                         ));
                     }
                     None => return Err(err(line, column, &format!("</{}> closes nothing", tag.name))),
@@ -128,10 +139,18 @@ pub fn prepare_markup(text: &str) -> Result<String, Error> {
             }
             if stack.is_empty() {
                 if seen_root {
-                    return Err(err(line, column, "text after </speak>: one <speak> element holds everything"));
+                    return Err(err(
+                        line,
+                        column,
+                        "text after </speak>: one <speak> element holds everything",
+                    ));
                 }
                 if tag.name != "speak" {
-                    return Err(err(line, column, &format!("<{}> outside <speak>; expected <speak>", tag.name)));
+                    return Err(err(
+                        line,
+                        column,
+                        &format!("<{}> outside <speak>; expected <speak>", tag.name),
+                    ));
                 }
                 seen_root = true;
             } else if tag.name == "speak" {
@@ -146,7 +165,11 @@ pub fn prepare_markup(text: &str) -> Result<String, Error> {
                 "mark" => {
                     let name = tag.attr("name").unwrap_or_default();
                     if name.starts_with(PREFIX) {
-                        return Err(err(line, column, &format!("mark names starting {PREFIX:?} are the face's own")));
+                        return Err(err(
+                            line,
+                            column,
+                            &format!("mark names starting {PREFIX:?} are the face's own"),
+                        ));
                     }
                     push_mark(&mut out, name);
                 }
@@ -172,7 +195,11 @@ pub fn prepare_markup(text: &str) -> Result<String, Error> {
         }
     }
     if let Some((open, l, c)) = stack.pop() {
-        return Err(err(l, c, &format!("<{open}> is never closed; expected </{open}> before the end")));
+        return Err(err(
+            l,
+            c,
+            &format!("<{open}> is never closed; expected </{open}> before the end"),
+        ));
     }
     if !seen_root {
         return Err(err(1, 1, "no <speak> element"));
@@ -292,9 +319,13 @@ fn check_attributes(tag: &Tag, line: usize, column: usize) -> Result<(), Error> 
 }
 
 fn express_attributes(tag: &Tag, line: usize, column: usize) -> Result<(ExpressionKind, f32), Error> {
-    let name = tag
-        .attr("name")
-        .ok_or_else(|| err(line, column, "<express> needs name=\"joy|sadness|anger|fear|disgust|surprise\""))?;
+    let name = tag.attr("name").ok_or_else(|| {
+        err(
+            line,
+            column,
+            "<express> needs name=\"joy|sadness|anger|fear|disgust|surprise\"",
+        )
+    })?;
     let kind = ExpressionKind::from_name(name).ok_or_else(|| {
         err(
             line,
@@ -564,7 +595,10 @@ mod tests {
              <break time=\"200ms\"/> &amp; <mark name=\"end\"/>bye<mark name=\"next\"/>. Yes.</speak>"
         );
         assert!(is_markup("  <speak>x</speak>") && !is_markup("Bob <b>"));
-        assert!(prepare_markup("<?xml version=\"1.0\"?>\n<speak><!-- c --><prosody rate=\"slow\">x</prosody></speak>").is_ok());
+        assert!(
+            prepare_markup("<?xml version=\"1.0\"?>\n<speak><!-- c --><prosody rate=\"slow\">x</prosody></speak>")
+                .is_ok()
+        );
     }
 
     #[test]
@@ -623,9 +657,16 @@ mod tests {
         assert_eq!(s.emphasis_ms, vec![(300.0, 500.0)]);
         assert_eq!(s.expressions.len(), 2);
         // The inner span closes first; the outer one, left open, runs to the end.
-        assert_eq!((s.expressions[0].kind, s.expressions[0].end_ms), (ExpressionKind::Joy, 2000.0));
         assert_eq!(
-            (s.expressions[1].kind, s.expressions[1].start_ms, s.expressions[1].end_ms),
+            (s.expressions[0].kind, s.expressions[0].end_ms),
+            (ExpressionKind::Joy, 2000.0)
+        );
+        assert_eq!(
+            (
+                s.expressions[1].kind,
+                s.expressions[1].start_ms,
+                s.expressions[1].end_ms
+            ),
             (ExpressionKind::Surprise, 600.0, 900.0)
         );
         // The mix eases in about the span's edges and is full inside.

@@ -133,7 +133,10 @@ fn a_nod_turns_every_part_with_the_head_the_upper_teeth_too() {
     }
     assert!(checked > 60, "{checked}");
     let teeth = posed[&fp("9.10")];
-    assert!(teeth.distance(f.feature_points[&fp("9.10")]) > 2.0, "the upper teeth did not move");
+    assert!(
+        teeth.distance(f.feature_points[&fp("9.10")]) > 2.0,
+        "the upper teeth did not move"
+    );
 }
 
 #[test]

@@ -97,7 +97,12 @@ fn expressions(a: &ExpressionsArgs) -> anyhow::Result<ExitCode> {
         .filter(|&(w, h)| (32..=2000).contains(&w) && (32..=2000).contains(&h))
         .context("--tile is WIDTHxHEIGHT, each 32-2000")?;
     let face = Face::default_head()?;
-    let colors: Vec<Vec3> = face.mesh.materials.iter().map(|m| Vec3::new(m[0], m[1], m[2])).collect();
+    let colors: Vec<Vec3> = face
+        .mesh
+        .materials
+        .iter()
+        .map(|m| Vec3::new(m[0], m[1], m[2]))
+        .collect();
     let mut kinds: Vec<Option<ExpressionKind>> = vec![None];
     kinds.extend(ExpressionKind::ALL.map(Some));
     let mut sheet = image::RgbImage::new(tw * kinds.len() as u32, th * 2);
@@ -121,7 +126,14 @@ fn expressions(a: &ExpressionsArgs) -> anyhow::Result<ExitCode> {
         std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
     }
     sheet.save(&a.out).with_context(|| a.out.display().to_string())?;
-    let names: Vec<&str> = kinds.iter().map(|k| k.map_or("neutral", ExpressionKind::name)).collect();
-    println!("{}: {} (front above, three-quarter below)", a.out.display(), names.join(", "));
+    let names: Vec<&str> = kinds
+        .iter()
+        .map(|k| k.map_or("neutral", ExpressionKind::name))
+        .collect();
+    println!(
+        "{}: {} (front above, three-quarter below)",
+        a.out.display(),
+        names.join(", ")
+    );
     Ok(ExitCode::SUCCESS)
 }

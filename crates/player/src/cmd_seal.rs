@@ -11,6 +11,7 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::Args;
+use hypoface::core::PartLabel;
 use hypoface::espeak::SynthOptions;
 use hypoface::{Face, FeaturePointId, Performance, SpeakSettings};
 use serde::Serialize;
@@ -36,6 +37,10 @@ pub struct BenchSealArgs {
     /// List every bilabial that does not seal.
     #[arg(long)]
     verbose: bool,
+    /// Also render each bilabial's frames (a label render of the mouth, front and from 30°) and count the teeth,
+    /// gum, tongue and mouth-cavity pixels seen between the lips: a sealed bilabial shows none on some frame.
+    #[arg(long)]
+    pixels: bool,
     /// Speak every sentence with this expression (NAME[:INTENSITY], e.g. joy:0.8), to check it keeps the seals.
     #[arg(long, value_name = "NAME:INTENSITY")]
     express: Option<String>,
@@ -58,6 +63,75 @@ struct RateReport {
     rounded_narrowed: usize,
     median_rounded_width_mw0: f32,
     rounded_pushed_forward: usize,
+    /// With `--pixels`: bilabials with a frame that shows no inner-mouth pixel between the lips, in either view.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pixel_sealed: Option<usize>,
+    /// With `--pixels`: the most inner-mouth pixels a bilabial's best frame shows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    worst_inner_mouth_pixels: Option<usize>,
+    /// With `--pixels`: inner-mouth pixels on the neutral face (closed: 0) and the median on the open vowels'
+    /// widest frames (what the count sees when the lips are apart).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    neutral_inner_mouth_pixels: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    median_open_vowel_inner_mouth_pixels: Option<f64>,
+}
+
+/// Parts that show through lips that are apart.
+const INNER_MOUTH: [PartLabel; 6] = [
+    PartLabel::UpperTeeth,
+    PartLabel::LowerTeeth,
+    PartLabel::UpperGums,
+    PartLabel::LowerGums,
+    PartLabel::Tongue,
+    PartLabel::MouthCavity,
+];
+
+/// Counts the inner-mouth pixels between the lips of `frame`: label renders of the mouth, front and from 30°, each
+/// counted inside the box of the lips' outer contour (8.1–8.4 as posed) on its image.
+fn inner_mouth_pixels(
+    face: &Face,
+    frame: &hypoface::FapFrame,
+    positions: &mut [hypoface::Vec3],
+) -> anyhow::Result<usize> {
+    let pose = face.pose(frame)?;
+    face.deform(&pose, positions)?;
+    let points = face.posed_feature_points(&pose)?;
+    let lips: Vec<hypoface::Vec3> = ["8.1", "8.2", "8.3", "8.4"]
+        .iter()
+        .filter_map(|n| n.parse::<FeaturePointId>().ok().and_then(|id| points.get(&id).copied()))
+        .collect();
+    anyhow::ensure!(lips.len() == 4, "the head has no lip contour 8.1-8.4");
+    let labels: Vec<u8> = face.mesh.parts.iter().map(|p| *p as u8).collect();
+    let inner: Vec<u8> = INNER_MOUTH.iter().map(|p| *p as u8).collect();
+    let centre = lips.iter().copied().sum::<hypoface::Vec3>() / 4.0;
+    let mut count = 0;
+    for yaw in [0.0f32, 30.0] {
+        let view = hypoface_render::View {
+            target: centre,
+            distance: 180.0,
+            ..hypoface_render::View::head(yaw, (320, 224))
+        };
+        let ids = hypoface_render::render_labels(&view, positions, &face.mesh.triangles, &labels);
+        let projected: Vec<(f32, f32)> = lips
+            .iter()
+            .filter_map(|p| view.project(*p))
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        let (x0, x1) = projected
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let (y0, y1) = projected
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let (w, h) = view.size;
+        for y in (y0.floor().max(0.0) as u32)..=(y1.ceil().min(h as f32 - 1.0) as u32) {
+            for x in (x0.floor().max(0.0) as u32)..=(x1.ceil().min(w as f32 - 1.0) as u32) {
+                count += usize::from(inner.contains(&ids[(y * w + x) as usize]));
+            }
+        }
+    }
+    Ok(count)
 }
 
 /// The player's median over f32 values.
@@ -83,6 +157,12 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
     let mw0 = face.geometry.fapu.MW0;
     let neutral_upper_outer_z = face.feature_points.get(&upper_outer).map_or(0.0, |p| p.z);
     let mut reports = Vec::new();
+    let mut positions = face.mesh.positions.clone();
+    let neutral_pixels = if a.pixels {
+        Some(inner_mouth_pixels(&face, &hypoface::FapFrame::new(), &mut positions)?)
+    } else {
+        None
+    };
     for &fps in &a.fps {
         let settings = SpeakSettings {
             synth: SynthOptions {
@@ -98,6 +178,7 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
         };
         let (mut gaps, mut mids) = (Vec::new(), Vec::new());
         let (mut teeth_mm, mut widths, mut pushed) = (Vec::new(), Vec::new(), 0usize);
+        let (mut bilabial_pixels, mut open_pixels) = (Vec::new(), Vec::new());
         for line in &lines {
             let p = Performance::speak(line, &settings, &face.geometry)?;
             // Per frame: the middle gap and the worse midpoint gap (MNS0), the lower lip to the upper teeth (mm), the
@@ -151,6 +232,40 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                 }
             }
             let hold_ms = (1000.0 / fps).max(50.0);
+            let frame_range = |from_ms: f64, to_ms: f64| {
+                let first = (from_ms * fps / 1000.0).ceil().max(0.0) as usize;
+                let last =
+                    ((to_ms * fps / 1000.0).floor().max(0.0) as usize).min(p.stream.frames.len().saturating_sub(1));
+                first..=last
+            };
+            if a.pixels {
+                for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 1) {
+                    let mut best = usize::MAX;
+                    for k in frame_range(s.start_ms - hold_ms, s.end_ms) {
+                        best = best.min(inner_mouth_pixels(&face, &p.stream.frames[k], &mut positions)?);
+                        if best == 0 {
+                            break;
+                        }
+                    }
+                    if a.verbose && best > 0 {
+                        eprintln!(
+                            "{fps} fps: /{}/ in {:?} of {line:?}: {best} inner-mouth pixels between the lips",
+                            s.symbol,
+                            word_of(s)
+                        );
+                    }
+                    bilabial_pixels.push(best);
+                }
+                // The open vowels' widest frame (the largest 2.2–2.3 gap), where the count must see the inside.
+                for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 10) {
+                    let widest = frame_range(s.start_ms, s.end_ms)
+                        .filter(|&k| k < per_frame.len())
+                        .max_by(|&x, &y| per_frame[x].0.total_cmp(&per_frame[y].0));
+                    if let Some(k) = widest {
+                        open_pixels.push(inner_mouth_pixels(&face, &p.stream.frames[k], &mut positions)? as f64);
+                    }
+                }
+            }
             for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 1) {
                 let best = frames_between(s.start_ms - hold_ms, s.end_ms)
                     .map(|g| (g.0, g.1))
@@ -187,6 +302,10 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             rounded_narrowed: widths.iter().filter(|w| **w <= 0.9).count(),
             median_rounded_width_mw0: median(&widths),
             rounded_pushed_forward: pushed,
+            pixel_sealed: a.pixels.then(|| bilabial_pixels.iter().filter(|n| **n == 0).count()),
+            worst_inner_mouth_pixels: a.pixels.then(|| bilabial_pixels.iter().copied().max().unwrap_or(0)),
+            neutral_inner_mouth_pixels: neutral_pixels,
+            median_open_vowel_inner_mouth_pixels: a.pixels.then(|| crate::median(open_pixels.clone())),
         });
     }
     if a.json {
@@ -214,6 +333,17 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                 r.median_rounded_width_mw0,
                 r.rounded_pushed_forward
             );
+            if let (Some(sealed), Some(worst), Some(neutral), Some(open)) = (
+                r.pixel_sealed,
+                r.worst_inner_mouth_pixels,
+                r.neutral_inner_mouth_pixels,
+                r.median_open_vowel_inner_mouth_pixels,
+            ) {
+                println!(
+                    "           pixels: {sealed}/{} bilabials show no teeth, gums, tongue or mouth cavity between the lips (worst {worst} px); neutral face {neutral} px, open vowels median {open:.0} px",
+                    r.bilabials
+                );
+            }
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -28,5 +28,5 @@ mod views;
 pub use error::RenderError;
 pub(crate) use error::{image_error, io_error};
 pub use figures::render_lip_figures;
-pub use raster::{View, dot, polyline, render};
+pub use raster::{NO_LABEL, View, dot, polyline, render, render_labels};
 pub use views::render_views;

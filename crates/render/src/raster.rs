@@ -60,29 +60,20 @@ impl View {
     }
 }
 
-/// Renders triangles with per-vertex positions, normals and colours.
-pub fn render(
+/// Rasterizes `triangles` with a z-buffer: `put(x, y, triangle, barycentrics)` for each pixel a triangle wins when
+/// it is drawn (later triangles may overwrite it). Returns the depth buffer.
+fn rasterize(
     view: &View,
     positions: &[Vec3],
-    normals: &[Vec3],
-    colors: &[Vec3],
     triangles: &[[u32; 3]],
-) -> (RgbImage, Vec<f32>) {
+    mut put: impl FnMut(u32, u32, usize, [f32; 3]),
+) -> Vec<f32> {
     let (w, h) = view.size;
-    let mut img = RgbImage::from_pixel(w, h, Rgb([38, 44, 58]));
     let mut depth = vec![f32::INFINITY; (w * h) as usize];
-    let (_, eye) = view.matrices();
     let proj: Vec<Option<(f32, f32, f32)>> = positions.iter().map(|p| view.project(*p)).collect();
-    let lights = [
-        (Vec3::new(0.5, 0.6, 0.8).normalize(), 0.85f32),
-        (Vec3::new(-0.7, 0.1, 0.5).normalize(), 0.35),
-        (Vec3::new(0.0, 0.4, -1.0).normalize(), 0.25),
-    ];
-    let yaw = view.yaw_deg.to_radians();
-    let rot = Mat4::from_rotation_y(yaw);
-    for t in triangles {
+    for (ti, t) in triangles.iter().enumerate() {
         let [a, b, c] = t.map(|i| i as usize);
-        let (Some(pa), Some(pb), Some(pc)) = (proj[a], proj[b], proj[c]) else {
+        let (Some(&Some(pa)), Some(&Some(pb)), Some(&Some(pc))) = (proj.get(a), proj.get(b), proj.get(c)) else {
             continue;
         };
         let (minx, maxx) = (
@@ -112,26 +103,67 @@ pub fn render(
                     continue;
                 }
                 depth[k] = z;
-                let p = positions[a] * w0 + positions[b] * w1 + positions[c] * w2;
-                let mut n = (normals[a] * w0 + normals[b] * w1 + normals[c] * w2).normalize_or_zero();
-                let to_eye = (eye - p).normalize_or_zero();
-                if n.dot(to_eye) < 0.0 {
-                    n = -n;
-                }
-                let col = colors[a] * w0 + colors[b] * w1 + colors[c] * w2;
-                let mut shade = 0.18;
-                for (l, i) in lights {
-                    shade += i * n.dot(rot.transform_vector3(l)).max(0.0);
-                }
-                let v = (col * shade).clamp(Vec3::ZERO, Vec3::ONE);
-                // Gamma-encode for the PNG.
-                let g = |c: f32| (c.powf(1.0 / 2.2) * 255.0).round() as u8;
-                img.put_pixel(x as u32, y as u32, Rgb([g(v.x), g(v.y), g(v.z)]));
+                put(x as u32, y as u32, ti, [w0, w1, w2]);
             }
         }
     }
+    depth
+}
+
+/// Renders triangles with per-vertex positions, normals and colours.
+pub fn render(
+    view: &View,
+    positions: &[Vec3],
+    normals: &[Vec3],
+    colors: &[Vec3],
+    triangles: &[[u32; 3]],
+) -> (RgbImage, Vec<f32>) {
+    let (w, h) = view.size;
+    let mut img = RgbImage::from_pixel(w, h, Rgb([38, 44, 58]));
+    let (_, eye) = view.matrices();
+    let lights = [
+        (Vec3::new(0.5, 0.6, 0.8).normalize(), 0.85f32),
+        (Vec3::new(-0.7, 0.1, 0.5).normalize(), 0.35),
+        (Vec3::new(0.0, 0.4, -1.0).normalize(), 0.25),
+    ];
+    let yaw = view.yaw_deg.to_radians();
+    let rot = Mat4::from_rotation_y(yaw);
+    let at = |v: &[Vec3], i: u32| v.get(i as usize).copied().unwrap_or(Vec3::ZERO);
+    let depth = rasterize(view, positions, triangles, |x, y, ti, [w0, w1, w2]| {
+        let [a, b, c] = triangles[ti];
+        let p = at(positions, a) * w0 + at(positions, b) * w1 + at(positions, c) * w2;
+        let mut n = (at(normals, a) * w0 + at(normals, b) * w1 + at(normals, c) * w2).normalize_or_zero();
+        let to_eye = (eye - p).normalize_or_zero();
+        if n.dot(to_eye) < 0.0 {
+            n = -n;
+        }
+        let col = at(colors, a) * w0 + at(colors, b) * w1 + at(colors, c) * w2;
+        let mut shade = 0.18;
+        for (l, i) in lights {
+            shade += i * n.dot(rot.transform_vector3(l)).max(0.0);
+        }
+        let v = (col * shade).clamp(Vec3::ZERO, Vec3::ONE);
+        // Gamma-encode for the PNG.
+        let g = |c: f32| (c.powf(1.0 / 2.2) * 255.0).round() as u8;
+        img.put_pixel(x, y, Rgb([g(v.x), g(v.y), g(v.z)]));
+    });
     (img, depth)
 }
+
+/// A label render: each pixel holds the label of the triangle seen there (the label of its first vertex, from
+/// `labels`, one per vertex), or [`NO_LABEL`] where no triangle is. Row-major, `view.size` pixels. What tests use
+/// to ask what is visible where (teeth between closed lips …), with no shading in the way.
+pub fn render_labels(view: &View, positions: &[Vec3], triangles: &[[u32; 3]], labels: &[u8]) -> Vec<u8> {
+    let (w, h) = view.size;
+    let mut out = vec![NO_LABEL; (w * h) as usize];
+    rasterize(view, positions, triangles, |x, y, ti, _| {
+        out[(y * w + x) as usize] = labels.get(triangles[ti][0] as usize).copied().unwrap_or(NO_LABEL);
+    });
+    out
+}
+
+/// The label of a pixel no triangle covers in [`render_labels`].
+pub const NO_LABEL: u8 = 255;
 
 /// Draws a filled dot.
 pub fn dot(img: &mut RgbImage, x: f32, y: f32, r: f32, color: [u8; 3]) {
@@ -160,6 +192,41 @@ pub fn polyline(img: &mut RgbImage, pts: &[(f32, f32)], color: [u8; 3]) {
             if x >= 0.0 && y >= 0.0 && (x as u32) < w && (y as u32) < h {
                 img.put_pixel(x as u32, y as u32, Rgb(color));
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_nearer_triangle_labels_the_pixel_and_the_background_has_none() {
+        // A big far triangle (label 1) and a small near one in front of its middle (label 2).
+        let positions = [
+            Vec3::new(-60.0, -60.0, 0.0),
+            Vec3::new(60.0, -60.0, 0.0),
+            Vec3::new(0.0, 60.0, 0.0),
+            Vec3::new(-10.0, -10.0, 20.0),
+            Vec3::new(10.0, -10.0, 20.0),
+            Vec3::new(0.0, 10.0, 20.0),
+        ];
+        let labels = [1, 1, 1, 2, 2, 2];
+        let view = View {
+            target: Vec3::ZERO,
+            ..View::head(0.0, (64, 64))
+        };
+        // Drawn near first, then far: the depth test keeps the near one.
+        let ids = render_labels(&view, &positions, &[[3, 4, 5], [0, 1, 2]], &labels);
+        let at = |x: usize, y: usize| ids[y * 64 + x];
+        assert_eq!(at(32, 33), 2);
+        assert_eq!(at(32, 40), 1);
+        assert_eq!(at(1, 1), NO_LABEL);
+        // Shaded and label renders cover the same pixels.
+        let (img, _) = render(&view, &positions, &[Vec3::Z; 6], &[Vec3::ONE; 6], &[[0, 1, 2]]);
+        let only_far = render_labels(&view, &positions, &[[0, 1, 2]], &labels);
+        for (k, p) in img.pixels().enumerate() {
+            assert_eq!(only_far[k] == NO_LABEL, p.0 == [38, 44, 58], "pixel {k}");
         }
     }
 }

@@ -20,8 +20,8 @@ use clap::Args;
 use eframe::egui;
 use hypoface::core::Vec3;
 use hypoface::espeak::SynthOptions;
-use hypoface::gpu::{HeadlessGpu, RenderCamera};
 use hypoface::fap::{LipEncoder, LipMapping, MuscleModel};
+use hypoface::gpu::{HeadlessGpu, RenderCamera};
 use hypoface::{ExpressionKind, ExpressionMix, Face, FapFrame, FapId, Performance, Pose, SpeakSettings};
 
 use crate::clock::PlaybackClock;
