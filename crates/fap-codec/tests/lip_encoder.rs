@@ -222,10 +222,17 @@ fn closed_lips_seal_in_three_dimensions_whatever_the_jaw_does() {
         // Apart by no more than the press (the lower lip up to 0.015 MNS0 above the upper, never below it).
         let d = apart("2.2", "2.3");
         assert!(d.length() < 0.016 * mns0, "jaw {jaw_open}: middle gap {d}");
-        assert!(d.y < 1e-4, "jaw {jaw_open}: the lower lip is below the upper by {}", d.y);
+        assert!(
+            d.y < 1e-4,
+            "jaw {jaw_open}: the lower lip is below the upper by {}",
+            d.y
+        );
         for (u, l) in [("2.6", "2.8"), ("2.7", "2.9")] {
             let dy = apart(u, l).y;
-            assert!(dy.abs() < 0.016 * mns0 && dy < 1e-4, "jaw {jaw_open}: {u}/{l} apart by {dy} in height");
+            assert!(
+                dy.abs() < 0.016 * mns0 && dy < 1e-4,
+                "jaw {jaw_open}: {u}/{l} apart by {dy} in height"
+            );
         }
     }
     // An open mouth is not pulled shut: the seal has faded out.
