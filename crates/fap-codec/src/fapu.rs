@@ -27,10 +27,17 @@ pub struct Fapu {
 }
 
 /// A feature point named in this crate's own tables (always valid).
+/// The feature point of a fixed name ("2.1", "8.10" …: the crate's own tables), read without the general parser's
+/// checks (it runs for every FAP of every frame).
 pub(crate) fn fp(s: &str) -> FeaturePointId {
-    match s.parse() {
-        Ok(p) => p,
-        Err(_) => unreachable!("fixed feature point name {s}"),
+    let (g, i) = s.split_once('.').unwrap_or((s, "0"));
+    let num = |t: &str| {
+        t.bytes()
+            .fold(0u8, |a, b| a.wrapping_mul(10).wrapping_add(b.wrapping_sub(b'0')))
+    };
+    FeaturePointId {
+        group: num(g),
+        index: num(i),
     }
 }
 

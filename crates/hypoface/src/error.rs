@@ -42,6 +42,24 @@ pub enum Error {
         /// What is wrong and what was expected.
         message: String,
     },
+    /// A bad line in a data table (the ARKit shape table …): its 1-based line and field.
+    #[error("table line {line}, field {field}: {message}")]
+    Table {
+        /// 1-based line.
+        line: usize,
+        /// 1-based field (tab-separated).
+        field: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// A file could not be written (or read).
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the OS said.
+        source: std::io::Error,
+    },
     /// An argument out of range.
     #[error("invalid argument: {0}")]
     InvalidArgument(String),

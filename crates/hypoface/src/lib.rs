@@ -50,6 +50,7 @@ mod markup;
 mod performance;
 mod pose;
 mod stream;
+mod weights;
 
 pub use behaviour::Behaviour;
 pub use error::Error;
@@ -58,6 +59,7 @@ pub use markup::{ExpressionSpan, MarkupSpans, is_markup, prepare_markup, take_ma
 pub use performance::{Performance, SpeakSettings, read_wav_mono};
 pub use pose::Pose;
 pub use stream::{PerformanceStream, Segment, sentences};
+pub use weights::{ARKIT_NAMES, ArkitSolver, ArkitTable, VRM_NAMES, WeightTrack};
 
 pub use fap_codec as fap;
 pub use fap_codec::{ExpressionKind, ExpressionMix, FapFrame, FapId, FapStream};

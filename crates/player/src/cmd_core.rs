@@ -38,6 +38,8 @@ pub enum BenchCommand {
     Stream(crate::cmd_stream::BenchStreamArgs),
     /// Whether the lips seal at every p, b and m: the 3-D inner-lip gap on the frames that show each bilabial.
     Seal(crate::cmd_seal::BenchSealArgs),
+    /// Weight tracks (ARKit-52 fit, Oculus visemes, VRM presets, Rhubarb cues) for a minute of speech.
+    Weights(crate::cmd_weights::BenchWeightsArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -160,6 +162,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Speech(a) => crate::cmd_speech::bench_speech(a),
         BenchCommand::Stream(a) => crate::cmd_stream::bench_stream(a),
         BenchCommand::Seal(a) => crate::cmd_seal::bench_seal(a),
+        BenchCommand::Weights(a) => crate::cmd_weights::bench_weights(a),
     }
 }
 

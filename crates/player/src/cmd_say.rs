@@ -48,6 +48,18 @@ pub struct SayArgs {
     /// Names: joy, sadness, anger, fear, disgust, surprise. Markup's `<express>` adds to it.
     #[arg(long, value_name = "NAME:INTENSITY")]
     express: Option<String>,
+    /// Also write ARKit-52 blend-shape weights per frame (fitted to the feature points), `.json` or `.csv`.
+    #[arg(long, value_name = "FILE")]
+    arkit: Option<PathBuf>,
+    /// Also write the 15 Oculus/Meta viseme weights per frame, `.json` or `.csv`.
+    #[arg(long, value_name = "FILE")]
+    oculus: Option<PathBuf>,
+    /// Also write VRM 1.0 preset weights per frame (mouth, blinks, look-at, emotions), `.json` or `.csv`.
+    #[arg(long, value_name = "FILE")]
+    vrm: Option<PathBuf>,
+    /// Also write Rhubarb-style mouth cues (A-H, X) as TSV.
+    #[arg(long, value_name = "FILE")]
+    rhubarb: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -117,6 +129,31 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     performance.write_wav(&wav)?;
     std::fs::write(a.out.join("timeline.json"), timeline_json(timeline, None)?)?;
     std::fs::write(a.out.join("speech.fap"), write_fap(stream))?;
+    if let Some(path) = &a.arkit {
+        let track = performance.arkit_weights(&face.geometry)?;
+        track.write(path)?;
+        if let Some(r) = &track.residual {
+            let worst = r.iter().copied().fold(0.0f32, f32::max);
+            let mean = r.iter().sum::<f32>() / r.len().max(1) as f32;
+            println!(
+                "{}: ARKit-52 weights, {} frames; fit residual mean {mean:.2} mm, worst {worst:.2} mm",
+                path.display(),
+                track.frames.len()
+            );
+        }
+    }
+    if let Some(path) = &a.oculus {
+        performance.oculus_weights().write(path)?;
+        println!("{}: Oculus-15 viseme weights", path.display());
+    }
+    if let Some(path) = &a.vrm {
+        performance.vrm_weights(&face.geometry)?.write(path)?;
+        println!("{}: VRM 1.0 preset weights", path.display());
+    }
+    if let Some(path) = &a.rhubarb {
+        std::fs::write(path, performance.rhubarb_cues()).with_context(|| path.display().to_string())?;
+        println!("{}: Rhubarb mouth cues", path.display());
+    }
 
     // Frames: deform, record the feature points, render.
     let n_vertices = face.mesh.positions.len();
@@ -310,6 +347,10 @@ pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
         cpu: false,
         no_behaviour: false,
         express: None,
+        arkit: None,
+        oculus: None,
+        vrm: None,
+        rhubarb: None,
     })
 }
 

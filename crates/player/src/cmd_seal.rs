@@ -63,6 +63,11 @@ struct RateReport {
     rounded_narrowed: usize,
     median_rounded_width_mw0: f32,
     rounded_pushed_forward: usize,
+    /// Open vowels measured for symmetry (their widest frame), and the lips' left-right asymmetry there in the
+    /// head's own frame (mm).
+    open_vowels: usize,
+    median_open_asymmetry_mm: f32,
+    worst_open_asymmetry_mm: f32,
     /// With `--pixels`: bilabials with a frame that shows no inner-mouth pixel between the lips, in either view.
     #[serde(skip_serializing_if = "Option::is_none")]
     pixel_sealed: Option<usize>,
@@ -154,6 +159,14 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
     ];
     let (lower_lip, upper_teeth, upper_outer) = (id("2.3")?, id("9.10")?, id("8.1")?);
     let corners = (id("8.3")?, id("8.4")?);
+    let mirrored = [
+        (id("2.4")?, id("2.5")?),
+        (id("2.6")?, id("2.7")?),
+        (id("2.8")?, id("2.9")?),
+        (id("8.3")?, id("8.4")?),
+        (id("8.5")?, id("8.6")?),
+        (id("8.7")?, id("8.8")?),
+    ];
     let mw0 = face.geometry.fapu.MW0;
     let neutral_upper_outer_z = face.feature_points.get(&upper_outer).map_or(0.0, |p| p.z);
     let mut reports = Vec::new();
@@ -179,16 +192,22 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
         let (mut gaps, mut mids) = (Vec::new(), Vec::new());
         let (mut teeth_mm, mut widths, mut pushed) = (Vec::new(), Vec::new(), 0usize);
         let (mut bilabial_pixels, mut open_pixels) = (Vec::new(), Vec::new());
+        let mut asymmetry_mm = Vec::new();
         for line in &lines {
             let p = Performance::speak(line, &settings, &face.geometry)?;
             // Per frame: the middle gap and the worse midpoint gap (MNS0), the lower lip to the upper teeth (mm), the
-            // mouth's width (MW0) and the upper lip's push forward (mm).
-            let per_frame: Vec<(f32, f32, f32, f32, f32)> = p
+            // mouth's width (MW0), the upper lip's push forward (mm), and the lips' left-right asymmetry in the head's
+            // own frame (mm: the farthest a lip point is from its partner's mirror image).
+            let per_frame: Vec<(f32, f32, f32, f32, f32, f32)> = p
                 .stream
                 .frames
                 .iter()
                 .map(|f| {
-                    let pts = face.posed_feature_points(&face.pose(f)?)?;
+                    let pose = face.pose(f)?;
+                    let pts = face.posed_feature_points(&pose)?;
+                    let unturn = pose.face.head_rotation.inverse();
+                    let pivot = face.geometry.head_pivot;
+                    let in_head = |p: hypoface::Vec3| pivot + unturn * (p - pivot);
                     let at = |n: FeaturePointId| pts.get(&n).copied().unwrap_or(hypoface::Vec3::NAN);
                     let gap = |(u, l): (FeaturePointId, FeaturePointId)| at(u).distance(at(l)) / mns0;
                     Ok((
@@ -197,6 +216,13 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                         at(lower_lip).distance(at(upper_teeth)),
                         at(corners.0).distance(at(corners.1)) / mw0,
                         at(upper_outer).z - neutral_upper_outer_z,
+                        mirrored
+                            .iter()
+                            .map(|&(l, r)| {
+                                let (l, r) = (in_head(at(l)), in_head(at(r)));
+                                hypoface::Vec3::new(-l.x, l.y, l.z).distance(r)
+                            })
+                            .fold(0.0, f32::max),
                     ))
                 })
                 .collect::<anyhow::Result<_>>()?;
@@ -224,6 +250,12 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                     );
                 }
                 teeth_mm.push(d);
+            }
+            // The open vowels' widest frame: how symmetric the open mouth is.
+            for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 10) {
+                if let Some(g) = frames_between(s.start_ms, s.end_ms).max_by(|a, b| a.0.total_cmp(&b.0)) {
+                    asymmetry_mm.push(g.5);
+                }
             }
             for s in p.timeline.phonemes.iter().filter(|s| matches!(s.viseme, 13 | 14)) {
                 if let Some(g) = frames_between(s.start_ms, s.end_ms).min_by(|a, b| a.3.total_cmp(&b.3)) {
@@ -302,6 +334,9 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             rounded_narrowed: widths.iter().filter(|w| **w <= 0.9).count(),
             median_rounded_width_mw0: median(&widths),
             rounded_pushed_forward: pushed,
+            open_vowels: asymmetry_mm.len(),
+            median_open_asymmetry_mm: median(&asymmetry_mm),
+            worst_open_asymmetry_mm: asymmetry_mm.iter().copied().fold(0.0, f32::max),
             pixel_sealed: a.pixels.then(|| bilabial_pixels.iter().filter(|n| **n == 0).count()),
             worst_inner_mouth_pixels: a.pixels.then(|| bilabial_pixels.iter().copied().max().unwrap_or(0)),
             neutral_inner_mouth_pixels: neutral_pixels,
@@ -332,6 +367,10 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                 r.rounded_vowels,
                 r.median_rounded_width_mw0,
                 r.rounded_pushed_forward
+            );
+            println!(
+                "           {} open vowels: the lips' left-right asymmetry median {:.3} mm, worst {:.3} mm (head frame)",
+                r.open_vowels, r.median_open_asymmetry_mm, r.worst_open_asymmetry_mm
             );
             if let (Some(sealed), Some(worst), Some(neutral), Some(open)) = (
                 r.pixel_sealed,

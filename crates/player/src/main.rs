@@ -11,6 +11,7 @@ mod cmd_say;
 mod cmd_seal;
 mod cmd_speech;
 mod cmd_stream;
+mod cmd_weights;
 mod gpu_view;
 
 use std::process::ExitCode;
