@@ -171,7 +171,12 @@ impl WeightTrack {
     /// Writes the track as `.json` or `.csv` (by the file's extension), whole or not at all: it goes to a
     /// temporary file beside `path` first, renamed into place.
     pub fn write(&self, path: &Path) -> Result<(), Error> {
-        let text = match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        let text = match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
             Some("json") => self.to_json(),
             Some("csv") => self.to_csv(),
             _ => {
@@ -191,7 +196,10 @@ pub(crate) fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), Error> {
         path: path.display().to_string(),
         source,
     };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.partial"));
     std::fs::write(&tmp, bytes).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(|e| {
@@ -416,7 +424,10 @@ impl ArkitSolver {
         let n = 52;
         // The jaw is rigid and turns (not linear in the points): jawOpen is read from open_jaw against its row, its
         // exact motion taken out, and the other 51 shapes fitted to what is left.
-        let jaw_row = self.rows[JAW_OPEN].iter().find(|(id, _)| *id == FapId::OPEN_JAW).map_or(0.0, |x| x.1);
+        let jaw_row = self.rows[JAW_OPEN]
+            .iter()
+            .find(|(id, _)| *id == FapId::OPEN_JAW)
+            .map_or(0.0, |x| x.1);
         let jaw = if jaw_row > 0.0 {
             (frame.get(FapId::OPEN_JAW).unwrap_or(0.0) / jaw_row).clamp(0.0, 1.0)
         } else {
@@ -441,7 +452,9 @@ impl ArkitSolver {
             .iter()
             .map(|b| b.iter().map(|&(k, x)| x * d[k]).sum())
             .collect();
-        let mut w: Vec<f32> = warm.filter(|w| w.len() == n).map_or_else(|| vec![0.0; n], <[f32]>::to_vec);
+        let mut w: Vec<f32> = warm
+            .filter(|w| w.len() == n)
+            .map_or_else(|| vec![0.0; n], <[f32]>::to_vec);
         let mut lo = vec![0.0f32; n];
         let mut hi = vec![1.0f32; n];
         lo[JAW_OPEN] = jaw;
@@ -449,7 +462,13 @@ impl ArkitSolver {
         hi[MOUTH_CLOSE] = jaw;
         // The jaw's column is fixed: its share of the right-hand side is taken out (d no longer holds its motion).
         let c: Vec<f32> = (0..n)
-            .map(|i| c[i] + if i == JAW_OPEN { 0.0 } else { self.gram[i * n + JAW_OPEN] * jaw })
+            .map(|i| {
+                c[i] + if i == JAW_OPEN {
+                    0.0
+                } else {
+                    self.gram[i * n + JAW_OPEN] * jaw
+                }
+            })
             .collect();
         for (idx, sub) in &self.blocks {
             // A group at rest that nothing pulls on stays at rest (the optimum is w = 0: every gradient points out).
@@ -535,9 +554,7 @@ fn box_least_squares(g: &[f32], c: &[f32], lo: &[f32], hi: &[f32], w: &mut [f32]
         (0..n).map(|j| f64::from(g[i * n + j]) * f64::from(w[j])).sum::<f64>() - f64::from(c[i])
     };
     // Free: off its bounds, or on one with the gradient pointing inside.
-    let mut free: Vec<bool> = (0..n)
-        .map(|i| !fixed(i) && w[i] > lo[i] && w[i] < hi[i])
-        .collect();
+    let mut free: Vec<bool> = (0..n).map(|i| !fixed(i) && w[i] > lo[i] && w[i] < hi[i]).collect();
     for _ in 0..4 * n {
         let idx: Vec<usize> = (0..n).filter(|&i| free[i]).collect();
         let z = solve_free(g, c, w, &idx, &free);
@@ -656,11 +673,22 @@ impl Performance {
             .frames
             .par_chunks(64)
             .flat_map_iter(|run| {
-                let mut warm: Option<Vec<f32>> = None;
+                // A frame that moves the face as the one before (a held pause: only the head breathes) has its
+                // weights.
+                let mut last: Option<(FapFrame, Vec<f32>, f32)> = None;
                 run.iter()
                     .map(|f| {
-                        let (w, r) = solver.solve(f, warm.as_deref());
-                        warm = Some(w.clone());
+                        let mut key = f.clone();
+                        for id in [FapId::HEAD_PITCH, FapId::HEAD_YAW, FapId::HEAD_ROLL] {
+                            key.clear(id);
+                        }
+                        if let Some((k, w, r)) = &last
+                            && *k == key
+                        {
+                            return (w.clone(), *r);
+                        }
+                        let (w, r) = solver.solve(f, last.as_ref().map(|l| l.1.as_slice()));
+                        last = Some((key, w.clone(), r));
                         (w, r)
                     })
                     .collect::<Vec<_>>()
@@ -746,7 +774,9 @@ impl Performance {
                 .enumerate()
                 .max_by(|a, b| a.1.total_cmp(b.1))
                 .map_or(0, |(i, _)| i);
-            let cue = ['X', 'A', 'G', 'B', 'B', 'B', 'B', 'B', 'H', 'B', 'D', 'C', 'B', 'E', 'F'][best.min(14)];
+            let cue = [
+                'X', 'A', 'G', 'B', 'B', 'B', 'B', 'B', 'H', 'B', 'D', 'C', 'B', 'E', 'F',
+            ][best.min(14)];
             if last != Some(cue) {
                 out.push_str(&format!("{:.2}\t{cue}\n", k as f64 / oculus.fps));
                 last = Some(cue);
@@ -763,7 +793,10 @@ fn oculus_frames(timeline: &Timeline, fps: f64, n_frames: usize) -> Vec<Vec<f32>
             let t = k as f64 * 1000.0 / fps;
             let mut w = vec![0.0f32; 15];
             let first = timeline.phonemes.partition_point(|p| p.end_ms + RAMP_MS < t);
-            for p in timeline.phonemes[first..].iter().take_while(|p| p.start_ms - RAMP_MS <= t) {
+            for p in timeline.phonemes[first..]
+                .iter()
+                .take_while(|p| p.start_ms - RAMP_MS <= t)
+            {
                 let a = if t < p.start_ms {
                     1.0 - (p.start_ms - t) / RAMP_MS
                 } else if t > p.end_ms {
@@ -810,7 +843,10 @@ mod tests {
         let e = ArkitTable::parse("jawOpen\t2\t1024\n").unwrap_err();
         assert!(matches!(e, Error::Table { line: 1, field: 2, .. }), "{e}");
         let e = ArkitTable::parse("jawOpen\t3\tlots\n").unwrap_err();
-        assert!(matches!(e, Error::Table { line: 1, field: 3, .. }) && e.to_string().contains("lots"), "{e}");
+        assert!(
+            matches!(e, Error::Table { line: 1, field: 3, .. }) && e.to_string().contains("lots"),
+            "{e}"
+        );
         let e = ArkitTable::parse("jawOpen 3 1024\n").unwrap_err();
         assert!(matches!(e, Error::Table { line: 1, .. }), "{e}");
     }
@@ -850,7 +886,11 @@ mod tests {
         let gap = posed.points[&id("2.2")].distance(posed.points[&id("2.3")]);
         assert!(gap < 0.05 * f.fapu.MNS0, "the lips are {gap} apart");
         let (w, _) = s.solve(&frame, None);
-        assert!((w[JAW_OPEN] - 0.4).abs() < 0.03 && (w[MOUTH_CLOSE] - 0.4).abs() < 0.03, "{:?}", &w[17..19]);
+        assert!(
+            (w[JAW_OPEN] - 0.4).abs() < 0.03 && (w[MOUTH_CLOSE] - 0.4).abs() < 0.03,
+            "{:?}",
+            &w[17..19]
+        );
         assert!(w[MOUTH_CLOSE] <= w[JAW_OPEN]);
     }
 
@@ -869,7 +909,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("hypoface-weights-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         t.write(&dir.join("w.csv")).unwrap();
-        assert!(std::fs::read_to_string(dir.join("w.csv")).unwrap().starts_with("t_ms,a,b"));
+        assert!(
+            std::fs::read_to_string(dir.join("w.csv"))
+                .unwrap()
+                .starts_with("t_ms,a,b")
+        );
         assert!(matches!(t.write(&dir.join("w.txt")), Err(Error::InvalidArgument(_))));
         let missing = dir.join("no/such/dir/w.json");
         assert!(matches!(t.write(&missing), Err(Error::Io { .. })));
@@ -880,7 +924,12 @@ mod tests {
     #[test]
     fn oculus_weights_sum_to_at_most_one_and_hold_each_viseme_inside_its_span() {
         let mut t = Timeline::default();
-        for (v, a, b) in [(0u8, 0.0, 100.0), (1, 100.0, 200.0), (10, 200.0, 400.0), (0, 400.0, 600.0)] {
+        for (v, a, b) in [
+            (0u8, 0.0, 100.0),
+            (1, 100.0, 200.0),
+            (10, 200.0, 400.0),
+            (0, 400.0, 600.0),
+        ] {
             t.phonemes.push(hypoface_lipsync::PhonemeSpan {
                 symbol: "x".into(),
                 start_ms: a,

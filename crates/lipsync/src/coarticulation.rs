@@ -30,6 +30,10 @@ pub struct ArticulatorParams {
     pub consonant: Dominance,
     /// Pauses (viseme 0).
     pub pause: Dominance,
+    /// Rounded vowels (visemes 13 oh, 14 ou), where given: lip rounding is strong and spreads to its neighbours
+    /// (anticipatory rounding), so the lips get more of a rounded vowel than of another. Without it, `vowel`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rounded_vowel: Option<Dominance>,
 }
 
 /// The three articulators.
@@ -141,6 +145,7 @@ fn dominance(d: &Dominance, tau_s: f64) -> f64 {
 
 fn class_params(a: &ArticulatorParams, class: usize) -> &Dominance {
     match class {
+        3 => a.rounded_vowel.as_ref().unwrap_or(&a.vowel),
         0 => &a.pause,
         1 => &a.vowel,
         _ => &a.consonant,
@@ -171,7 +176,8 @@ pub fn coarticulate(
                 target: shape.to_array().map(f64::from),
                 class: match p.viseme {
                     0 => 0,
-                    10..=14 => 1,
+                    13 | 14 => 3,
+                    10..=12 => 1,
                     _ => 2,
                 },
                 viseme: p.viseme,
