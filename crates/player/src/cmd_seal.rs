@@ -4,7 +4,8 @@
 //! (max(50 ms, one frame) before the segment) to its release (the segment's end). Beside it, the labiodentals (f, v:
 //! the lower lip's middle 2.3 against the upper teeth's edge 9.10, in mm, on the best frame of the segment) and the
 //! rounded vowels (oh, ou: the mouth's width 8.3–8.4 in MW0 and the upper lip's push 8.1 forward, at their
-//! narrowest frame).
+//! narrowest frame), the open mouth's left–right symmetry (the lip points against their partners' mirror images, in
+//! the head's own frame, on each open vowel's widest frame), and with `--pixels` what a render shows between the lips.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
