@@ -33,6 +33,11 @@ pub struct FaceMesh {
 }
 
 impl FaceMesh {
+    /// Each vertex's display colour (the linear RGB of its material).
+    pub fn vertex_colors(&self) -> Vec<Vec3> {
+        self.materials.iter().map(|m| Vec3::new(m[0], m[1], m[2])).collect()
+    }
+
     /// A mesh of skin only: every vertex [`PartLabel::Skin`], no rigid parts, a skin-coloured matte material.
     pub fn skin(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> FaceMesh {
         let n = positions.len();

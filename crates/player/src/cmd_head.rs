@@ -90,19 +90,9 @@ pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
 fn expressions(a: &ExpressionsArgs) -> anyhow::Result<ExitCode> {
     use hypoface::{ExpressionKind, ExpressionMix, Face, FapFrame, Vec3};
     anyhow::ensure!((0.0..=1.0).contains(&a.intensity), "--intensity must be in [0, 1]");
-    let (tw, th) = a
-        .tile
-        .split_once('x')
-        .and_then(|(w, h)| Some((w.parse::<u32>().ok()?, h.parse::<u32>().ok()?)))
-        .filter(|&(w, h)| (32..=2000).contains(&w) && (32..=2000).contains(&h))
-        .context("--tile is WIDTHxHEIGHT, each 32-2000")?;
+    let (tw, th) = crate::cmd_say::parse_size(&a.tile).context("--tile")?;
     let face = Face::default_head()?;
-    let colors: Vec<Vec3> = face
-        .mesh
-        .materials
-        .iter()
-        .map(|m| Vec3::new(m[0], m[1], m[2]))
-        .collect();
+    let colors = face.mesh.vertex_colors();
     let mut kinds: Vec<Option<ExpressionKind>> = vec![None];
     kinds.extend(ExpressionKind::ALL.map(Some));
     let mut sheet = image::RgbImage::new(tw * kinds.len() as u32, th * 2);

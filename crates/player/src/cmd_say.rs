@@ -74,7 +74,8 @@ struct PointsJson {
     frames: Vec<FrameJson>,
 }
 
-fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+/// Reads `WIDTHxHEIGHT` (16–7680 by 16–4320), rounded down to even sizes (video encoders want them).
+pub(crate) fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     let (w, h) = s.split_once('x').context("--size is WIDTHxHEIGHT, e.g. 1280x720")?;
     let (w, h): (u32, u32) = (w.parse()?, h.parse()?);
     anyhow::ensure!(
@@ -158,12 +159,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     // Frames: deform, record the feature points, render.
     let n_vertices = face.mesh.positions.len();
     let rings = VertexRings::from_triangles(n_vertices, &face.mesh.triangles)?;
-    let colors: Vec<Vec3> = face
-        .mesh
-        .materials
-        .iter()
-        .map(|m| Vec3::new(m[0], m[1], m[2]))
-        .collect();
+    let colors = face.mesh.vertex_colors();
     let view = View {
         target: Vec3::new(0.0, -25.0, 30.0),
         distance: 620.0,
