@@ -627,19 +627,17 @@ fn solve_free(g: &[f32], c: &[f32], w: &[f32], idx: &[usize], free: &[bool]) -> 
     }
     // Cholesky: a = L Lᵀ, in place (lower triangle), row slices so the inner products need no index checks.
     for j in 0..m {
-        let (done, rest) = a.split_at_mut(j * m);
-        let row_j = &mut rest[..m];
+        let (head, tail) = a.split_at_mut((j + 1) * m);
+        let row_j = &mut head[j * m..];
         let d2 = row_j[j] - row_j[..j].iter().map(|x| x * x).sum::<f64>();
         if d2 <= 1e-12 {
             return None;
         }
         let d = d2.sqrt();
         row_j[j] = d;
-        let _ = done;
-        let lj: Vec<f64> = row_j[..j].to_vec();
-        for i in j + 1..m {
-            let row_i = &mut a[i * m..(i + 1) * m];
-            let v = row_i[j] - row_i[..j].iter().zip(&lj).map(|(x, y)| x * y).sum::<f64>();
+        let lj = &row_j[..j];
+        for row_i in tail.chunks_mut(m) {
+            let v = row_i[j] - row_i[..j].iter().zip(lj).map(|(x, y)| x * y).sum::<f64>();
             row_i[j] = v / d;
         }
     }
