@@ -431,8 +431,13 @@ pub fn expand_expression(frame: &FapFrame, face: &FaceGeometry) -> FapFrame {
             let _ = out.set(id, v.round());
         }
     };
+    // The mouth comes from the encoder; a frame that sets every FAP it would give (speech written by hypoface) needs
+    // none, and this runs for every frame such a file plays.
     let mapping = LipMapping::default();
-    if let Ok(encoder) = LipEncoder::new(face.clone(), mapping, MuscleModel::default()) {
+    let mouth_set = crate::ENCODED_FAPS
+        .iter()
+        .all(|&n| FapId::new(n).is_some_and(|id| frame.is_set(id)));
+    if !mouth_set && let Ok(encoder) = LipEncoder::new(face.clone(), mapping, MuscleModel::default()) {
         let lips = mix.apply_to_lips(LipShape::NEUTRAL, 1.0, mapping.tuck_teeth_from);
         for x in encoder.encode(&lips).faps {
             if x.value != 0.0 {

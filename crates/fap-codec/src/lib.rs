@@ -36,7 +36,8 @@ pub use fapu::{AU_RAD, Fapu};
 pub use file::{FapRead, ReadMode, ReadNote, ReadOptions, read_fap_bytes, read_fap_file, read_fap_str, write_fap};
 pub use frame::{EXPRESSION_NAMES, Expression, FapFrame, FapStream, VISEME_NAMES, Viseme};
 pub use lip_encoder::{
-    EncodedFap, LipEncoder, LipEncoding, LipIntermediate, LipMapping, MuscleModel, extrusion_depth_ratio, solve_muscles,
+    ENCODED_FAPS, EncodedFap, LipEncoder, LipEncoding, LipIntermediate, LipMapping, MuscleModel, extrusion_depth_ratio,
+    solve_muscles,
 };
 pub use lip_shape::{LIP_PARAMETER_NAMES, LipShape};
 pub use reference_face::reference_face_points;

@@ -226,6 +226,12 @@ pub fn solve_muscles(d1: Vec3, d2: Vec3, dx: f32, dy: f32) -> (f32, f32, bool) {
 /// The seal's press is full once the lower lip has this far to come to its upper partner (MNS0).
 const PRESS_FULL_AT_MNS: f32 = 0.02;
 
+/// Every FAP [`LipEncoder::encode`] sets (open_jaw first), in id order.
+pub const ENCODED_FAPS: [u8; 32] = [
+    3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 39, 40, 41, 42, 44, 45, 46, 51, 52, 53, 54, 55, 56, 57, 58,
+    59, 60,
+];
+
 /// The encoder for one face.
 #[derive(Clone, Debug)]
 pub struct LipEncoder {
@@ -460,15 +466,7 @@ impl LipEncoder {
         };
         let d = |n: &str| disp.get(&fp(n)).copied().unwrap_or(Vec3::ZERO);
         push(3, -jaw_disp(self.p("2.1")).y / f.unit(crate::FapuKind::Mns));
-        for n in [
-            4u8, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 39, 40, 41, 42, 44, 45, 46,
-        ] {
-            let Some(id) = FapId::new(n) else { continue };
-            let Some(name) = id.info().feature_point else { continue };
-            let rel = jaw_rel(name, d(name));
-            push(n, fap_value_for_displacement(id, rel, &f));
-        }
-        for n in 51u8..=60 {
+        for &n in &ENCODED_FAPS[1..] {
             let Some(id) = FapId::new(n) else { continue };
             let Some(name) = id.info().feature_point else { continue };
             push(n, fap_value_for_displacement(id, jaw_rel(name, d(name)), &f));

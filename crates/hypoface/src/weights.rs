@@ -720,7 +720,11 @@ impl Performance {
     /// FAP 2 has (`happy` joy, `angry` anger, `sad` sadness, `surprised` surprise; `relaxed` has no FAP 2
     /// counterpart and stays 0, fear and disgust have no VRM preset).
     pub fn vrm_weights(&self, face: &FaceGeometry) -> Result<WeightTrack, Error> {
-        let arkit = self.arkit_weights(face)?;
+        Ok(self.vrm_weights_from(&self.arkit_weights(face)?))
+    }
+
+    /// [`Performance::vrm_weights`] from this performance's ARKit track, already fitted.
+    pub fn vrm_weights_from(&self, arkit: &WeightTrack) -> WeightTrack {
         let oculus = self.oculus_weights();
         let frames = (0..self.stream.frames.len())
             .map(|k| {
@@ -751,12 +755,12 @@ impl Performance {
                 ]
             })
             .collect();
-        Ok(WeightTrack {
+        WeightTrack {
             fps: arkit.fps,
             names: VRM_NAMES.iter().map(|s| s.to_string()).collect(),
             frames,
             residual: None,
-        })
+        }
     }
 
     /// Rhubarb Lip Sync's mouth cues as TSV (`seconds<TAB>cue`, a line where the cue changes), from the strongest

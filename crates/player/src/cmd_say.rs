@@ -130,8 +130,13 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     performance.write_wav(&wav)?;
     std::fs::write(a.out.join("timeline.json"), timeline_json(timeline, None)?)?;
     std::fs::write(a.out.join("speech.fap"), write_fap(stream))?;
-    if let Some(path) = &a.arkit {
-        let track = performance.arkit_weights(&face.geometry)?;
+    // One ARKit fit serves the ARKit file and the VRM presets.
+    let arkit = if a.arkit.is_some() || a.vrm.is_some() {
+        Some(performance.arkit_weights(&face.geometry)?)
+    } else {
+        None
+    };
+    if let (Some(path), Some(track)) = (&a.arkit, &arkit) {
         track.write(path)?;
         if let Some(r) = &track.residual {
             let worst = r.iter().copied().fold(0.0f32, f32::max);
@@ -147,8 +152,8 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         performance.oculus_weights().write(path)?;
         println!("{}: Oculus-15 viseme weights", path.display());
     }
-    if let Some(path) = &a.vrm {
-        performance.vrm_weights(&face.geometry)?.write(path)?;
+    if let (Some(path), Some(track)) = (&a.vrm, &arkit) {
+        performance.vrm_weights_from(track).write(path)?;
         println!("{}: VRM 1.0 preset weights", path.display());
     }
     if let Some(path) = &a.rhubarb {

@@ -227,12 +227,15 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                     ))
                 })
                 .collect::<anyhow::Result<_>>()?;
-            // The frames from `from_ms` to `to_ms`, and the word a segment is in.
-            let frames_between = |from_ms: f64, to_ms: f64| {
+            // The word a segment is in.
+            // The indices of the frames from `from_ms` to `to_ms`, and those frames' measures.
+            let frame_range = |from_ms: f64, to_ms: f64| {
                 let first = (from_ms * fps / 1000.0).ceil().max(0.0) as usize;
                 let last = ((to_ms * fps / 1000.0).floor().max(0.0) as usize).min(per_frame.len().saturating_sub(1));
-                per_frame.get(first..=last).unwrap_or(&[]).iter()
+                first..=last
             };
+            let frames_between =
+                |from_ms: f64, to_ms: f64| per_frame.get(frame_range(from_ms, to_ms)).unwrap_or(&[]).iter();
             let word_of = |s: &hypoface::lipsync::PhonemeSpan| {
                 s.word
                     .and_then(|w| p.timeline.words.get(w))
@@ -265,12 +268,6 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                 }
             }
             let hold_ms = (1000.0 / fps).max(50.0);
-            let frame_range = |from_ms: f64, to_ms: f64| {
-                let first = (from_ms * fps / 1000.0).ceil().max(0.0) as usize;
-                let last =
-                    ((to_ms * fps / 1000.0).floor().max(0.0) as usize).min(p.stream.frames.len().saturating_sub(1));
-                first..=last
-            };
             if a.pixels {
                 for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 1) {
                     let mut best = usize::MAX;
