@@ -1,5 +1,7 @@
 //! A glTF 2.0 binary (`.glb`) writer for the head: one node and mesh per part, a primitive per material, positions,
-//! smooth normals, UVs and u32 indices. Deterministic bytes.
+//! smooth normals, UVs and u32 indices. Deterministic bytes. glTF's unit is the metre: the head's millimetres are
+//! written as metres ([`METRES_PER_MM`]); the axes need no change (MPEG-4's x = the face's left, y up, z out of the
+//! face is glTF's +x, +y up, front along +z).
 
 use std::collections::BTreeMap;
 
@@ -7,6 +9,9 @@ use glam::Vec3;
 use serde_json::{Value, json};
 
 use crate::Head;
+
+/// glTF is in metres, the head in millimetres.
+pub const METRES_PER_MM: f32 = 0.001;
 
 fn material_color(name: &str) -> [f32; 4] {
     match name {
@@ -107,7 +112,10 @@ pub fn write_glb(head: &Head, normals: &[Vec3]) -> Vec<u8> {
                     }
                 }
             }
-            let pos: Vec<[f32; 3]> = order.iter().map(|&v| m.positions[v as usize].to_array()).collect();
+            let pos: Vec<[f32; 3]> = order
+                .iter()
+                .map(|&v| (m.positions[v as usize] * METRES_PER_MM).to_array())
+                .collect();
             let nor: Vec<[f32; 3]> = order.iter().map(|&v| normals[v as usize].to_array()).collect();
             let uv: Vec<[f32; 2]> = order.iter().map(|&v| m.uvs[v as usize]).collect();
             let idx: Vec<u32> = tris.iter().flat_map(|t| t.map(|v| local[&v])).collect();

@@ -36,7 +36,7 @@ mod subdivide;
 
 pub use assets::{ASSET_FILES, asset_bytes, write_assets};
 pub use features::{FeaturePoint, feature_points};
-pub use glb::write_glb;
+pub use glb::{METRES_PER_MM, write_glb};
 pub use hypoface_core::{JAW_GROUP, LEFT_EYE_GROUP, RIGHT_EYE_GROUP, SKULL_GROUP};
 pub use lip_figures::{H_SHAPE, W_SHAPE, encode_frame};
 pub use mesh::{HeadMesh, Submesh};

@@ -352,10 +352,13 @@ fn the_committed_glb_reads_back_with_an_independent_gltf_reader() {
             }
         }
     }
-    // Every triangle of the head, in millimetres, mirror-symmetric bounds.
+    // Every triangle of the head, in metres (glTF's unit: a head 0.25–0.32 m tall), mirror-symmetric bounds, the
+    // face looking along +z (the nose tip is the front-most point).
     assert_eq!(triangles, h.mesh.all_triangles().len());
-    assert!((lo.x + hi.x).abs() < 1e-3, "{lo} {hi}");
-    assert!(hi.y - lo.y > 250.0 && hi.y - lo.y < 320.0, "{lo} {hi}");
+    assert!((lo.x + hi.x).abs() < 1e-6, "{lo} {hi}");
+    assert!(hi.y - lo.y > 0.250 && hi.y - lo.y < 0.320, "{lo} {hi}");
+    let nose = h.feature_points[&"9.3".parse().unwrap()].position;
+    assert!((hi.z - nose.z * 0.001).abs() < 0.002, "front {} nose {}", hi.z, nose.z * 0.001);
 }
 
 #[test]

@@ -40,10 +40,12 @@
 //! coarticulation, importers), and with their features [`espeak`], [`gpu`] and [`head_gen`].
 
 mod behaviour;
+mod blend_shapes;
 #[cfg(feature = "default-head")]
 mod default_head;
 mod error;
 mod face;
+mod gltf_export;
 #[cfg(feature = "gpu")]
 mod gpu_face;
 mod markup;
@@ -53,8 +55,10 @@ mod stream;
 mod weights;
 
 pub use behaviour::Behaviour;
+pub use blend_shapes::{BlendShapes, ShapeError, VISEME_MORPH_NAMES};
 pub use error::Error;
 pub use face::{Face, FaceMesh};
+pub use gltf_export::{GltfAnimation, GltfOptions, write_glb, write_glb_file};
 pub use markup::{ExpressionSpan, MarkupSpans, is_markup, prepare_markup, take_markup_spans};
 pub use performance::{Performance, SpeakSettings, read_wav_mono};
 pub use pose::Pose;
