@@ -33,6 +33,9 @@ pub const VISEME_MORPH_NAMES: [&str; 15] = [
 /// deltas). 1e-4 MNS0 is 3 µm on an adult face.
 const UNMOVED_MNS: f32 = 1e-4;
 
+/// The weight each shape is measured at (its delta divided by it): the ARKit fit linearises its basis there too.
+const LINEARISED_AT: f32 = 0.5;
+
 /// Named shapes on one face: per shape, the vertices it moves and by how much at weight 1 (model units, the MPEG-4
 /// frame, head rotation left out).
 #[derive(Clone, Debug, PartialEq)]
@@ -116,14 +119,20 @@ impl Face {
         let deltas = frames
             .par_iter()
             .map(|f| {
+                // Each shape is the secant through half weight, doubled, as the ARKit fit's basis is: speech keeps
+                // most weights under 0.5, and the jaw's turn (and what rides on it) is not linear in its weight.
+                let mut half = FapFrame::new();
+                for (id, v) in f.iter() {
+                    half.set(id, v * LINEARISED_AT)?;
+                }
                 let mut out = vec![Vec3::ZERO; neutral.len()];
-                self.deform_with(&self.pose(f)?, Execution::Serial, &mut out)?;
+                self.deform_with(&self.pose(&half)?, Execution::Serial, &mut out)?;
                 Ok(out
                     .iter()
                     .zip(&neutral)
                     .enumerate()
                     .filter_map(|(v, (p, n))| {
-                        let d = *p - *n;
+                        let d = (*p - *n) / LINEARISED_AT;
                         (d.abs().max_element() > tiny).then_some((v as u32, d))
                     })
                     .collect())

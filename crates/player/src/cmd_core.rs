@@ -40,6 +40,9 @@ pub enum BenchCommand {
     Seal(crate::cmd_seal::BenchSealArgs),
     /// Weight tracks (ARKit-52 fit, Oculus visemes, VRM presets, Rhubarb cues) for a minute of speech.
     Weights(crate::cmd_weights::BenchWeightsArgs),
+    /// glTF out: blend-shape generation and the demo's export time, and how far the 52 shapes driven by the ARKit
+    /// weights land from hypoface's own deformation (per frame).
+    Gltf(crate::cmd_gltf::BenchGltfArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -163,6 +166,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Stream(a) => crate::cmd_stream::bench_stream(a),
         BenchCommand::Seal(a) => crate::cmd_seal::bench_seal(a),
         BenchCommand::Weights(a) => crate::cmd_weights::bench_weights(a),
+        BenchCommand::Gltf(a) => crate::cmd_gltf::bench_gltf(a),
     }
 }
 

@@ -15,6 +15,9 @@ pub enum HeadCommand {
     /// Render the six expressions of FAP 2 (joy, sadness, anger, fear, disgust, surprise) beside the neutral face,
     /// front (top row) and three-quarter (bottom row), into one PNG.
     Expressions(ExpressionsArgs),
+    /// Write the head as a glTF avatar with ARKit's 52 blend shapes and the 15 visemes (`viseme_sil` … `viseme_U`)
+    /// as morph targets, generated through the hypothetical face (metres, +y up, facing +z).
+    Blendshapes(crate::cmd_gltf::BlendShapesArgs),
 }
 
 /// Arguments of `hypoface head expressions`.
@@ -82,6 +85,7 @@ pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         HeadCommand::Expressions(a) => expressions(a),
+        HeadCommand::Blendshapes(a) => crate::cmd_gltf::blendshapes(a),
     }
 }
 

@@ -60,6 +60,11 @@ pub struct SayArgs {
     /// Also write Rhubarb-style mouth cues (A-H, X) as TSV.
     #[arg(long, value_name = "FILE")]
     rhubarb: Option<PathBuf>,
+    /// Also write the performance as a glTF file (`.glb`): the head with ARKit's 52 and the 15 visemes as morph
+    /// targets and a clip of the whole performance (weights for the face, rotations for the head, jaw and eyes), in
+    /// metres; the speech as a `.wav` of the same name beside it.
+    #[arg(long, value_name = "FILE.glb")]
+    gltf: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -131,7 +136,7 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     std::fs::write(a.out.join("timeline.json"), timeline_json(timeline, None)?)?;
     std::fs::write(a.out.join("speech.fap"), write_fap(stream))?;
     // One ARKit fit serves the ARKit file and the VRM presets.
-    let arkit = if a.arkit.is_some() || a.vrm.is_some() {
+    let arkit = if a.arkit.is_some() || a.vrm.is_some() || a.gltf.is_some() {
         Some(performance.arkit_weights(&face.geometry)?)
     } else {
         None
@@ -159,6 +164,17 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &a.rhubarb {
         std::fs::write(path, performance.rhubarb_cues()).with_context(|| path.display().to_string())?;
         println!("{}: Rhubarb mouth cues", path.display());
+    }
+    if let (Some(path), Some(track)) = (&a.gltf, &arkit) {
+        let g = crate::cmd_gltf::write_performance_glb(path, &face, &performance, track)?;
+        println!(
+            "{}: glTF clip of {:.3} s ({} keys, 67 morph targets), exported in {:.0} ms; its audio: {}",
+            path.display(),
+            g.clip_s,
+            g.keys,
+            g.export_ms,
+            g.wav.display()
+        );
     }
 
     // Frames: deform, record the feature points, render.
@@ -349,6 +365,7 @@ pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
         no_behaviour: false,
         express: None,
         arkit: None,
+        gltf: None,
         oculus: None,
         vrm: None,
         rhubarb: None,

@@ -4,6 +4,7 @@ mod app;
 mod clock;
 mod cmd_core;
 mod cmd_fap;
+mod cmd_gltf;
 mod cmd_gpu;
 mod cmd_head;
 mod cmd_lips;
