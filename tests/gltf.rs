@@ -21,7 +21,10 @@ fn js_dir() -> PathBuf {
 fn has_node_clients() -> bool {
     let ok = js_dir().join("node_modules/three/package.json").exists()
         && js_dir().join("node_modules/gltf-validator/package.json").exists()
-        && Command::new("node").arg("--version").output().is_ok_and(|o| o.status.success());
+        && Command::new("node")
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success());
     if !ok {
         assert!(
             std::env::var("CI").as_deref() != Ok("true"),
@@ -33,7 +36,10 @@ fn has_node_clients() -> bool {
 }
 
 fn has_chromium() -> bool {
-    let ok = Command::new("chromium").arg("--version").output().is_ok_and(|o| o.status.success());
+    let ok = Command::new("chromium")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
     if !ok {
         assert!(
             std::env::var("CI").as_deref() != Ok("true"),
@@ -131,9 +137,17 @@ fn head_blendshapes_writes_a_valid_arkit_avatar_in_metres_that_three_js_reads() 
     let meshes = v["meshes"].as_array().unwrap();
     // Every mesh carries the 67 targets (a drop-in avatar: jawOpen opens the lower teeth, eyeLook turns the eyes).
     for m in meshes {
-        let names: Vec<&str> = m["names"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+        let names: Vec<&str> = m["names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap())
+            .collect();
         assert_eq!(names.len(), 67, "{}: {names:?}", m["name"]);
-        for n in ARKIT_SAMPLE.iter().chain(&["viseme_sil", "viseme_PP", "viseme_aa", "viseme_U"]) {
+        for n in ARKIT_SAMPLE
+            .iter()
+            .chain(&["viseme_sil", "viseme_PP", "viseme_aa", "viseme_U"])
+        {
             assert!(names.contains(n), "{}: {n} missing", m["name"]);
         }
     }
@@ -214,8 +228,18 @@ fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
     let clip = &three["clips"][0];
     let clip_s = clip["duration_s"].as_f64().unwrap();
     assert!((clip_s - audio_s).abs() < 1e-3, "clip {clip_s} s, audio {audio_s} s");
-    let tracks: Vec<&str> = clip["tracks"].as_array().unwrap().iter().map(|t| t.as_str().unwrap()).collect();
-    for t in ["head.morphTargetInfluences", "head.quaternion", "jaw.quaternion", "eye_left.quaternion"] {
+    let tracks: Vec<&str> = clip["tracks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap())
+        .collect();
+    for t in [
+        "head.morphTargetInfluences",
+        "head.quaternion",
+        "jaw.quaternion",
+        "eye_left.quaternion",
+    ] {
         assert!(tracks.contains(&t), "{t} missing from {tracks:?}");
     }
     for n in &three["nearest"].as_array().unwrap()[..2] {
@@ -223,7 +247,10 @@ fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
     }
     // three.js puts the lip midpoints where hypoface's own deformation has them (feature_points.json, mm, the
     // head's rotation included), and the lips meet at bilabials and part at open vowels.
-    let rest_gap = (0..3).map(|i| (mm("8.1")[i] - mm("8.2")[i]).powi(2)).sum::<f64>().sqrt();
+    let rest_gap = (0..3)
+        .map(|i| (mm("8.1")[i] - mm("8.2")[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
     let mut worst_mm = 0.0f64;
     for (s, &k) in three["samples"].as_array().unwrap().iter().zip(&frames) {
         let ours = &points["frames"][k]["points"];
@@ -237,14 +264,23 @@ fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
         }
         let gap_mm = (s["gap_m"].as_f64().unwrap() - rest_gap) * 1e3;
         if bilabials.contains(&k) {
-            assert!(gap_mm < 1.5, "frame {k} (bilabial): the lips are {gap_mm:.2} mm further apart than at rest");
+            assert!(
+                gap_mm < 1.5,
+                "frame {k} (bilabial): the lips are {gap_mm:.2} mm further apart than at rest"
+            );
             assert!(s["mouthClose"].as_f64().unwrap() > 0.0, "frame {k}: {s}");
         } else {
-            assert!(gap_mm > 4.0, "frame {k} (open vowel): the lips part only {gap_mm:.2} mm");
+            assert!(
+                gap_mm > 4.0,
+                "frame {k} (open vowel): the lips part only {gap_mm:.2} mm"
+            );
         }
     }
     eprintln!("three.js against hypoface's own lip midpoints: worst {worst_mm:.2} mm");
-    assert!(worst_mm < 2.5, "three.js puts a lip midpoint {worst_mm:.2} mm from hypoface's");
+    assert!(
+        worst_mm < 2.5,
+        "three.js puts a lip midpoint {worst_mm:.2} mm from hypoface's"
+    );
 
     // The same clip in headless Chromium: rest, an open vowel, a bilabial, rendered by three.js in WebGL.
     if has_chromium() {
@@ -294,8 +330,14 @@ fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
         );
         assert!(vowel_diff > 6.0, "{r}");
         assert!(bilabial_diff < vowel_diff / 3.0, "{r}");
-        assert!(vowel_dark > rest_dark + 300.0, "the open vowel shows no mouth opening: {r}");
-        assert!((bilabial_dark - rest_dark).abs() < 100.0, "the bilabial shows an opening: {r}");
+        assert!(
+            vowel_dark > rest_dark + 300.0,
+            "the open vowel shows no mouth opening: {r}"
+        );
+        assert!(
+            (bilabial_dark - rest_dark).abs() < 100.0,
+            "the bilabial shows an opening: {r}"
+        );
         let shot = dir.join("three.png");
         chromium(&format!("--screenshot={}", shot.display()));
         assert!(std::fs::metadata(&shot).is_ok_and(|m| m.len() > 1000), "no screenshot");

@@ -358,7 +358,12 @@ fn the_committed_glb_reads_back_with_an_independent_gltf_reader() {
     assert!((lo.x + hi.x).abs() < 1e-6, "{lo} {hi}");
     assert!(hi.y - lo.y > 0.250 && hi.y - lo.y < 0.320, "{lo} {hi}");
     let nose = h.feature_points[&"9.3".parse().unwrap()].position;
-    assert!((hi.z - nose.z * 0.001).abs() < 0.002, "front {} nose {}", hi.z, nose.z * 0.001);
+    assert!(
+        (hi.z - nose.z * 0.001).abs() < 0.002,
+        "front {} nose {}",
+        hi.z,
+        nose.z * 0.001
+    );
 }
 
 #[test]

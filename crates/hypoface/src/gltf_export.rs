@@ -135,6 +135,9 @@ struct Builder {
     bin: Vec<u8>,
     views: Vec<Value>,
     accessors: Vec<Value>,
+    /// A buffer view of zeros (its view index and length in bytes): the base of every sparse or empty morph target
+    /// (the spec lets such an accessor go without one, but readers such as the `gltf` crate, and so Bevy, need it).
+    zeros: Option<(usize, usize)>,
 }
 
 impl Builder {
@@ -151,6 +154,20 @@ impl Builder {
         self.views.len() - 1
     }
 
+    /// A view of at least `bytes` zero bytes.
+    fn zero_view(&mut self, bytes: usize) -> usize {
+        match self.zeros {
+            Some((view, len)) if len >= bytes => view,
+            _ => {
+                // Shared by many accessors, so it states its stride (the validator requires it) and its target.
+                let view = self.view(&vec![0u8; bytes], Some(34962));
+                self.views[view]["byteStride"] = json!(12);
+                self.zeros = Some((view, bytes));
+                view
+            }
+        }
+    }
+
     fn accessor(&mut self, a: Value) -> usize {
         self.accessors.push(a);
         self.accessors.len() - 1
@@ -160,7 +177,8 @@ impl Builder {
     fn floats(&mut self, data: &[f32], width: usize, target: Option<u32>, minmax: bool) -> usize {
         let bytes: Vec<u8> = data.iter().flat_map(|f| f.to_le_bytes()).collect();
         let view = self.view(&bytes, target);
-        let mut a = json!({"bufferView": view, "componentType": 5126, "count": data.len() / width, "type": kind(width)});
+        let mut a =
+            json!({"bufferView": view, "componentType": 5126, "count": data.len() / width, "type": kind(width)});
         if minmax {
             let (mn, mx) = bounds(data, width);
             a["min"] = json!(mn);
@@ -223,15 +241,22 @@ pub fn write_glb(
     if let Some(a) = animation {
         let n = a.times_s.len();
         let ok = n > 0
-            && [a.head.len(), a.jaw.len(), a.eye_left.len(), a.eye_right.len(), a.weights.len()]
-                .iter()
-                .all(|&l| l == n)
+            && [
+                a.head.len(),
+                a.jaw.len(),
+                a.eye_left.len(),
+                a.eye_right.len(),
+                a.weights.len(),
+            ]
+            .iter()
+            .all(|&l| l == n)
             && a.weights.iter().all(|w| w.len() == shapes.len())
             && a.times_s.windows(2).all(|t| t[1] > t[0])
             && a.times_s.iter().all(|t| t.is_finite() && *t >= 0.0);
         if !ok {
             return Err(Error::InvalidArgument(
-                "the animation needs one increasing time, weight row (one weight per shape) and rotation per key".into(),
+                "the animation needs one increasing time, weight row (one weight per shape) and rotation per key"
+                    .into(),
             ));
         }
     }
@@ -252,7 +277,17 @@ pub fn write_glb(
         bin: Vec::new(),
         views: Vec::new(),
         accessors: Vec::new(),
+        zeros: None,
     };
+    // One view of zeros as long as the largest part's positions, made before any sparse target needs it.
+    let largest = tris
+        .iter()
+        .map(|t| t.iter().flatten().collect::<std::collections::BTreeSet<_>>().len())
+        .max()
+        .unwrap_or(0);
+    if !shapes.is_empty() && largest > 0 {
+        b.zero_view(largest * 12);
+    }
     let mut meshes = Vec::new();
     let mut nodes: Vec<Value> = Vec::new();
     let mut node_of_part: [Option<usize>; 4] = [None; 4];
@@ -316,7 +351,9 @@ pub fn write_glb(
         }
     }
     let Some(root) = node_of_part[0] else {
-        return Err(Error::InvalidFace("the face has no triangles outside its rigid parts".into()));
+        return Err(Error::InvalidFace(
+            "the face has no triangles outside its rigid parts".into(),
+        ));
     };
     let children: Vec<usize> = node_of_part[1..].iter().flatten().copied().collect();
     if !children.is_empty() {
@@ -384,7 +421,7 @@ pub fn write_glb(
 }
 
 /// One shape's POSITION target over a part's vertices (`local`: global → local index): sparse where it moves fewer
-/// than three quarters of them, dense otherwise, all zeros (no buffer) where it moves none. min/max hold over every
+/// than three quarters of them (over the view of zeros), dense otherwise, the view of zeros where it moves none. min/max hold over every
 /// element, the zeros included, as the validator checks.
 fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32, u32>, m: f32) -> usize {
     let n = local.len();
@@ -393,7 +430,8 @@ fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32,
         .filter_map(|(v, d)| local.get(v).map(|&l| (l, (*d * m).to_array())))
         .collect();
     if moved.is_empty() {
-        return b.accessor(json!({"componentType": 5126, "count": n, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 0.0]}));
+        let zeros = b.zero_view(n * 12);
+        return b.accessor(json!({"bufferView": zeros, "componentType": 5126, "count": n, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 0.0]}));
     }
     let values: Vec<f32> = moved.iter().flat_map(|x| x.1).collect();
     let (mut mn, mut mx) = bounds(&values, 3);
@@ -406,10 +444,11 @@ fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32,
     if moved.len() * 4 < n * 3 {
         let idx: Vec<u8> = moved.iter().flat_map(|x| x.0.to_le_bytes()).collect();
         let vals: Vec<u8> = values.iter().flat_map(|f| f.to_le_bytes()).collect();
+        let zeros = b.zero_view(n * 12);
         let iv = b.view(&idx, None);
         let vv = b.view(&vals, None);
         b.accessor(json!({
-            "componentType": 5126, "count": n, "type": "VEC3", "min": mn, "max": mx,
+            "bufferView": zeros, "componentType": 5126, "count": n, "type": "VEC3", "min": mn, "max": mx,
             "sparse": {"count": moved.len(), "indices": {"bufferView": iv, "componentType": 5125}, "values": {"bufferView": vv}},
         }))
     } else {

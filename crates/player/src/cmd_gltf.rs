@@ -84,7 +84,11 @@ pub fn blendshapes(a: &BlendShapesArgs) -> anyhow::Result<ExitCode> {
 
 fn check_glb_path(path: &Path) -> anyhow::Result<()> {
     anyhow::ensure!(
-        path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() == Some("glb"),
+        path.extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+            == Some("glb"),
         "{}: a glTF file is written as .glb",
         path.display()
     );
@@ -213,7 +217,12 @@ pub fn bench_gltf(a: &BenchGltfArgs) -> anyhow::Result<ExitCode> {
     let mut texts = vec![crate::DEMO_SENTENCE.to_string()];
     if let Some(path) = &a.sentences {
         let t = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
-        texts.extend(t.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with('#')).map(String::from));
+        texts.extend(
+            t.lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty() && !l.starts_with('#'))
+                .map(String::from),
+        );
     }
     let demo = Performance::speak(&texts[0], &settings, &face.geometry)?;
     // The export of the demo sentence: the ARKit fit, the shapes, the clip and the file's bytes.
@@ -267,7 +276,9 @@ pub fn bench_gltf(a: &BenchGltfArgs) -> anyhow::Result<ExitCode> {
         r.demo_export_ms,
         r.demo_glb_bytes as f64 / 1e6
     );
-    println!("shapes driven by the ARKit weights against hypoface's deformation (mm; per frame: mean over all vertices, over moved vertices, max):");
+    println!(
+        "shapes driven by the ARKit weights against hypoface's deformation (mm; per frame: mean over all vertices, over moved vertices, max):"
+    );
     for e in r.errors.iter().chain(&r.sentences_total) {
         println!(
             "  {:>4} frames  mean {:.3} (worst frame {:.3})  moved {:.3} ({:.3})  max {:.2} ({:.2})  frames > 2 mm: {}  {}",
