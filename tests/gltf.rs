@@ -344,3 +344,46 @@ fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_gltf_path_that_cannot_be_written_is_a_clear_error_and_leaves_nothing() {
+    let dir = temp_dir("bad");
+    let run = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_hypoface"))
+            .args(args)
+            .output()
+            .unwrap();
+        (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let txt = dir.join("speech.txt");
+    let (ok, err) = run(&[
+        "say",
+        "Hi.",
+        "--out",
+        dir.to_str().unwrap(),
+        "--gltf",
+        txt.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("written as .glb"), "{err}");
+    assert!(!dir.join("speech.wav").exists(), "refused before anything was written");
+    let missing = dir.join("no/such/folder/speech.glb");
+    let (ok, err) = run(&["head", "blendshapes", "--out", "/proc/version/x.glb"]);
+    assert!(!ok && err.contains("/proc/version"), "{err}");
+    let (ok, err) = run(&[
+        "say",
+        "Hi.",
+        "--out",
+        dir.to_str().unwrap(),
+        "--gltf",
+        missing.to_str().unwrap(),
+        "--png",
+        "--size",
+        "32x32",
+        "--cpu",
+    ]);
+    assert!(!ok && err.contains("no/such/folder"), "{err}");
+    assert!(!missing.exists());
+    let (ok, err) = run(&["bench", "gltf", "--fps", "0"]);
+    assert!(!ok && err.contains("--fps"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

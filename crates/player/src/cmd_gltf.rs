@@ -82,7 +82,7 @@ pub fn blendshapes(a: &BlendShapesArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn check_glb_path(path: &Path) -> anyhow::Result<()> {
+pub(crate) fn check_glb_path(path: &Path) -> anyhow::Result<()> {
     anyhow::ensure!(
         path.extension()
             .and_then(|e| e.to_str())

@@ -103,6 +103,9 @@ fn ffmpeg_available() -> bool {
 pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(a.fps > 0.0 && a.fps <= 240.0, "--fps must be in (0, 240]");
     let size = parse_size(&a.size)?;
+    if let Some(path) = &a.gltf {
+        crate::cmd_gltf::check_glb_path(path)?;
+    }
     std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
     let t_start = Instant::now();
     // The device starts (instance, adapter, device) on another thread while the head is generated and bound.
