@@ -113,10 +113,10 @@ const SUBDIVIDED: [&str; 3] = ["skin", "lid_tuck", "mouth"];
 /// Catmull–Clark levels over the cage.
 pub const SUBDIVISION_LEVELS: usize = 2;
 /// Subdivides the skin `SUBDIVISION_LEVELS` times; returns the lip line's upper and lower chains, refined with it.
-fn subdivide_skin(mesh: &mut HeadMesh, skin: &SkinLayout) -> (Vec<u32>, Vec<u32>) {
+fn subdivide_skin(mesh: &mut HeadMesh, skin: &SkinLayout, levels: usize) -> (Vec<u32>, Vec<u32>) {
     let (mut upper, mut lower) = (skin.mouth.upper(0), skin.mouth.lower(0));
     let mut creases = skin.creases.clone();
-    for _ in 0..SUBDIVISION_LEVELS {
+    for _ in 0..levels {
         let step = catmull_clark(mesh, &SUBDIVIDED, &creases);
         let refine = |chain: &[u32]| -> Vec<u32> {
             let mut out = Vec::with_capacity(chain.len() * 2);
@@ -148,10 +148,17 @@ fn close_mouth(mesh: &mut HeadMesh, upper: &[u32], lower: &[u32]) {
 
 /// Generates the head.
 pub fn generate(params: &HeadParams) -> Result<Head, HeadError> {
+    generate_with_levels(params, SUBDIVISION_LEVELS)
+}
+
+/// The head with `levels` Catmull–Clark levels over the skin's cage (1–3; [`generate`] uses
+/// [`SUBDIVISION_LEVELS`]): one level less is a lighter mesh of the same head, a quarter of the skin's triangles,
+/// for a renderer that cannot afford the full one (bind it to the full head's net: `Face::lighter`).
+pub fn generate_with_levels(params: &HeadParams, levels: usize) -> Result<Head, HeadError> {
     let mut mesh = HeadMesh::default();
     let skin = build_skin(params, &mut mesh);
-    // Two Catmull–Clark levels refine the cage; cage vertices keep their indices.
-    let (upper, lower) = subdivide_skin(&mut mesh, &skin);
+    // Catmull–Clark levels refine the cage; cage vertices keep their indices.
+    let (upper, lower) = subdivide_skin(&mut mesh, &skin, levels.clamp(1, 3));
     close_mouth(&mut mesh, &upper, &lower);
     let parts = build_parts(params, &mut mesh);
     let feature_points = feature_points(&mesh, &skin, &parts);

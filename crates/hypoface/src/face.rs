@@ -164,6 +164,47 @@ impl Face {
         })
     }
 
+    /// Another mesh of the same head (a level of detail) bound to this face's net over this face's feature points:
+    /// the FAP geometry, the net and so every pose are this face's, only the vertices differ. `feature_vertices`
+    /// names the vertex of `mesh` each point sits on, where it does; each such vertex is moved onto this face's
+    /// point (a coarser mesh's vertex lies a little off the finer surface), so the two meshes deform alike there.
+    pub fn lighter(&self, mut mesh: FaceMesh, feature_vertices: BTreeMap<FeaturePointId, u32>) -> Result<Face, Error> {
+        mesh.check()?;
+        if let Some((id, v)) = feature_vertices
+            .iter()
+            .find(|(_, v)| **v as usize >= mesh.positions.len())
+        {
+            return Err(Error::InvalidFace(format!(
+                "feature point {id} sits on vertex {v}, past the mesh"
+            )));
+        }
+        for (id, &v) in &feature_vertices {
+            if let Some(p) = self.feature_points.get(id) {
+                mesh.positions[v as usize] = *p;
+            }
+        }
+        let map: HashMap<FeaturePointId, Vec3> = self.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
+        let neutral = self.net.positions_from_map(&map)?;
+        let mut binding = Binding::new(
+            &self.net,
+            &neutral,
+            &mesh.positions,
+            &mesh.parts,
+            &BindOptions::default(),
+        )?;
+        for v in binding.unbound.clone() {
+            binding.set_rigid_group(v as usize, mesh.rigid_groups[v as usize])?;
+        }
+        Ok(Face {
+            mesh,
+            feature_points: self.feature_points.clone(),
+            feature_vertices,
+            geometry: self.geometry.clone(),
+            net: self.net.clone(),
+            binding,
+        })
+    }
+
     /// The feature points and rigid transforms for one FAP frame: the one step from FAPs to what every deformer
     /// (CPU, GPU) and renderer takes. The jaw turns about [`FaceGeometry::jaw_hinge`], the eyes about their centres,
     /// everything with the head about [`FaceGeometry::head_pivot`].

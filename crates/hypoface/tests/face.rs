@@ -193,3 +193,40 @@ fn the_gpu_deforms_the_face_as_the_cpu_does() {
         .fold(0.0, f32::max);
     assert!(worst < 1e-3, "GPU and CPU differ by {worst} mm");
 }
+
+#[test]
+fn the_light_head_poses_as_the_full_one_with_a_quarter_of_its_triangles() {
+    let full = face();
+    let light = Face::default_head_light(full).unwrap();
+    let (nf, nl) = (full.mesh.triangles.len(), light.mesh.triangles.len());
+    assert!(nl * 5 < nf * 2, "light {nl} triangles, full {nf}");
+    // The same net over the same points: every pose is the same pose.
+    let speech = frame(&[
+        (FapId::OPEN_JAW, 400.0),
+        (FapId::new(4).unwrap(), 120.0),
+        (FapId::new(5).unwrap(), -80.0),
+        (FapId::new(6).unwrap(), 90.0),
+        (FapId::new(7).unwrap(), 90.0),
+    ]);
+    let (pf, pl) = (full.pose(&speech).unwrap(), light.pose(&speech).unwrap());
+    assert_eq!(pf.points, pl.points);
+    // On the meshes, the lip points (vertices of each mesh) land within a fraction of a millimetre of each other.
+    let (mf, ml) = (
+        full.posed_feature_points(&pf).unwrap(),
+        light.posed_feature_points(&pl).unwrap(),
+    );
+    for id in ["2.2", "2.3", "2.4", "2.5", "8.1", "8.2", "8.3", "8.4"] {
+        let d = mf[&fp(id)].distance(ml[&fp(id)]);
+        assert!(
+            d < 0.05,
+            "{id}: the light head's point is {d:.3} mm from the full head's"
+        );
+    }
+    // A bilabial closure closes both: the full head's inner lip gap at a closed mouth is the light head's.
+    let closed = frame(&[(FapId::OPEN_JAW, 300.0), (FapId::new(5).unwrap(), 300.0)]);
+    let gap = |f: &Face| {
+        let p = f.posed_feature_points(&f.pose(&closed).unwrap()).unwrap();
+        p[&fp("2.2")].distance(p[&fp("2.3")])
+    };
+    assert!((gap(full) - gap(&light)).abs() < 0.05, "{} {}", gap(full), gap(&light));
+}

@@ -43,6 +43,9 @@ pub enum BenchCommand {
     /// glTF out: blend-shape generation and the demo's export time, and how far the 52 shapes driven by the ARKit
     /// weights land from hypoface's own deformation (per frame).
     Gltf(crate::cmd_gltf::BenchGltfArgs),
+    /// The window as a user sees it (needs a display; xvfb-run where there is none): frame times and Speak → first
+    /// moving frame, percentiles over several scripted sessions, for a short and a long text.
+    Window(crate::cmd_window::BenchWindowArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -167,6 +170,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Seal(a) => crate::cmd_seal::bench_seal(a),
         BenchCommand::Weights(a) => crate::cmd_weights::bench_weights(a),
         BenchCommand::Gltf(a) => crate::cmd_gltf::bench_gltf(a),
+        BenchCommand::Window(a) => crate::cmd_window::bench_window(a),
     }
 }
 

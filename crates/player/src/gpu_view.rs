@@ -134,12 +134,12 @@ impl View {
                 let id = rs
                     .renderer
                     .write()
-                    .register_native_texture(&rs.device, view, wgpu::FilterMode::Nearest);
+                    .register_native_texture(&rs.device, view, wgpu::FilterMode::Linear);
                 (id, None)
             }
             HeadDevice::Own(_) => {
                 let image = egui::ColorImage::filled([size.0 as usize, size.1 as usize], egui::Color32::BLACK);
-                let h = ctx.load_texture("head", image, egui::TextureOptions::NEAREST);
+                let h = ctx.load_texture("head", image, egui::TextureOptions::LINEAR);
                 (h.id(), Some(h))
             }
         };
@@ -163,7 +163,7 @@ impl View {
             rs.renderer.write().update_egui_texture_from_wgpu_texture(
                 &rs.device,
                 view,
-                wgpu::FilterMode::Nearest,
+                wgpu::FilterMode::Linear,
                 self.texture,
             );
         }
@@ -186,7 +186,7 @@ impl View {
             let (w, hgt) = self.renderer.size();
             // The renderer writes alpha 1 everywhere, so its RGBA is already premultiplied.
             let image = egui::ColorImage::from_rgba_premultiplied([w as usize, hgt as usize], pixels);
-            h.set(image, egui::TextureOptions::NEAREST);
+            h.set(image, egui::TextureOptions::LINEAR);
         }
         Ok(())
     }

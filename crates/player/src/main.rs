@@ -13,6 +13,7 @@ mod cmd_seal;
 mod cmd_speech;
 mod cmd_stream;
 mod cmd_weights;
+mod cmd_window;
 mod gpu_view;
 
 use std::process::ExitCode;
@@ -91,6 +92,16 @@ fn main() -> ExitCode {
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The `p`-th percentile of `v` (nearest rank; NaN when empty).
+fn percentile(mut v: Vec<f64>, p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let rank = ((p / 100.0) * v.len() as f64).ceil() as usize;
+    v[rank.clamp(1, v.len()) - 1]
 }
 
 /// The default sentence.

@@ -85,6 +85,15 @@ pub struct PlayerApp {
     expression_shown: ExpressionMix,
     /// Re-encodes the mouth of a frame with the live expression on it.
     encoder: LipEncoder,
+    /// The 3-D view's pixels per viewport pixel (1: full resolution).
+    render_scale: f32,
+    /// The timeline's visible span.
+    timeline_view: timeline::TimelineView,
+    /// The timeline curves' peaks, for the performance they were measured on.
+    curve_peaks: Option<(Arc<Performance>, [f32; timeline::CURVES.len()])>,
+    /// Per frame (the last 120): the UI's own time before the head is drawn, and the head's draw (deform, raster,
+    /// read back, upload), ms.
+    stage_ms: Vec<[f64; 2]>,
 }
 
 impl PlayerApp {
@@ -108,6 +117,7 @@ impl PlayerApp {
             face_rect_pt: None,
             shot_t_ms: 0.0,
             started: Instant::now(),
+            speaking_frame_ms: Vec::new(),
         });
         let start_expression = match &args.express {
             Some(e) => ExpressionMix::parse(e).context("--express")?,
@@ -127,6 +137,10 @@ impl PlayerApp {
             expression_intensity: strongest.map_or(0.7, |(_, w)| w),
             expression_shown: start_expression,
             encoder,
+            render_scale: args.render_scale(),
+            stage_ms: Vec::new(),
+            timeline_view: Default::default(),
+            curve_peaks: None,
             clock: PlaybackClock::open(args.mute),
             performance: None,
             text: args.say.clone().unwrap_or_else(|| WINDOW_SENTENCE.to_string()),
@@ -230,6 +244,7 @@ impl PlayerApp {
     fn start(&mut self, p: Performance) {
         self.clock.load(&p.samples, p.sample_rate, p.duration_ms());
         self.performance = Some(Arc::new(p));
+        self.timeline_view = Default::default();
     }
 
     fn seek(&mut self, t_ms: f64) {
@@ -392,40 +407,49 @@ impl eframe::App for PlayerApp {
         let fap_frame = self.current_frame(t_ms);
         let pose = self.face.pose(&fap_frame);
         let mut viewport = egui::Rect::NOTHING;
-        egui::CentralPanel::default()
-            .frame(egui::Frame::NONE.fill(egui::Color32::from_rgb(5, 6, 10)))
-            .show(ui, |ui| {
-                let rect = ui.available_rect_before_wrap();
-                viewport = rect;
-                let ppp = ui.ctx().pixels_per_point();
-                let px = ((rect.width() * ppp) as u32, (rect.height() * ppp) as u32);
-                if let Err(e) = self.gpu.resize(px, side_px) {
-                    self.error = Some(format!("{e:#}"));
-                }
-                let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-                self.camera_input(&response, ui);
-                let cam = self.gpu.main.camera;
-                self.gpu.set_cameras(cam, side_camera());
-                ui.painter().image(
-                    self.gpu.main.texture,
-                    rect,
-                    egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
-                    egui::Color32::WHITE,
-                );
-                match &pose {
-                    Ok(pose) => {
-                        let painter = ui.painter_at(rect);
-                        self.overlays(&painter, rect, pose);
-                        if self.show_debug {
-                            self.debug_overlay(&painter, rect, t_ms);
-                        }
+        // No fill: the head's image covers the whole panel (on a software rasterizer every pixel drawn twice costs).
+        egui::CentralPanel::default().frame(egui::Frame::NONE).show(ui, |ui| {
+            let rect = ui.available_rect_before_wrap();
+            viewport = rect;
+            let ppp = ui.ctx().pixels_per_point();
+            // The 3-D view may render at a fraction of the viewport's pixels; egui scales its image up.
+            let scale = ppp * self.render_scale;
+            let px = ((rect.width() * scale) as u32, (rect.height() * scale) as u32);
+            if let Err(e) = self.gpu.resize(px, side_px) {
+                self.error = Some(format!("{e:#}"));
+            }
+            let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+            self.camera_input(&response, ui);
+            let cam = self.gpu.main.camera;
+            self.gpu.set_cameras(cam, side_camera());
+            ui.painter().image(
+                self.gpu.main.texture,
+                rect,
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(1.0, 1.0)),
+                egui::Color32::WHITE,
+            );
+            match &pose {
+                Ok(pose) => {
+                    let painter = ui.painter_at(rect);
+                    self.overlays(&painter, rect, pose);
+                    if self.show_debug {
+                        self.debug_overlay(&painter, rect, t_ms);
                     }
-                    Err(e) => self.error = Some(format!("{e}")),
                 }
-            });
+                Err(e) => self.error = Some(format!("{e}")),
+            }
+        });
         if let Ok(pose) = &pose {
+            let t_draw = Instant::now();
             if let Err(e) = self.gpu.draw(pose, self.show_side) {
                 self.error = Some(format!("{e:#}"));
+            }
+            self.stage_ms.push([
+                t_draw.duration_since(now).as_secs_f64() * 1e3,
+                t_draw.elapsed().as_secs_f64() * 1e3,
+            ]);
+            if self.stage_ms.len() > 120 {
+                self.stage_ms.remove(0);
             }
             // Moving: the face drawn now differs from the one drawn before (FAPs of the new performance).
             if self.latency.pressed.is_some()

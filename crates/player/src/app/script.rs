@@ -33,10 +33,13 @@ pub(super) struct Script {
     pub(super) face_rect_pt: Option<egui::Rect>,
     pub(super) shot_t_ms: f64,
     pub(super) started: Instant,
+    /// The frame times (ms) while it spoke, from the second frame after Speak on.
+    pub(super) speaking_frame_ms: Vec<f64>,
 }
 
 impl PlayerApp {
     pub(super) fn run_script(&mut self, ctx: &egui::Context, viewport: egui::Rect) {
+        let last_frame_ms = self.frame_ms.last().copied();
         let Some(script) = self.script.as_mut() else { return };
         if script.started.elapsed().as_secs() > 120 {
             eprintln!("hypoface: the scripted session took over 120 s; closing");
@@ -72,6 +75,11 @@ impl PlayerApp {
                 }
             }
             Shot::Speaking { target_ms } => {
+                if !target_ms.is_nan()
+                    && let Some(ms) = last_frame_ms
+                {
+                    script.speaking_frame_ms.push(ms);
+                }
                 if let Some(p) = &self.performance {
                     let target = if target_ms.is_nan() {
                         widest_mouth_ms(p)
@@ -134,6 +142,15 @@ impl PlayerApp {
             "latency_ms": self.latency.last_ms,
             "ready_ms": self.latency.ready_ms,
             "median_frame_ms": crate::median(self.frame_ms.clone()),
+            "speaking_frames": s.speaking_frame_ms.len(),
+            "speaking_frame_ms": s.speaking_frame_ms,
+            "speaking_median_frame_ms": crate::median(s.speaking_frame_ms.clone()),
+            "speaking_p95_frame_ms": crate::percentile(s.speaking_frame_ms.clone(), 95.0),
+            "ui_ms": crate::median(self.stage_ms.iter().map(|x| x[0]).collect()),
+            "head_draw_ms": crate::median(self.stage_ms.iter().map(|x| x[1]).collect()),
+            "render_scale": self.render_scale,
+            "triangles": self.face.mesh.triangles.len(),
+            "vertices": self.face.mesh.positions.len(),
             "audio_clock": self.clock.audio_driven(),
             "silent_reason": self.clock.silent_reason(),
             "adapter": self.gpu.adapter,
@@ -148,13 +165,15 @@ impl PlayerApp {
     }
 }
 
-/// The time of the widest-open mouth (largest FAP 3, open_jaw, plus lip parting) in the first 80 % of `p`.
+/// The time of the widest-open mouth (largest FAP 3, open_jaw, plus lip parting) in the first 80 % of `p`, and
+/// within its first 4 s (a long text's session measures its start, not minutes of it).
 pub(super) fn widest_mouth_ms(p: &Performance) -> f64 {
     let (Some(jaw), Some(top), Some(bottom)) = (FapId::new(3), FapId::new(4), FapId::new(5)) else {
         return p.duration_ms() / 2.0;
     };
     let n = p.stream.frames.len();
-    let best = p.stream.frames[..(n * 4 / 5).max(1).min(n)]
+    let four_s = (4.0 * p.stream.fps) as usize;
+    let best = p.stream.frames[..(n * 4 / 5).min(four_s).max(1).min(n)]
         .iter()
         .enumerate()
         .map(|(k, f)| {

@@ -16,8 +16,24 @@ pub(super) const CURVES: [(u8, &str, egui::Color32); 6] = [
     (17, "push_t_lip", egui::Color32::from_rgb(250, 160, 210)),
 ];
 
+/// The span a timeline shows at first, at most (ms): a long text is paged through, not squeezed.
+const DEFAULT_SPAN_MS: f64 = 4_000.0;
+
+/// What part of the performance the timeline shows.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct TimelineView {
+    /// The visible span (ms); `None`: the default, the whole text up to [`DEFAULT_SPAN_MS`].
+    pub span_ms: Option<f64>,
+    /// Where the visible span starts (ms).
+    pub start_ms: f64,
+    /// The user zoomed or panned: the view stops following the playhead until the next performance.
+    pub user_moved: bool,
+}
+
 impl PlayerApp {
-    /// The timeline: phoneme/viseme strip, words, FAP curves, playhead. Click or drag to seek.
+    /// The timeline: phoneme/viseme strip, words, FAP curves, playhead, over the visible span only (a 3-minute text
+    /// costs a frame no more than a 3-second one). Click or drag to seek; scroll to zoom about the pointer; shift +
+    /// scroll (or a horizontal scroll) to pan. The view pages along with the playhead.
     pub(super) fn timeline(&mut self, ui: &mut egui::Ui) {
         let Some(p) = self.performance.clone() else {
             ui.label("Nothing spoken yet.");
@@ -26,12 +42,51 @@ impl PlayerApp {
         let duration = p.duration_ms().max(1.0);
         let (rect, response) =
             ui.allocate_exact_size(egui::vec2(ui.available_width(), 150.0), egui::Sense::click_and_drag());
+        let playhead = self.clock.position_ms();
+        let view = &mut self.timeline_view;
+        let mut span = view
+            .span_ms
+            .unwrap_or(duration.min(DEFAULT_SPAN_MS))
+            .clamp(200.0, duration.max(200.0));
+        if response.hovered() {
+            let (scroll, shift) = ui.input(|i| (i.smooth_scroll_delta, i.modifiers.shift));
+            let (zoom, pan) = if shift {
+                (0.0, scroll.y + scroll.x)
+            } else {
+                (scroll.y, scroll.x)
+            };
+            if zoom != 0.0 || pan != 0.0 {
+                view.user_moved = true;
+                let at = response
+                    .hover_pos()
+                    .map_or(0.5, |p| ((p.x - rect.left()) / rect.width().max(1.0)) as f64);
+                let t_at = view.start_ms + at * span;
+                let new_span =
+                    (span * (1.0f64 - f64::from(zoom) / 400.0).clamp(0.5, 2.0)).clamp(200.0, duration.max(200.0));
+                view.start_ms = t_at - at * new_span - f64::from(pan) / f64::from(rect.width().max(1.0)) * new_span;
+                span = new_span;
+                view.span_ms = Some(span);
+            }
+        }
+        if !view.user_moved && (playhead < view.start_ms || playhead > view.start_ms + span) {
+            // Page along: the playhead enters the new page a tenth from its left edge.
+            view.start_ms = playhead - 0.1 * span;
+        }
+        view.start_ms = view.start_ms.clamp(0.0, (duration - span).max(0.0));
+        let (t0, t1) = (view.start_ms, view.start_ms + span);
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 2.0, egui::Color32::from_gray(24));
-        let x_of = |t: f64| rect.left() + (t / duration) as f32 * rect.width();
+        let x_of = |t: f64| rect.left() + ((t - t0) / span) as f32 * rect.width();
         let strip = egui::Rect::from_min_max(rect.min, egui::pos2(rect.right(), rect.top() + 34.0));
         let font = egui::FontId::monospace(10.0);
-        for (k, s) in p.timeline.phonemes.iter().enumerate() {
+        let phonemes = &p.timeline.phonemes;
+        let first = phonemes.partition_point(|s| s.end_ms < t0);
+        for (k, s) in phonemes
+            .iter()
+            .enumerate()
+            .skip(first)
+            .take_while(|(_, s)| s.start_ms <= t1)
+        {
             let (x0, x1) = (x_of(s.start_ms), x_of(s.end_ms));
             let r = egui::Rect::from_min_max(egui::pos2(x0, strip.top()), egui::pos2(x1, strip.top() + 18.0));
             let shade = if k % 2 == 0 { 52 } else { 40 };
@@ -58,7 +113,9 @@ impl PlayerApp {
                 );
             }
         }
-        for w in &p.timeline.words {
+        let words = &p.timeline.words;
+        let first_word = words.partition_point(|w| w.start_ms < t0).saturating_sub(1);
+        for w in words[first_word..].iter().take_while(|w| w.start_ms <= t1) {
             let x = x_of(w.start_ms);
             painter.line_segment(
                 [egui::pos2(x, strip.bottom()), egui::pos2(x, rect.bottom())],
@@ -72,19 +129,23 @@ impl PlayerApp {
                 egui::Color32::from_rgb(200, 220, 255),
             );
         }
-        // FAP curves, each scaled to its own peak.
+        // FAP curves over the visible frames, each scaled to its own peak over the whole performance.
         let plot = egui::Rect::from_min_max(egui::pos2(rect.left(), strip.bottom() + 18.0), rect.max);
         let n = p.stream.frames.len();
+        let fps = f64::from(p.stream.fps);
+        let k0 = ((t0 * fps / 1000.0).floor() as usize).min(n);
+        let k1 = ((t1 * fps / 1000.0).ceil() as usize + 1).min(n);
+        let peaks = self.curve_peaks(&p);
         for (i, (fap, name, color)) in CURVES.iter().enumerate() {
             let Some(id) = FapId::new(*fap) else { continue };
-            let values: Vec<f32> = p.stream.frames.iter().map(|f| f.get(id).unwrap_or(0.0)).collect();
-            let peak = values.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1.0);
-            let step = (n / rect.width().max(1.0) as usize).max(1);
-            let pts: Vec<egui::Pos2> = (0..n)
+            let peak = peaks[i];
+            let step = ((k1 - k0) / rect.width().max(1.0) as usize).max(1);
+            let pts: Vec<egui::Pos2> = (k0..k1)
                 .step_by(step)
                 .map(|k| {
-                    let t = k as f64 * 1000.0 / p.stream.fps as f64;
-                    egui::pos2(x_of(t), plot.center().y - values[k] / peak * plot.height() * 0.45)
+                    let t = k as f64 * 1000.0 / fps;
+                    let v = p.stream.frames[k].get(id).unwrap_or(0.0);
+                    egui::pos2(x_of(t), plot.center().y - v / peak * plot.height() * 0.45)
                 })
                 .collect();
             painter.add(egui::Shape::line(pts, egui::Stroke::new(1.2, *color)));
@@ -96,7 +157,21 @@ impl PlayerApp {
                 *color,
             );
         }
-        let x = x_of(self.clock.position_ms());
+        if span < duration {
+            painter.text(
+                egui::pos2(rect.left() + 4.0, rect.bottom() - 4.0),
+                egui::Align2::LEFT_BOTTOM,
+                format!(
+                    "{:.1}–{:.1} s of {:.1} s (scroll: zoom, shift+scroll: pan)",
+                    t0 / 1e3,
+                    t1 / 1e3,
+                    duration / 1e3
+                ),
+                egui::FontId::proportional(11.0),
+                egui::Color32::GRAY,
+            );
+        }
+        let x = x_of(playhead);
         painter.line_segment(
             [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
             egui::Stroke::new(2.0, egui::Color32::from_rgb(255, 80, 60)),
@@ -104,8 +179,30 @@ impl PlayerApp {
         if (response.clicked() || response.dragged())
             && let Some(pos) = response.interact_pointer_pos()
         {
-            let t = ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0) as f64 * duration;
-            self.seek(t);
+            let t = t0 + ((pos.x - rect.left()) / rect.width()).clamp(0.0, 1.0) as f64 * span;
+            self.seek(t.clamp(0.0, duration));
         }
+    }
+
+    /// Each curve's peak over the whole performance (at least 1), computed once per performance.
+    fn curve_peaks(&mut self, p: &Arc<Performance>) -> [f32; CURVES.len()] {
+        if let Some((q, peaks)) = &self.curve_peaks
+            && Arc::ptr_eq(q, p)
+        {
+            return *peaks;
+        }
+        let mut peaks = [1.0f32; CURVES.len()];
+        for (i, (fap, _, _)) in CURVES.iter().enumerate() {
+            if let Some(id) = FapId::new(*fap) {
+                peaks[i] = p
+                    .stream
+                    .frames
+                    .iter()
+                    .fold(0.0f32, |m, f| m.max(f.get(id).unwrap_or(0.0).abs()))
+                    .max(1.0);
+            }
+        }
+        self.curve_peaks = Some((p.clone(), peaks));
+        peaks
     }
 }

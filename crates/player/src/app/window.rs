@@ -39,6 +39,17 @@ pub struct PlayArgs {
     /// rasterizer (lavapipe), on which egui's wgpu path costs several times the glow path.
     #[arg(long, default_value = "auto", value_parser = ["auto", "wgpu", "glow"])]
     pub renderer: String,
+    /// The head's level of detail: `full` (62k triangles), `light` (the same head one subdivision level coarser,
+    /// bound to the same net: it poses alike), `auto` (light on a software rasterizer, full on a GPU).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "full", "light"])]
+    pub detail: String,
+    /// The 3-D view's resolution as a fraction of the viewport's (0.25–1; egui scales the image up). Default: 1 on
+    /// a GPU, 0.7 on a software rasterizer.
+    #[arg(long, value_name = "FRACTION")]
+    pub render_scale: Option<f32>,
+    /// Set by `play` once it knows the adapter: whether the head is drawn by a software rasterizer.
+    #[arg(skip)]
+    pub software: bool,
     /// Start with the feature points and the hypothetical-face net drawn over the face.
     #[arg(long)]
     pub overlay: bool,
@@ -52,12 +63,20 @@ pub struct PlayArgs {
 }
 
 impl PlayArgs {
+    /// The 3-D view's resolution as a fraction of the viewport's.
+    pub fn render_scale(&self) -> f32 {
+        self.render_scale
+            .unwrap_or(if self.software { 0.7 } else { 1.0 })
+            .clamp(0.25, 1.0)
+    }
+
     /// The window's defaults (what `hypoface` with no arguments opens).
     pub fn default_window() -> PlayArgs {
         PlayArgs {
             rate: 175,
             size: "1280x800".into(),
             renderer: "auto".into(),
+            detail: "auto".into(),
             ..Default::default()
         }
     }
@@ -86,7 +105,7 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
         "no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); `hypoface say TEXT --out DIR` \
          renders to files, `xvfb-run hypoface` opens the window on a virtual display"
     );
-    let face = Arc::new(Face::default_head()?);
+    let full = Face::default_head()?;
     // The head's own device, for the glow window (and to see what adapter there is, for `auto`).
     let own = match args.renderer.as_str() {
         "wgpu" => None,
@@ -95,6 +114,16 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
             .ok()
             .filter(|g| g.info.device_type == eframe::wgpu::DeviceType::Cpu),
     };
+    // A software rasterizer draws the lighter mesh of the same head (bound to the same net, so it poses alike).
+    let software = own
+        .as_ref()
+        .is_some_and(|g| g.info.device_type == eframe::wgpu::DeviceType::Cpu);
+    let light = match args.detail.as_str() {
+        "light" => true,
+        "full" => false,
+        _ => software,
+    };
+    let face = Arc::new(if light { Face::default_head_light(&full)? } else { full });
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size(size)
@@ -104,9 +133,12 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
         } else {
             eframe::Renderer::Wgpu
         },
+        // On a software rasterizer every fragment of the window costs: egui's dithering noise is left out there.
+        dithering: !software,
         ..Default::default()
     };
-    let args = args.clone();
+    let mut args = args.clone();
+    args.software = software;
     let mut failure: Option<anyhow::Error> = None;
     let result = eframe::run_native(
         "hypoface",
