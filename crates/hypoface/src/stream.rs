@@ -50,29 +50,36 @@ impl PerformanceStream {
             let s = s?;
             match &mut all {
                 None => all = Some(s.performance),
-                Some(a) => {
-                    a.samples.extend_from_slice(&s.performance.samples);
-                    a.timeline.append(s.performance.timeline, s.text_position);
-                    a.stream.frames.extend(s.performance.stream.frames);
-                    a.lips.extend(s.performance.lips);
-                    a.opening_gate.extend(s.performance.opening_gate);
-                    a.expressions.extend(s.performance.expressions);
-                    let dt = s.start_ms;
-                    for e in s.performance.markup.expressions {
-                        a.markup.expressions.push(crate::ExpressionSpan {
-                            start_ms: e.start_ms + dt,
-                            end_ms: e.end_ms + dt,
-                            ..e
-                        });
-                    }
-                    let shifted = s.performance.markup.emphasis_ms.iter().map(|&(a, b)| (a + dt, b + dt));
-                    a.markup.emphasis_ms.extend(shifted);
-                }
+                Some(a) => a.append(s),
             }
         }
         let mut p = all.ok_or_else(|| Error::Stream("no sentence came".into()))?;
         p.title = title.to_string();
         Ok(p)
+    }
+}
+
+impl Performance {
+    /// Appends the next segment of a stream to the performance made of the segments before it (a player that
+    /// starts on the first segment grows its performance as the others come): audio, timeline, frames, lip shapes,
+    /// expressions and markup spans, shifted to the segment's start.
+    pub fn append(&mut self, s: Segment) {
+        self.samples.extend_from_slice(&s.performance.samples);
+        self.timeline.append(s.performance.timeline, s.text_position);
+        self.stream.frames.extend(s.performance.stream.frames);
+        self.lips.extend(s.performance.lips);
+        self.opening_gate.extend(s.performance.opening_gate);
+        self.expressions.extend(s.performance.expressions);
+        let dt = s.start_ms;
+        for e in s.performance.markup.expressions {
+            self.markup.expressions.push(crate::ExpressionSpan {
+                start_ms: e.start_ms + dt,
+                end_ms: e.end_ms + dt,
+                ..e
+            });
+        }
+        let shifted = s.performance.markup.emphasis_ms.iter().map(|&(a, b)| (a + dt, b + dt));
+        self.markup.emphasis_ms.extend(shifted);
     }
 }
 

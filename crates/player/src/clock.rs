@@ -46,6 +46,9 @@ pub struct PlaybackClock {
     /// Wall clock: position at `since`, and when that was.
     wall_ms: f64,
     since: Instant,
+    /// The durations (ms) of the sources queued in the audio player, in order: a streamed performance appends one
+    /// per sentence, and the player's position counts from the start of the source it is on.
+    sources_ms: Vec<f64>,
 }
 
 impl PlaybackClock {
@@ -80,6 +83,7 @@ impl PlaybackClock {
             playing: false,
             wall_ms: 0.0,
             since: Instant::now(),
+            sources_ms: Vec::new(),
         }
     }
 
@@ -100,6 +104,7 @@ impl PlaybackClock {
     pub fn load(&mut self, samples: &[i16], sample_rate: u32, duration_ms: f64) {
         self.duration_ms = duration_ms.max(0.0);
         self.has_audio = false;
+        self.sources_ms.clear();
         if let ClockSource::Audio { player, .. } = &self.source {
             player.clear();
             if let (Some(ch), Some(rate)) = (NonZero::new(1u16), NonZero::new(sample_rate))
@@ -107,6 +112,8 @@ impl PlaybackClock {
             {
                 let data: Vec<f32> = samples.iter().map(|&s| s as f32 / 32768.0).collect();
                 player.append(rodio::buffer::SamplesBuffer::new(ch, rate, data));
+                self.sources_ms
+                    .push(samples.len() as f64 * 1000.0 / f64::from(sample_rate));
                 self.has_audio = true;
             }
             player.play();
@@ -114,6 +121,22 @@ impl PlaybackClock {
         self.wall_ms = 0.0;
         self.since = Instant::now();
         self.playing = true;
+    }
+
+    /// Extends what is loaded by `samples` (the next sentence of a streamed performance), now `duration_ms` long in
+    /// all: the audio queues them after what it plays, the clock runs on into them.
+    pub fn extend(&mut self, samples: &[i16], sample_rate: u32, duration_ms: f64) {
+        self.duration_ms = duration_ms.max(self.duration_ms);
+        if let ClockSource::Audio { player, .. } = &self.source
+            && self.has_audio
+            && let (Some(ch), Some(rate)) = (NonZero::new(1u16), NonZero::new(sample_rate))
+            && !samples.is_empty()
+        {
+            let data: Vec<f32> = samples.iter().map(|&s| s as f32 / 32768.0).collect();
+            player.append(rodio::buffer::SamplesBuffer::new(ch, rate, data));
+            self.sources_ms
+                .push(samples.len() as f64 * 1000.0 / f64::from(sample_rate));
+        }
     }
 
     /// Whether it is playing (not paused, not at the end).
@@ -128,7 +151,9 @@ impl PlaybackClock {
                 if player.empty() {
                     self.duration_ms
                 } else {
-                    player.get_pos().as_secs_f64() * 1000.0
+                    // The sources before the one playing are done.
+                    let done = self.sources_ms.len().saturating_sub(player.len());
+                    self.sources_ms[..done].iter().sum::<f64>() + player.get_pos().as_secs_f64() * 1000.0
                 }
             }
             _ => self.wall_position_ms(),
@@ -205,10 +230,11 @@ impl PlaybackClock {
         }
     }
 
-    /// Whether a seek needs the samples loaded again (the audio played to its end).
+    /// Whether a seek needs the samples loaded again: the audio played to its end, or it is queued in several
+    /// sources (a streamed performance), which a seek cannot cross.
     pub fn needs_reload(&self) -> bool {
         match &self.source {
-            ClockSource::Audio { player, .. } => self.has_audio && player.empty(),
+            ClockSource::Audio { player, .. } => self.has_audio && (player.empty() || self.sources_ms.len() > 1),
             ClockSource::Wall { .. } => false,
         }
     }

@@ -179,16 +179,20 @@ impl View {
     }
 
     /// Reads the frame drawn last and shows it (own device only).
-    fn upload(&mut self, device: &HeadDevice, pixels: &mut Vec<u8>) -> anyhow::Result<()> {
-        if let Some(h) = &mut self.handle
-            && self.renderer.read_frame_rgba(device.device(), pixels)?
-        {
-            let (w, hgt) = self.renderer.size();
+    /// Reads the oldest frame in flight and shows it; `false` when there was none to read (or no texture of its
+    /// own to show it in).
+    fn upload(&mut self, device: &HeadDevice, pixels: &mut Vec<u8>) -> anyhow::Result<bool> {
+        let Some(h) = &mut self.handle else { return Ok(false) };
+        if !self.renderer.read_frame_rgba(device.device(), pixels)? {
+            return Ok(false);
+        }
+        let (w, hgt) = self.renderer.size();
+        if pixels.len() == w as usize * hgt as usize * 4 {
             // The renderer writes alpha 1 everywhere, so its RGBA is already premultiplied.
             let image = egui::ColorImage::from_rgba_premultiplied([w as usize, hgt as usize], pixels);
             h.set(image, egui::TextureOptions::LINEAR);
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Projects a model-space point into this view's image of `rect` (points): `None` behind the camera.
@@ -344,9 +348,11 @@ impl GpuView {
                         _ => self.side.renderer.submit_view(&g.device, &g.queue, &self.deformer)?,
                     }
                 }
-                self.main.upload(&self.device, &mut self.pixels)?;
-                self.side
-                    .upload(side_device(&self.device, self.cpu.as_ref()), &mut self.pixels)?;
+                // Wait for this frame and show it. (Showing each frame one frame late, so that the head rasterizes
+                // while egui paints, measured no faster on 2 cores: both rasterizers share them.)
+                while self.main.upload(&self.device, &mut self.pixels)? {}
+                let side_dev = side_device(&self.device, self.cpu.as_ref());
+                while self.side.upload(side_dev, &mut self.pixels)? {}
             }
         }
         Ok(())

@@ -33,9 +33,14 @@ pub use window::{PlayArgs, WINDOW_SENTENCE, play};
 /// How long Speak waits in the UI thread for the speech before letting a later frame pick it up.
 const SPEAK_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
 
+/// A text being spoken: its sentences arrive one by one (the library's stream), the first starts playing, the
+/// others are appended while it plays.
 struct Job {
     started: Instant,
-    rx: mpsc::Receiver<anyhow::Result<Performance>>,
+    rx: mpsc::Receiver<anyhow::Result<hypoface::Segment>>,
+    /// Sentences to expect, and how many came.
+    sentences: usize,
+    received: usize,
 }
 
 #[derive(Default)]
@@ -198,16 +203,29 @@ impl PlayerApp {
             expression: ExpressionMix::NEUTRAL,
         };
         let face = self.face.geometry.clone();
-        let (tx, rx) = mpsc::channel();
         let started = Instant::now();
+        // The library speaks sentence by sentence on its worker; a second thread forwards each sentence to the UI
+        // and wakes it, so the first sentence plays while the rest is synthesized.
+        let stream = match Performance::stream(&text, &settings, &face) {
+            Ok(s) => s,
+            Err(e) => {
+                self.error = Some(format!("{e:#}"));
+                return;
+            }
+        };
+        let sentences = stream.sentence_count();
+        let (tx, rx) = mpsc::channel();
         let ctx = self.ctx.clone();
-        // Synthesis runs on a worker while the UI sleeps (no repaints), so it has the CPU to itself; the worker
-        // wakes the UI when the performance is ready.
         let spawned = std::thread::Builder::new()
             .name("hypoface-speak".into())
             .spawn(move || {
-                // The receiver may be gone (the window closed): nothing to do then.
-                let _ = tx.send(Performance::speak(&text, &settings, &face).map_err(anyhow::Error::from));
+                for segment in stream {
+                    // The receiver may be gone (the window closed, or another text spoken): stop then.
+                    if tx.send(segment.map_err(anyhow::Error::from)).is_err() {
+                        return;
+                    }
+                    ctx.request_repaint();
+                }
                 ctx.request_repaint();
             });
         if let Err(e) = spawned {
@@ -218,7 +236,12 @@ impl PlayerApp {
             pressed: Some(started),
             ..Default::default()
         };
-        self.job = Some(Job { started, rx });
+        self.job = Some(Job {
+            started,
+            rx,
+            sentences,
+            received: 0,
+        });
         self.error = None;
         // A sentence takes a few ms: wait for it here, so this very frame starts playing. Longer texts keep the
         // UI responsive and arrive in a later frame.
@@ -251,33 +274,75 @@ impl PlayerApp {
         if self.clock.needs_reload()
             && let Some(p) = &self.performance
         {
-            // The audio played to its end and its source is gone: load it again, paused, then seek.
+            // The audio played to its end and its source is gone, or it is queued sentence by sentence (a seek
+            // cannot cross sources): load all of it again as one, keep playing or paused, then seek.
+            let playing = self.clock.is_playing();
             let p = p.clone();
             self.clock.load(&p.samples, p.sample_rate, p.duration_ms());
-            self.clock.pause();
+            if !playing {
+                self.clock.pause();
+            }
         }
         self.clock.seek(t_ms);
     }
 
+    /// Takes the sentences that came: the first starts the performance (waiting up to `wait` for it), the others
+    /// are appended to it and to the audio.
     fn poll_job(&mut self, wait: std::time::Duration) {
-        let Some(job) = &self.job else { return };
-        match job.rx.recv_timeout(wait) {
-            Ok(Ok(p)) => {
-                self.latency.ready_ms = Some(job.started.elapsed().as_secs_f64() * 1e3);
-                self.job = None;
-                self.start(p);
-            }
-            Ok(Err(e)) => {
-                self.error = Some(format!("{e:#}"));
-                self.job = None;
-                self.latency.pressed = None;
-            }
-            Err(mpsc::RecvTimeoutError::Timeout) => {}
-            Err(mpsc::RecvTimeoutError::Disconnected) => {
-                self.error = Some("the speech worker stopped".into());
-                self.job = None;
+        loop {
+            let Some(job) = &mut self.job else { return };
+            let next = if job.received == 0 {
+                job.rx.recv_timeout(wait)
+            } else {
+                job.rx.try_recv().map_err(|e| match e {
+                    mpsc::TryRecvError::Empty => mpsc::RecvTimeoutError::Timeout,
+                    mpsc::TryRecvError::Disconnected => mpsc::RecvTimeoutError::Disconnected,
+                })
+            };
+            match next {
+                Ok(Ok(segment)) => {
+                    job.received += 1;
+                    let first = job.received == 1;
+                    let done = job.received >= job.sentences;
+                    if first {
+                        self.latency.ready_ms = Some(job.started.elapsed().as_secs_f64() * 1e3);
+                        let mut p = segment.performance;
+                        p.title = self.text.trim().to_string();
+                        self.start(p);
+                    } else if let Some(p) = &mut self.performance {
+                        let (rate, samples) = (segment.performance.sample_rate, segment.performance.samples.clone());
+                        let perf = Arc::make_mut(p);
+                        perf.append(segment);
+                        self.clock.extend(&samples, rate, perf.duration_ms());
+                    }
+                    if done {
+                        self.job = None;
+                        return;
+                    }
+                }
+                Ok(Err(e)) => {
+                    self.error = Some(format!("{e:#}"));
+                    if job.received == 0 {
+                        self.latency.pressed = None;
+                    }
+                    self.job = None;
+                    return;
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => return,
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    if job.received < job.sentences {
+                        self.error = Some("the speech worker stopped".into());
+                    }
+                    self.job = None;
+                    return;
+                }
             }
         }
+    }
+
+    /// Sentences still being synthesized: (received, expected), while a text streams in.
+    fn streaming(&self) -> Option<(usize, usize)> {
+        self.job.as_ref().map(|j| (j.received, j.sentences))
     }
 
     /// The frame at `t_ms`, with the live expression (the buttons') on it, blended with the speech as the
@@ -454,7 +519,7 @@ impl eframe::App for PlayerApp {
             // Moving: the face drawn now differs from the one drawn before (FAPs of the new performance).
             if self.latency.pressed.is_some()
                 && self.performance.is_some()
-                && self.job.is_none()
+                && self.job.as_ref().is_none_or(|j| j.received > 0)
                 && fap_frame != self.last_drawn
             {
                 self.latency.drawn = true;
@@ -463,7 +528,7 @@ impl eframe::App for PlayerApp {
         self.viewport = viewport;
         self.last_drawn = fap_frame;
         // Animate while something plays or is being made; otherwise repaint on input only.
-        let waiting_for_speech = self.job.is_some();
+        let waiting_for_speech = self.job.as_ref().is_some_and(|j| j.received == 0);
         let animating = self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some();
         if !waiting_for_speech && (animating || expression_moving) {
             ui.ctx().request_repaint();

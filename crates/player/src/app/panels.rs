@@ -15,7 +15,8 @@ impl PlayerApp {
                     .desired_width(ui.available_width() - 420.0),
             );
             let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            let busy = self.job.is_some();
+            // Busy until the first sentence plays; the rest streams in while it does.
+            let busy = self.streaming().is_some_and(|(received, _)| received == 0);
             if ui.add_enabled(!busy, egui::Button::new("Speak")).clicked() || (enter && !busy) {
                 self.speak();
             }
@@ -34,6 +35,12 @@ impl PlayerApp {
                     }
                 });
             ui.add(egui::Slider::new(&mut self.rate_wpm, 80..=450).text("wpm"));
+            if let Some((received, sentences)) = self.streaming()
+                && received > 0
+            {
+                // Seeking stops where the synthesis is: the timeline ends there until the rest comes.
+                ui.label(format!("synthesizing: {received} of {sentences} sentences ready"));
+            }
         });
         ui.horizontal(|ui| {
             ui.label(".fap file:");
