@@ -601,6 +601,11 @@ fn window_speaks(renderer: &str) {
         "shared with egui"
     };
     assert!(adapter.contains(expected), "{adapter}");
+    // On the software rasterizer the window draws the light head at 0.7 of the viewport's resolution.
+    if renderer == "glow" && adapter.contains("llvmpipe") {
+        assert!(report["triangles"].as_u64().unwrap() < 30_000, "{report}");
+        assert_eq!(report["render_scale"].as_f64(), Some(0.7f32 as f64), "{report}");
+    }
     eprintln!("window ({renderer}): mouth diff {d_mouth:.1}, Speak → first moving frame {latency:.1} ms, {report}");
     std::fs::remove_dir_all(&dir).ok();
 }

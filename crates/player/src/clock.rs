@@ -269,4 +269,21 @@ mod tests {
         assert_eq!(c.position_ms(), 200.0);
         assert!(!c.is_playing());
     }
+
+    #[test]
+    fn a_streamed_performance_extends_the_clock_and_a_seek_stops_where_the_synthesis_is() {
+        let mut c = PlaybackClock::open(true);
+        c.load(&[0; 2205], 22050, 100.0);
+        c.pause();
+        c.seek(1e9);
+        assert_eq!(c.position_ms(), 100.0, "the first sentence is all there is yet");
+        c.extend(&[0; 4410], 22050, 300.0);
+        assert_eq!(c.position_ms(), 100.0);
+        c.seek(250.0);
+        assert_eq!(c.position_ms(), 250.0);
+        assert!(!c.needs_reload(), "the wall clock has no sources to reload");
+        c.play();
+        std::thread::sleep(Duration::from_millis(80));
+        assert_eq!(c.position_ms(), 300.0);
+    }
 }
