@@ -62,7 +62,7 @@ pub use gltf_export::{GltfAnimation, GltfOptions, write_glb, write_glb_file};
 pub use markup::{ExpressionSpan, MarkupSpans, is_markup, prepare_markup, take_markup_spans};
 pub use performance::{Performance, SpeakSettings, read_wav_mono};
 pub use pose::Pose;
-pub use stream::{PerformanceStream, Segment, sentences};
+pub use stream::{PerformanceStream, Segment, StreamPacer, sentences};
 pub use weights::{ARKIT_NAMES, ArkitSolver, ArkitTable, VRM_NAMES, WeightTrack};
 
 pub use fap_codec as fap;

@@ -1,6 +1,8 @@
 //! The streaming form of a performance: sentence after sentence synthesized and encoded on a worker thread, so a
 //! player starts within one sentence's latency however long the text is.
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::Receiver;
 use std::thread::JoinHandle;
 
@@ -34,6 +36,68 @@ pub struct PerformanceStream {
     segments: Receiver<Result<Segment, Error>>,
     worker: Option<JoinHandle<()>>,
     sentences: usize,
+    pacer: StreamPacer,
+}
+
+/// Paces a stream's worker by playback: with a lead set, the worker starts a sentence only while what it has made
+/// is less than the lead ahead of the position the player reports, so a long text's synthesis does not take the
+/// CPU from the frames it plays. Unpaced (the default) it synthesizes as fast as it can. Cloned handles share one
+/// state; any thread may set it.
+#[derive(Clone, Debug, Default)]
+pub struct StreamPacer(Arc<PacerState>);
+
+#[derive(Debug, Default)]
+struct PacerState {
+    /// f64 bits: the player's position (ms).
+    position_ms: AtomicU64,
+    /// f64 bits: the lead (ms); 0 means unpaced.
+    lead_ms: AtomicU64,
+    closed: AtomicBool,
+}
+
+impl StreamPacer {
+    /// Keeps the worker at most `lead_ms` ahead of the position (`None`: unpaced).
+    pub fn set_lead_ms(&self, lead_ms: Option<f64>) {
+        let v = lead_ms.filter(|l| l.is_finite() && *l > 0.0).unwrap_or(0.0);
+        self.0.lead_ms.store(v.to_bits(), Ordering::Relaxed);
+    }
+
+    /// Where playback is now (ms from the start of the text).
+    pub fn set_position_ms(&self, t_ms: f64) {
+        self.0.position_ms.store(t_ms.max(0.0).to_bits(), Ordering::Relaxed);
+    }
+
+    /// Stops the worker before its next sentence (also when it is waiting for playback).
+    pub fn close(&self) {
+        self.0.closed.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether it was closed.
+    pub fn is_closed(&self) -> bool {
+        self.0.closed.load(Ordering::Relaxed)
+    }
+
+    /// Waits while a sentence starting at `start_ms` would be more than the lead ahead; `false` when closed.
+    #[cfg(feature = "espeak")]
+    fn wait_until_due(&self, start_ms: f64) -> bool {
+        loop {
+            if self.is_closed() {
+                return false;
+            }
+            let lead = f64::from_bits(self.0.lead_ms.load(Ordering::Relaxed));
+            let position = f64::from_bits(self.0.position_ms.load(Ordering::Relaxed));
+            if lead <= 0.0 || start_ms - position <= lead {
+                return true;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
+}
+
+impl Drop for PerformanceStream {
+    fn drop(&mut self) {
+        self.pacer.close();
+    }
 }
 
 impl PerformanceStream {
@@ -42,11 +106,16 @@ impl PerformanceStream {
         self.sentences
     }
 
+    /// The handle that paces the worker by playback ([`StreamPacer`]).
+    pub fn pacer(&self) -> StreamPacer {
+        self.pacer.clone()
+    }
+
     /// Waits for every segment and joins them into one performance (the same audio and frames a player that plays
     /// the segments one after the other shows).
-    pub fn join(self, title: &str) -> Result<Performance, Error> {
+    pub fn join(mut self, title: &str) -> Result<Performance, Error> {
         let mut all: Option<Performance> = None;
-        for s in self {
+        for s in &mut self {
             let s = s?;
             match &mut all {
                 None => all = Some(s.performance),
@@ -170,11 +239,16 @@ impl Performance {
         let sentences = pieces.len();
         let (tx, rx) = std::sync::mpsc::channel();
         let (settings, face) = (settings.clone(), face.clone());
+        let pacer = StreamPacer::default();
+        let worker_pacer = pacer.clone();
         let worker = std::thread::Builder::new()
             .name("hypoface-speech".into())
             .spawn(move || {
                 let (mut start_ms, mut first_frame, mut text_position) = (0.0, 0usize, 0usize);
                 for (index, piece) in pieces.into_iter().enumerate() {
+                    if index > 0 && !worker_pacer.wait_until_due(start_ms) {
+                        return;
+                    }
                     let n_chars = piece.chars().count();
                     let segment = speak_segment(&piece, &settings, &face).map(|performance| {
                         let s = Segment {
@@ -200,6 +274,7 @@ impl Performance {
             segments: rx,
             worker: Some(worker),
             sentences,
+            pacer,
         })
     }
 }

@@ -59,3 +59,47 @@ fn an_empty_text_is_an_error_not_an_empty_stream() {
     let face = Face::default_head().unwrap();
     assert!(Performance::stream("  \n", &SpeakSettings::default(), &face.geometry).is_err());
 }
+
+#[test]
+fn a_paced_stream_waits_for_playback_and_stops_when_closed() {
+    use std::sync::mpsc::{RecvTimeoutError, channel};
+    use std::time::Duration;
+    let face = Face::default_head().unwrap();
+    let text = "One sentence here. Then a second one. And a third.";
+    let consume = |stream: hypoface::PerformanceStream| {
+        let (tx, rx) = channel();
+        std::thread::spawn(move || {
+            for s in stream {
+                if tx.send(s.map(|s| s.index)).is_err() {
+                    return;
+                }
+            }
+        });
+        rx
+    };
+    let stream = Performance::stream(text, &SpeakSettings::default(), &face.geometry).unwrap();
+    assert_eq!(stream.sentence_count(), 3);
+    let pacer = stream.pacer();
+    pacer.set_lead_ms(Some(1.0));
+    let rx = consume(stream);
+    assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 0);
+    // Playback is at 0 and the second sentence starts more than 1 ms ahead: it is held back.
+    assert!(matches!(
+        rx.recv_timeout(Duration::from_millis(300)),
+        Err(RecvTimeoutError::Timeout)
+    ));
+    pacer.set_position_ms(1e9);
+    assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 1);
+    assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 2);
+    // Closed while it waits: the worker stops, the stream ends.
+    let stream = Performance::stream(text, &SpeakSettings::default(), &face.geometry).unwrap();
+    let pacer = stream.pacer();
+    pacer.set_lead_ms(Some(1.0));
+    let rx = consume(stream);
+    assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 0);
+    pacer.close();
+    assert!(matches!(
+        rx.recv_timeout(Duration::from_secs(20)),
+        Err(RecvTimeoutError::Disconnected)
+    ));
+}

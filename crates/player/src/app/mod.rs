@@ -41,7 +41,19 @@ struct Job {
     /// Sentences to expect, and how many came.
     sentences: usize,
     received: usize,
+    /// Keeps the synthesis a few seconds ahead of playback, so it does not take the CPU from the frames.
+    pacer: hypoface::StreamPacer,
 }
+
+impl Drop for Job {
+    fn drop(&mut self) {
+        // Another text, or the window closed: the worker stops before its next sentence.
+        self.pacer.close();
+    }
+}
+
+/// How far ahead of playback the synthesis of a streamed text runs (ms).
+const SYNTHESIS_LEAD_MS: f64 = 6000.0;
 
 #[derive(Default)]
 struct Latency {
@@ -214,6 +226,8 @@ impl PlayerApp {
             }
         };
         let sentences = stream.sentence_count();
+        let pacer = stream.pacer();
+        pacer.set_lead_ms(Some(SYNTHESIS_LEAD_MS));
         let (tx, rx) = mpsc::channel();
         let ctx = self.ctx.clone();
         let spawned = std::thread::Builder::new()
@@ -241,6 +255,7 @@ impl PlayerApp {
             rx,
             sentences,
             received: 0,
+            pacer,
         });
         self.error = None;
         // A sentence takes a few ms: wait for it here, so this very frame starts playing. Longer texts keep the
@@ -469,6 +484,9 @@ impl eframe::App for PlayerApp {
         }
         self.clock.check();
         let t_ms = self.clock.position_ms();
+        if let Some(job) = &self.job {
+            job.pacer.set_position_ms(t_ms);
+        }
         let fap_frame = self.current_frame(t_ms);
         let pose = self.face.pose(&fap_frame);
         let mut viewport = egui::Rect::NOTHING;
