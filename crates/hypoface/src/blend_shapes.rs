@@ -44,6 +44,10 @@ pub struct BlendShapes {
     pub names: Vec<String>,
     /// Per shape, `(vertex, delta)` for every vertex it moves, vertex indices increasing.
     pub deltas: Vec<Vec<(u32, Vec3)>>,
+    /// Per shape, `(vertex, normal delta)` for every vertex whose smooth normal it turns (by more than 0.001): the
+    /// secant through half weight, doubled (as the positions), which viewers add to the neutral normal and
+    /// normalise.
+    pub normal_deltas: Vec<Vec<(u32, Vec3)>>,
     /// Per shape, the FAPs it stands for at weight 1.
     pub frames: Vec<FapFrame>,
 }
@@ -138,12 +142,47 @@ impl Face {
                     .collect())
             })
             .collect::<Result<Vec<_>, Error>>()?;
+        let rings = hypoface_core::VertexRings::from_triangles(neutral.len(), &self.mesh.triangles)?;
+        let normals_of = |positions: &[Vec3]| -> Result<Vec<Vec3>, Error> {
+            let mut out = vec![hypoface_core::MeshVertex::default(); positions.len()];
+            hypoface_core::vertex_normals(positions, &rings, &mut out)?;
+            Ok(out.iter().map(|v| Vec3::from_array(v.normal)).collect())
+        };
+        let neutral_normals = normals_of(&neutral)?;
+        let normal_deltas = deltas
+            .par_iter()
+            .map(|d: &Vec<(u32, Vec3)>| {
+                if d.is_empty() {
+                    return Ok(Vec::new());
+                }
+                // The secant through half weight, as the positions: at weight 1 a shape can fold the mouth's inside
+                // over itself, and a normal turned past 90° blends into nonsense.
+                let mut p = neutral.clone();
+                for &(v, x) in d {
+                    p[v as usize] += x * LINEARISED_AT;
+                }
+                Ok(normals_of(&p)?
+                    .iter()
+                    .zip(&neutral_normals)
+                    .enumerate()
+                    .filter_map(|(v, (a, b))| {
+                        let dn = (*a - *b) / LINEARISED_AT;
+                        (dn.abs().max_element() > 1e-3).then_some((v as u32, dn))
+                    })
+                    .collect())
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
         let names = ARKIT_NAMES
             .iter()
             .chain(VISEME_MORPH_NAMES.iter())
             .map(|s| s.to_string())
             .collect();
-        Ok(BlendShapes { names, deltas, frames })
+        Ok(BlendShapes {
+            names,
+            deltas,
+            normal_deltas,
+            frames,
+        })
     }
 
     /// The mesh deformed by the neutral pose (every FAP 0): the positions the shapes' deltas add to. (The bound mesh

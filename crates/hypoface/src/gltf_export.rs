@@ -335,7 +335,13 @@ pub fn write_glb(
             let targets: Vec<Value> = shapes
                 .deltas
                 .iter()
-                .map(|d| json!({"POSITION": morph_accessor(&mut b, d, &local, m)}))
+                .enumerate()
+                .map(|(i, d)| {
+                    let position = morph_accessor(&mut b, d, &local, m, true);
+                    let normals = shapes.normal_deltas.get(i).map_or(&[][..], Vec::as_slice);
+                    let normal = morph_accessor(&mut b, normals, &local, 1.0, false);
+                    json!({"POSITION": position, "NORMAL": normal})
+                })
                 .collect();
             prim["targets"] = json!(targets);
             mesh_json["extras"] = json!({"targetNames": shapes.names});
@@ -420,18 +426,27 @@ pub fn write_glb(
     Ok(out)
 }
 
-/// One shape's POSITION target over a part's vertices (`local`: global → local index): sparse where it moves fewer
-/// than three quarters of them (over the view of zeros), dense otherwise, the view of zeros where it moves none. min/max hold over every
-/// element, the zeros included, as the validator checks.
-fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32, u32>, m: f32) -> usize {
+/// One shape's POSITION (`minmax`, scaled by `m`) or NORMAL target over a part's vertices (`local`: global → local
+/// index): sparse where it changes fewer than three quarters of them (over the view of zeros), dense otherwise, the
+/// view of zeros where it changes none. POSITION's min/max hold over every element, the zeros included, as the
+/// validator checks.
+fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32, u32>, m: f32, minmax: bool) -> usize {
     let n = local.len();
     let moved: Vec<(u32, [f32; 3])> = deltas
         .iter()
         .filter_map(|(v, d)| local.get(v).map(|&l| (l, (*d * m).to_array())))
         .collect();
+    let with_bounds = |mut a: Value, mn: &[f32], mx: &[f32]| {
+        if minmax {
+            a["min"] = json!(mn);
+            a["max"] = json!(mx);
+        }
+        a
+    };
     if moved.is_empty() {
         let zeros = b.zero_view(n * 12);
-        return b.accessor(json!({"bufferView": zeros, "componentType": 5126, "count": n, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 0.0]}));
+        let a = json!({"bufferView": zeros, "componentType": 5126, "count": n, "type": "VEC3"});
+        return b.accessor(with_bounds(a, &[0.0; 3], &[0.0; 3]));
     }
     let values: Vec<f32> = moved.iter().flat_map(|x| x.1).collect();
     let (mut mn, mut mx) = bounds(&values, 3);
@@ -447,10 +462,11 @@ fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32,
         let zeros = b.zero_view(n * 12);
         let iv = b.view(&idx, None);
         let vv = b.view(&vals, None);
-        b.accessor(json!({
-            "bufferView": zeros, "componentType": 5126, "count": n, "type": "VEC3", "min": mn, "max": mx,
+        let a = json!({
+            "bufferView": zeros, "componentType": 5126, "count": n, "type": "VEC3",
             "sparse": {"count": moved.len(), "indices": {"bufferView": iv, "componentType": 5125}, "values": {"bufferView": vv}},
-        }))
+        });
+        b.accessor(with_bounds(a, &mn, &mx))
     } else {
         let mut dense = vec![0.0f32; n * 3];
         for (l, d) in &moved {
@@ -458,7 +474,8 @@ fn morph_accessor(b: &mut Builder, deltas: &[(u32, Vec3)], local: &BTreeMap<u32,
         }
         let bytes: Vec<u8> = dense.iter().flat_map(|f| f.to_le_bytes()).collect();
         let view = b.view(&bytes, Some(34962));
-        b.accessor(json!({"bufferView": view, "componentType": 5126, "count": n, "type": "VEC3", "min": mn, "max": mx}))
+        let a = json!({"bufferView": view, "componentType": 5126, "count": n, "type": "VEC3"});
+        b.accessor(with_bounds(a, &mn, &mx))
     }
 }
 

@@ -109,6 +109,12 @@ fn the_export_reads_back_with_an_independent_gltf_reader() {
             let targets: Vec<_> = reader.read_morph_targets().collect();
             assert_eq!(targets.len(), 67);
             let deltas: Vec<Vec3> = targets[jaw_open].0.clone().unwrap().map(Vec3::from_array).collect();
+            // Normals turn with the shapes (the open jaw turns the chin's).
+            let normals: Vec<Vec3> = targets[jaw_open].1.clone().unwrap().map(Vec3::from_array).collect();
+            assert_eq!(normals.len(), pos.len());
+            if node.name() == Some("head") {
+                assert!(normals.iter().any(|n| n.length() > 0.05));
+            }
             assert_eq!(deltas.len(), pos.len());
             largest_jaw_delta = deltas.iter().map(|d| d.length()).fold(largest_jaw_delta, f32::max);
         }
