@@ -129,15 +129,7 @@ impl Face {
         feature_vertices: BTreeMap<FeaturePointId, u32>,
         net: FaceNet,
     ) -> Result<Face, Error> {
-        mesh.check()?;
-        if let Some((id, v)) = feature_vertices
-            .iter()
-            .find(|(_, v)| **v as usize >= mesh.positions.len())
-        {
-            return Err(Error::InvalidFace(format!(
-                "feature point {id} sits on vertex {v}, past the mesh"
-            )));
-        }
+        check_feature_vertices(&mesh, &feature_vertices)?;
         if let Some((id, _)) = feature_points.iter().find(|(_, p)| !p.is_finite()) {
             return Err(Error::InvalidFace(format!("feature point {id} is not finite")));
         }
@@ -169,39 +161,17 @@ impl Face {
     /// names the vertex of `mesh` each point sits on, where it does; each such vertex is moved onto this face's
     /// point (a coarser mesh's vertex lies a little off the finer surface), so the two meshes deform alike there.
     pub fn lighter(&self, mut mesh: FaceMesh, feature_vertices: BTreeMap<FeaturePointId, u32>) -> Result<Face, Error> {
-        mesh.check()?;
-        if let Some((id, v)) = feature_vertices
-            .iter()
-            .find(|(_, v)| **v as usize >= mesh.positions.len())
-        {
-            return Err(Error::InvalidFace(format!(
-                "feature point {id} sits on vertex {v}, past the mesh"
-            )));
-        }
+        check_feature_vertices(&mesh, &feature_vertices)?;
         for (id, &v) in &feature_vertices {
-            if let Some(p) = self.feature_points.get(id) {
-                mesh.positions[v as usize] = *p;
+            if let (Some(p), Some(q)) = (self.feature_points.get(id), mesh.positions.get_mut(v as usize)) {
+                *q = *p;
             }
         }
-        let map: HashMap<FeaturePointId, Vec3> = self.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
-        let neutral = self.net.positions_from_map(&map)?;
-        let mut binding = Binding::new(
-            &self.net,
-            &neutral,
-            &mesh.positions,
-            &mesh.parts,
-            &BindOptions::default(),
-        )?;
-        for v in binding.unbound.clone() {
-            binding.set_rigid_group(v as usize, mesh.rigid_groups[v as usize])?;
-        }
+        let face = Face::with_net(mesh, self.feature_points.clone(), feature_vertices, self.net.clone())?;
+        // The FAP geometry is this face's (the pivots, the eye centres): every pose is this face's pose.
         Ok(Face {
-            mesh,
-            feature_points: self.feature_points.clone(),
-            feature_vertices,
             geometry: self.geometry.clone(),
-            net: self.net.clone(),
-            binding,
+            ..face
         })
     }
 
@@ -282,6 +252,20 @@ impl Face {
         hypoface_core::vertex_normals(positions, &rings, &mut out)?;
         Ok(out.iter().map(|v| Vec3::from_array(v.normal)).collect())
     }
+}
+
+/// The mesh is well formed and every feature vertex is one of its vertices.
+fn check_feature_vertices(mesh: &FaceMesh, feature_vertices: &BTreeMap<FeaturePointId, u32>) -> Result<(), Error> {
+    mesh.check()?;
+    if let Some((id, v)) = feature_vertices
+        .iter()
+        .find(|(_, v)| **v as usize >= mesh.positions.len())
+    {
+        return Err(Error::InvalidFace(format!(
+            "feature point {id} sits on vertex {v}, past the mesh"
+        )));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
