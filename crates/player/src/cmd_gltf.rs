@@ -195,15 +195,7 @@ pub fn bench_gltf(a: &BenchGltfArgs) -> anyhow::Result<ExitCode> {
     anyhow::ensure!(a.runs > 0, "--runs must be > 0");
     anyhow::ensure!(a.fps > 0.0 && a.fps <= 240.0, "--fps must be in (0, 240]");
     let face = Face::default_head()?;
-    let time = |f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<f64> {
-        let mut ms = Vec::with_capacity(a.runs);
-        for _ in 0..a.runs {
-            let t = Instant::now();
-            f()?;
-            ms.push(t.elapsed().as_secs_f64() * 1e3);
-        }
-        Ok(crate::median(ms))
-    };
+    let time = |f: &mut dyn FnMut() -> anyhow::Result<()>| crate::median_ms_of(a.runs, f);
     let mut shapes = None;
     let generate_ms = time(&mut || {
         shapes = Some(shapes_of(&face)?);

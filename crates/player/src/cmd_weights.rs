@@ -3,7 +3,6 @@
 //! several runs.
 
 use std::process::ExitCode;
-use std::time::Instant;
 
 use clap::Args;
 use hypoface::{Face, Performance, SpeakSettings};
@@ -68,15 +67,7 @@ pub fn bench_weights(a: &BenchWeightsArgs) -> anyhow::Result<ExitCode> {
         }
     }
     let p = p.ok_or_else(|| anyhow::anyhow!("no speech"))?;
-    let time = |f: &mut dyn FnMut() -> anyhow::Result<()>| -> anyhow::Result<f64> {
-        let mut ms = Vec::with_capacity(a.runs);
-        for _ in 0..a.runs {
-            let t = Instant::now();
-            f()?;
-            ms.push(t.elapsed().as_secs_f64() * 1e3);
-        }
-        Ok(crate::median(ms))
-    };
+    let time = |f: &mut dyn FnMut() -> anyhow::Result<()>| crate::median_ms_of(a.runs, f);
     let mut residual = Vec::new();
     let arkit_ms = time(&mut || {
         let t = p.arkit_weights(&face.geometry)?;
