@@ -609,3 +609,216 @@ fn window_speaks(renderer: &str) {
     eprintln!("window ({renderer}): mouth diff {d_mouth:.1}, Speak → first moving frame {latency:.1} ms, {report}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Writes `samples` (mono, at `rate`) as a 16-bit WAV of `channels` channels, at `out_rate` by linear
+/// interpolation (the test's own stand-in for another recorder; the product resamples with rubato).
+fn write_wav_as(path: &std::path::Path, samples: &[i16], rate: u32, out_rate: u32, channels: u16) {
+    let spec = hound::WavSpec {
+        channels,
+        sample_rate: out_rate,
+        bits_per_sample: 16,
+        sample_format: hound::SampleFormat::Int,
+    };
+    let mut w = hound::WavWriter::create(path, spec).unwrap();
+    let n = (samples.len() as f64 * out_rate as f64 / rate as f64) as usize;
+    for k in 0..n {
+        let x = k as f64 * rate as f64 / out_rate as f64;
+        let (i, f) = (x.floor() as usize, x.fract());
+        let a = samples[i.min(samples.len() - 1)] as f64;
+        let b = samples[(i + 1).min(samples.len() - 1)] as f64;
+        for _ in 0..channels {
+            w.write_sample((a + (b - a) * f) as i16).unwrap();
+        }
+    }
+    w.finalize().unwrap();
+}
+
+#[test]
+fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
+    let dir = std::env::temp_dir().join(format!("hypoface-e2e-rec-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = "Bob met Pam by the map, and the baby put maple syrup on the pancakes.";
+    // The recording: another voice at another rate, as 44.1 kHz stereo FLAC (the flac encoder) and as Ogg Vorbis.
+    let raw = dir.join("raw.wav");
+    let (code, _, err) = hypoface(&[
+        "speak",
+        text,
+        "--voice",
+        "en-us+f2",
+        "--rate",
+        "150",
+        "--wav",
+        raw.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (_, truth, _) = hypoface(&["phonemes", text, "--voice", "en-us+f2", "--rate", "150", "--json"]);
+    let truth: serde_json::Value = serde_json::from_str(&truth).unwrap();
+    let mut r = hound::WavReader::open(&raw).unwrap();
+    let rate = r.spec().sample_rate;
+    let samples: Vec<i16> = r.samples::<i16>().map(Result::unwrap).collect();
+    let wav44 = dir.join("rec44.wav");
+    write_wav_as(&wav44, &samples, rate, 44_100, 2);
+    let flac = dir.join("rec.flac");
+    let ogg = dir.join("rec.ogg");
+    let ok = |c: &mut Command| c.status().is_ok_and(|s| s.success());
+    assert!(
+        ok(Command::new("flac").args(["-s", "-f", "-o"]).arg(&flac).arg(&wav44)),
+        "the flac encoder (Debian's flac; ./run test installs it)"
+    );
+    assert!(
+        ok(Command::new("oggenc").args(["-Q", "-o"]).arg(&ogg).arg(&wav44)),
+        "oggenc (Debian's vorbis-tools; ./run test installs it)"
+    );
+    let starts = |tl: &serde_json::Value| -> Vec<(String, f64)> {
+        tl["phonemes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                (
+                    p["symbol"].as_str().unwrap().to_string(),
+                    p["start_ms"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    for rec in [&flac, &ogg] {
+        let (code, out, err) = hypoface(&["align", rec.to_str().unwrap(), "--text", text, "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let a = &j["alignment"];
+        assert_eq!(a["mode"], "transcript");
+        assert!(a["confidence"].as_f64().unwrap() > 0.35, "{a}");
+        assert!(a["voice"].as_str().unwrap().starts_with("en"), "{a}");
+        assert!((j["duration_ms"].as_f64().unwrap() - truth["duration_ms"].as_f64().unwrap()).abs() < 30.0);
+        // The words are the transcript's; each starts near where the recording's own voice said it.
+        let words: Vec<&str> = j["words"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["text"].as_str().unwrap())
+            .collect();
+        assert_eq!(words.len(), 14, "{words:?}");
+        let mut errors: Vec<f64> = j["words"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(truth["words"].as_array().unwrap())
+            .map(|(a, t)| (a["start_ms"].as_f64().unwrap() - t["start_ms"].as_f64().unwrap()).abs())
+            .collect();
+        errors.sort_by(f64::total_cmp);
+        assert!(
+            errors[errors.len() / 2] < 40.0,
+            "{}: word errors {errors:?}",
+            rec.display()
+        );
+        // Bilabials: the aligned p/b/m lie within 60 ms of the truth's.
+        let (t, al) = (starts(&truth), starts(&j));
+        let bil = |v: &[(String, f64)]| {
+            v.iter()
+                .filter(|p| ["p", "b", "m"].contains(&p.0.as_str()))
+                .map(|p| p.1)
+                .collect::<Vec<_>>()
+        };
+        let (tb, ab) = (bil(&t), bil(&al));
+        assert_eq!(tb.len(), ab.len(), "{tb:?} vs {ab:?}");
+        for (x, y) in tb.iter().zip(&ab) {
+            assert!((x - y).abs() < 60.0, "bilabial at {x} ms aligned to {y} ms");
+        }
+    }
+    // A transcript of something else: a low confidence and a warning, not a confident wrong answer.
+    let (code, out, err) = hypoface(&[
+        "align",
+        flac.to_str().unwrap(),
+        "--text",
+        "Seven quiet engineers wrote their reports in the evening.",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        j["alignment"]["confidence"].as_f64().unwrap() < 0.35,
+        "{}",
+        j["alignment"]
+    );
+    assert!(err.contains("low alignment confidence"), "{err}");
+
+    // say --audio: every output follows the recording, and the lips seal on its bilabials.
+    let out_dir = dir.join("say");
+    let (code, out, err) = hypoface(&[
+        "say",
+        "--audio",
+        flac.to_str().unwrap(),
+        "--text",
+        text,
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "--png",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("aligned to its transcript"), "{out}");
+    let wav = hound::WavReader::open(out_dir.join("speech.wav")).unwrap();
+    assert_eq!(wav.spec().sample_rate, 44_100);
+    let audio_ms = wav.duration() as f64 * 1000.0 / 44_100.0;
+    assert!((audio_ms - truth["duration_ms"].as_f64().unwrap()).abs() < 30.0);
+    let tl: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("timeline.json")).unwrap()).unwrap();
+    let fp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("feature_points.json")).unwrap()).unwrap();
+    let frames = fp["frames"].as_array().unwrap();
+    let frame_ms = 1000.0 / 30.0;
+    assert!((frames.len() as f64 * frame_ms - audio_ms).abs() <= frame_ms);
+    let mut sealed = 0;
+    for p in tl["phonemes"].as_array().unwrap() {
+        if p["viseme"] == 1 {
+            let c = (p["start_ms"].as_f64().unwrap() + p["end_ms"].as_f64().unwrap()) / 2.0;
+            let k = ((c / frame_ms).round() as usize).min(frames.len() - 1);
+            let pts = &frames[k]["points"];
+            let gap = pts["2.2"][1].as_f64().unwrap() - pts["2.3"][1].as_f64().unwrap();
+            assert!(gap.abs() < 0.5, "{} at {c} ms: gap {gap}", p["symbol"]);
+            sealed += 1;
+        }
+    }
+    assert!(sealed >= 8, "{sealed}");
+
+    // No transcript: the rough mode, said plainly.
+    let rough_dir = dir.join("rough");
+    let (code, out, err) = hypoface(&[
+        "say",
+        "--audio",
+        wav44.to_str().unwrap(),
+        "--out",
+        rough_dir.to_str().unwrap(),
+        "--size",
+        "160x90",
+        "--png",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("rough mode") && err.contains("rough mode"), "{out}\n{err}");
+
+    // Bad input: a clear error naming the file, and no output folder.
+    let empty = dir.join("empty.wav");
+    std::fs::write(&empty, b"").unwrap();
+    let silent = dir.join("silent.wav");
+    write_wav_as(&silent, &vec![0i16; 22_050], 22_050, 22_050, 1);
+    let garbage = dir.join("garbage.wav");
+    std::fs::write(&garbage, b"RIFF0000WAVEjunkjunkjunk").unwrap();
+    for (file, expect) in [(&empty, "empty"), (&silent, "silent"), (&garbage, "garbage.wav")] {
+        let bad_dir = dir.join("bad");
+        let (code, _, err) = hypoface(&[
+            "say",
+            "--audio",
+            file.to_str().unwrap(),
+            "--text",
+            text,
+            "--out",
+            bad_dir.to_str().unwrap(),
+        ]);
+        assert_ne!(code, 0);
+        assert!(err.contains(expect), "{}: {err}", file.display());
+        assert!(!bad_dir.exists(), "{}: a half-written folder", file.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -5,7 +5,7 @@ use std::sync::{Mutex, OnceLock};
 
 use crate::EspeakError;
 use crate::ffi::{self, Espeak, RawEvent, VoiceInfo, event_type};
-use hypoface_lipsync::{Mark, PhonemeSpan, Timeline, WordSpan, is_pause, visemes_for_any_phoneme};
+use hypoface_lipsync::{Mark, PhonemeSpan, Timeline, WordSpan, is_pause, visemes_for_any_phoneme, visemes_for_ipa};
 
 /// The shared library loaded at run time.
 pub const ESPEAK_LIBRARY: &str = "libespeak-ng.so.1";
@@ -108,7 +108,16 @@ fn floor_char_boundary(s: &str, i: usize) -> usize {
 }
 
 fn select(e: &Espeak, opts: &SynthOptions) -> Result<(), EspeakError> {
-    let voice = opts.voice.as_deref().unwrap_or("en");
+    let asked = opts.voice.as_deref().unwrap_or("en");
+    let (base, variant) = asked.split_once('+').map_or((asked, None), |(b, v)| (b, Some(v)));
+    let aliased = VOICE_ALIASES
+        .iter()
+        .find(|(from, _)| from.eq_ignore_ascii_case(base))
+        .map(|(_, to)| match variant {
+            Some(v) => format!("{to}+{v}"),
+            None => to.to_string(),
+        });
+    let voice = aliased.as_deref().unwrap_or(asked);
     if !e.set_voice(voice) {
         let mut available: Vec<String> = e.voices().into_iter().map(|v| v.identifier).collect();
         available.sort();
@@ -131,9 +140,44 @@ fn select(e: &Espeak, opts: &SynthOptions) -> Result<(), EspeakError> {
     Ok(())
 }
 
+/// A phoneme shorter than this (ms) has no time of its own in espeak-ng's events ...
+const NO_TIME_MS: f64 = 5.0;
+/// ... and borrows up to this much (ms, at most half) from the one before it (see `timeline_from_events`).
+const BORROWED_MS: f64 = 40.0;
+
+/// Whether a phoneme event's name is espeak-ng's marker of a language switch, `(en)`.
+fn is_language_switch(name: &str) -> bool {
+    name.len() > 2 && name.starts_with('(') && name.ends_with(')')
+}
+
+/// Voices whose espeak-ng 1.51 data reads Chinese characters wrongly, and the voice that reads them right:
+/// Debian's `cmn` reads each character's pinyin with its tone digit spoken as an English number ("们" → "men five");
+/// `cmn-latn-pinyin` reads the same characters as Mandarin.
+const VOICE_ALIASES: &[(&str, &str)] = &[
+    ("cmn", "cmn-latn-pinyin"),
+    ("zh", "cmn-latn-pinyin"),
+    ("zh-cmn", "cmn-latn-pinyin"),
+    ("sit/cmn", "cmn-latn-pinyin"),
+];
+
+/// Whether a voice (name, identifier or language, with or without a `+variant`) speaks English: its phonemes map
+/// through hypoface's table of espeak-ng's English mnemonics; every other voice's map through their IPA.
+pub fn speaks_english(voice: &str) -> bool {
+    let v = voice.split('+').next().unwrap_or("").to_ascii_lowercase();
+    let last = v.rsplit('/').next().unwrap_or("");
+    last == "en" || last.starts_with("en-") || last.starts_with("english")
+}
+
 /// Builds a timeline from one espeak call's events: a phoneme starts at its event's sample index and ends at the
 /// next phoneme's (the last at the end of the audio); a leading stretch before the first phoneme is a pause.
-fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate: u32) -> Timeline {
+/// `ipa`, when given, names each phoneme event in IPA (in the same order); the visemes then come from it.
+fn timeline_from_events(
+    text: &str,
+    events: &[RawEvent],
+    ipa: Option<&[String]>,
+    n_samples: usize,
+    rate: u32,
+) -> Timeline {
     let ms = |s: i64| s as f64 * 1000.0 / rate as f64;
     let total = n_samples as i64;
     let chars: Vec<char> = text.chars().collect();
@@ -143,7 +187,8 @@ fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate:
         ..Default::default()
     };
     let mut current_word: Option<(usize, i64)> = None;
-    let mut starts: Vec<(i64, String, Option<usize>)> = Vec::new();
+    let mut starts: Vec<(i64, String, Option<usize>, Option<String>)> = Vec::new();
+    let mut ipa_names = ipa.map(|names| names.iter());
     for e in events {
         let s = e.sample.clamp(0, total);
         match e.kind {
@@ -161,11 +206,14 @@ fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate:
                 });
                 current_word = Some((tl.words.len() - 1, s));
             }
+            // espeak-ng marks a switch of language inside the text (`(en)`, `(cmn)`): not a sound.
+            event_type::PHONEME if is_language_switch(&e.name) => {}
             event_type::PHONEME => {
                 let pause = is_pause(&e.name);
                 let word = if pause { None } else { current_word.map(|w| w.0) };
                 let s = s.max(starts.last().map(|x| x.0).unwrap_or(0));
-                starts.push((s, e.name.clone(), word));
+                let ipa = ipa_names.as_mut().and_then(|names| names.next()).cloned();
+                starts.push((s, e.name.clone(), word, ipa));
             }
             event_type::MARK => tl.marks.push(Mark {
                 name: e.name.clone(),
@@ -179,15 +227,33 @@ fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate:
             _ => {}
         }
     }
-    if starts.first().is_none_or(|f| f.0 > 0) && total > 0 {
-        starts.insert(0, (0, "_".into(), None));
-    }
-    for (k, (s, symbol, word)) in starts.iter().enumerate() {
+    // espeak-ng reports some consonants at their release with no time of their own (a geminate's closure inside
+    // the vowel before it, an unreleased final stop): give such a consonant the end of the sound before it.
+    let no_time = (NO_TIME_MS * rate as f64 / 1000.0) as i64;
+    let borrow = (BORROWED_MS * rate as f64 / 1000.0) as i64;
+    for k in 1..starts.len() {
         let end = starts.get(k + 1).map(|n| n.0).unwrap_or(total);
-        let found = visemes_for_any_phoneme(symbol);
+        let (prev_s, prev_pause) = (starts[k - 1].0, is_pause(&starts[k - 1].1));
+        let s = starts[k].0;
+        if end - s < no_time && !is_pause(&starts[k].1) && !prev_pause {
+            let borrowed = ((s - prev_s) / 2).min(borrow);
+            starts[k].0 = s - borrowed;
+        }
+    }
+    if starts.first().is_none_or(|f| f.0 > 0) && total > 0 {
+        starts.insert(0, (0, "_".into(), None, ipa.map(|_| String::new())));
+    }
+    for (k, (s, symbol, word, ipa)) in starts.iter().enumerate() {
+        let end = starts.get(k + 1).map(|n| n.0).unwrap_or(total);
+        // A pause is silence whatever its IPA (espeak names pauses with an empty string there).
+        let (found, listed) = match ipa {
+            Some(_) if is_pause(symbol) => (visemes_for_any_phoneme("_"), symbol),
+            Some(ipa) => (visemes_for_ipa(ipa), ipa),
+            None => (visemes_for_any_phoneme(symbol), symbol),
+        };
         match found {
-            None if !tl.unknown.contains(symbol) => tl.unknown.push(symbol.clone()),
-            Some((_, true)) if !tl.approximated.contains(symbol) => tl.approximated.push(symbol.clone()),
+            None if !tl.unknown.contains(listed) => tl.unknown.push(listed.clone()),
+            Some((_, true)) if !tl.approximated.contains(listed) => tl.approximated.push(listed.clone()),
             _ => {}
         }
         let v = found.map(|f| f.0).unwrap_or(hypoface_lipsync::VisemeIds {
@@ -197,6 +263,7 @@ fn timeline_from_events(text: &str, events: &[RawEvent], n_samples: usize, rate:
         });
         tl.phonemes.push(PhonemeSpan {
             symbol: symbol.clone(),
+            ipa: ipa.clone(),
             start_ms: ms(*s),
             end_ms: ms(end),
             viseme: v.mpeg4,
@@ -232,13 +299,30 @@ pub fn synthesize_chunks(
             char_offset += n_chars;
             continue;
         }
-        let (samples, events, rate) = {
-            let e = lock()?;
+        let flags = if opts.ssml { ffi::SSML } else { 0 };
+        let english = speaks_english(opts.voice.as_deref().unwrap_or("en"));
+        let (samples, events, ipa, rate) = {
+            let mut e = lock()?;
+            e.set_ipa_events(false)?;
             select(&e, opts)?;
-            let (s, ev) = e.synth(piece, if opts.ssml { ffi::SSML } else { 0 })?;
-            (s, ev, e.sample_rate())
+            let (s, ev) = e.synth(piece, flags)?;
+            // Other languages: the same text again with IPA phoneme names (espeak reports one kind per
+            // initialisation), zipped with the mnemonics when both passes have the same phonemes.
+            let ipa = if english {
+                None
+            } else {
+                e.set_ipa_events(true)?;
+                select(&e, opts)?;
+                let (_, ipa_events) = e.synth(piece, flags)?;
+                e.set_ipa_events(false)?;
+                let is_sound = |x: &RawEvent| x.kind == event_type::PHONEME && !is_language_switch(&x.name);
+                let names: Vec<String> = ipa_events.into_iter().filter(is_sound).map(|x| x.name).collect();
+                let n_phonemes = ev.iter().filter(|x| is_sound(x)).count();
+                (names.len() == n_phonemes).then_some(names)
+            };
+            (s, ev, ipa, e.sample_rate())
         };
-        let timeline = timeline_from_events(piece, &events, samples.len(), rate);
+        let timeline = timeline_from_events(piece, &events, ipa.as_deref(), samples.len(), rate);
         sink(Utterance { samples, timeline }, char_offset)?;
         char_offset += n_chars;
     }

@@ -14,6 +14,8 @@ use crate::EspeakError;
 const AUDIO_OUTPUT_SYNCHRONOUS: c_int = 2;
 /// `espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT`.
 const INIT_OPTIONS: c_int = 0x0001 | 0x8000;
+/// `espeakINITIALIZE_PHONEME_IPA`: phoneme events name the phoneme in IPA instead of espeak's mnemonic.
+const INIT_PHONEME_IPA: c_int = 0x0002;
 /// `espeak_POSITION_TYPE::POS_CHARACTER`.
 const POS_CHARACTER: c_int = 1;
 /// `espeakCHARS_UTF8`.
@@ -179,6 +181,10 @@ pub(crate) struct Espeak {
     synth: unsafe extern "C" fn(*const c_void, usize, c_uint, c_int, c_uint, c_uint, *mut c_uint, *mut c_void) -> c_int,
     synchronize: unsafe extern "C" fn() -> c_int,
     list_voices: unsafe extern "C" fn(*mut EspeakVoice) -> *const *const EspeakVoice,
+    initialize: unsafe extern "C" fn(c_int, c_int, *const c_char, c_int) -> c_int,
+    set_callback: unsafe extern "C" fn(SynthCallback),
+    /// Whether phoneme events currently carry IPA (espeak's option is set at initialisation only).
+    ipa_events: bool,
 }
 
 // SAFETY: the function pointers and the library handle may move between threads; every call goes through the
@@ -228,6 +234,9 @@ impl Espeak {
             synth: sym!(b"espeak_Synth\0"),
             synchronize: sym!(b"espeak_Synchronize\0"),
             list_voices: sym!(b"espeak_ListVoices\0"),
+            initialize,
+            set_callback,
+            ipa_events: false,
             sample_rate: 0,
             _lib: lib,
         };
@@ -246,6 +255,28 @@ impl Espeak {
             sample_rate: rate as u32,
             ..e
         })
+    }
+
+    /// Makes phoneme events name phonemes in IPA (`true`) or by espeak's mnemonic (`false`). espeak-ng reads this
+    /// option only in `espeak_Initialize`, so a change initialises it again (under 1 ms: the phoneme tables are
+    /// reloaded); the voice and its parameters must be selected again afterwards.
+    pub(crate) fn set_ipa_events(&mut self, ipa: bool) -> Result<(), EspeakError> {
+        if self.ipa_events == ipa {
+            return Ok(());
+        }
+        let options = INIT_OPTIONS | if ipa { INIT_PHONEME_IPA } else { 0 };
+        // SAFETY: as in `load`; espeak-ng supports initialising again (it frees and reloads its data), and the
+        // engine's mutex guarantees no synthesis is running.
+        let rate = unsafe { (self.initialize)(AUDIO_OUTPUT_SYNCHRONOUS, 500, std::ptr::null(), options) };
+        if rate <= 0 {
+            return Err(EspeakError::Synthesis(
+                "espeak_Initialize failed when switching phoneme names".into(),
+            ));
+        }
+        // SAFETY: as in `load`.
+        unsafe { (self.set_callback)(synth_callback) };
+        self.ipa_events = ipa;
+        Ok(())
     }
 
     pub(crate) fn sample_rate(&self) -> u32 {

@@ -23,8 +23,8 @@ mod error;
 mod ffi;
 
 pub use engine::{
-    ESPEAK_LIBRARY, ESPEAK_SAMPLE_RATE, MAX_CHUNK_BYTES, SynthOptions, Utterance, probe_espeak, synthesize,
-    synthesize_chunks, voices,
+    ESPEAK_LIBRARY, ESPEAK_SAMPLE_RATE, MAX_CHUNK_BYTES, SynthOptions, Utterance, probe_espeak, speaks_english,
+    synthesize, synthesize_chunks, voices,
 };
 pub use error::EspeakError;
 pub use ffi::VoiceInfo;

@@ -163,27 +163,10 @@ fn long_text_is_spoken_sentence_by_sentence() {
 }
 
 #[test]
-fn other_languages_map_by_approximation_and_list_what_they_approximate() {
-    for (voice, text) in [
-        ("de", "Guten Morgen, schöne Grüße aus München."),
-        ("fr", "Bonjour, je voudrais un café."),
-    ] {
-        let u = synthesize(
-            text,
-            &SynthOptions {
-                voice: Some(voice.into()),
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        check_contiguous(&u.timeline);
-        assert!(u.timeline.unknown.is_empty(), "{voice}: {:?}", u.timeline.unknown);
-        assert!(!u.timeline.approximated.is_empty(), "{voice}");
-        assert!(u.timeline.phonemes.iter().any(|p| p.viseme == 1), "{voice}: a bilabial");
-    }
-    // English needs no approximation.
+fn english_needs_no_approximation_and_carries_no_second_pass() {
     let u = synthesize("Bob met Pam by the map.", &SynthOptions::default()).unwrap();
     assert!(u.timeline.approximated.is_empty(), "{:?}", u.timeline.approximated);
+    assert!(u.timeline.phonemes.iter().all(|p| p.ipa.is_none()));
 }
 
 #[test]

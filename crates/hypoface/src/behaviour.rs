@@ -193,6 +193,7 @@ mod tests {
 
     fn span(symbol: &str, start_ms: f64, end_ms: f64, viseme: u8, word: Option<usize>) -> PhonemeSpan {
         PhonemeSpan {
+            ipa: None,
             symbol: symbol.into(),
             start_ms,
             end_ms,

@@ -51,6 +51,7 @@ mod gpu_face;
 mod markup;
 mod performance;
 mod pose;
+mod recording;
 mod stream;
 mod weights;
 
@@ -62,6 +63,9 @@ pub use gltf_export::{GltfAnimation, GltfOptions, write_glb, write_glb_file};
 pub use markup::{ExpressionSpan, MarkupSpans, is_markup, prepare_markup, take_markup_spans};
 pub use performance::{Performance, SpeakSettings, read_wav_mono};
 pub use pose::Pose;
+#[cfg(feature = "espeak")]
+pub use recording::align_transcript;
+pub use recording::{RecordingTimeline, VOICE_VARIANTS, rough_recording_timeline};
 pub use stream::{PerformanceStream, Segment, StreamPacer, sentences};
 pub use weights::{ARKIT_NAMES, ArkitSolver, ArkitTable, VRM_NAMES, WeightTrack};
 

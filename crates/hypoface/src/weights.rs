@@ -933,6 +933,7 @@ mod tests {
             (0, 400.0, 600.0),
         ] {
             t.phonemes.push(hypoface_lipsync::PhonemeSpan {
+                ipa: None,
                 symbol: "x".into(),
                 start_ms: a,
                 end_ms: b,

@@ -310,6 +310,7 @@ mod tests {
 
     fn span(symbol: &str, viseme: u8, a: f64, b: f64) -> PhonemeSpan {
         PhonemeSpan {
+            ipa: None,
             symbol: symbol.into(),
             start_ms: a,
             end_ms: b,

@@ -29,6 +29,14 @@ pub enum LipsyncError {
         /// What was expected.
         message: String,
     },
+    /// A recording could not be read: not a WAV, FLAC or Ogg Vorbis file, damaged, empty or too long.
+    #[error("{path}: {message}")]
+    Audio {
+        /// The file.
+        path: String,
+        /// What was wrong.
+        message: String,
+    },
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {

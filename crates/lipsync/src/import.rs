@@ -18,6 +18,7 @@ fn err(format: &'static str, line: usize, field: &str, message: impl Into<String
 
 fn span(symbol: &str, viseme: u8, sapi: Option<u8>, start_ms: f64, end_ms: f64, lips: Option<LipShape>) -> PhonemeSpan {
     PhonemeSpan {
+        ipa: None,
         symbol: symbol.into(),
         start_ms,
         end_ms,

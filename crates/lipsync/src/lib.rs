@@ -18,17 +18,29 @@
 //! # Ok::<(), hypoface_lipsync::LipsyncError>(())
 //! ```
 
+mod align;
+mod audio;
 mod coarticulation;
+mod dtw;
 mod error;
+mod features;
 mod import;
+mod ipa;
 mod lips;
+mod rough;
 mod timeline;
 mod viseme;
 
+pub use align::{ALIGN_HOP_MS, Alignment, LOW_CONFIDENCE, align_features, align_recording, energy_track};
+pub use audio::{MAX_RECORDING_S, Recording, read_recording, read_recording_bytes, resample_mono};
 pub use coarticulation::{ArticulatorParams, Articulators, CoarticulationParams, Dominance, LipTracks, coarticulate};
+pub use dtw::{WarpPath, frame_distance, warp};
 pub use error::LipsyncError;
+pub use features::{FEATURE_DIM, FEATURE_RATE, Features, N_CEPSTRA, features};
 pub use import::{import_azure, import_lip_csv, import_mbrola, import_polly, import_rhubarb_json, import_rhubarb_tsv};
+pub use ipa::visemes_for_ipa;
 pub use lips::{LIP_PARAMETER_NAMES, LipShape, LipTable};
+pub use rough::{ROUGH_PREFIX, rough_timeline};
 pub use timeline::{Mark, PhonemeSpan, Timeline, WordSpan};
 pub use viseme::{
     ENGLISH_PHONEMES, OCULUS_NAMES, VisemeIds, is_pause, sapi_to_mpeg4, visemes_for_any_phoneme, visemes_for_phoneme,

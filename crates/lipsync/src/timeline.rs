@@ -9,6 +9,9 @@ use crate::LipShape;
 pub struct PhonemeSpan {
     /// The source's symbol (espeak mnemonic, Polly viseme, Rhubarb shape, SAMPA…).
     pub symbol: String,
+    /// The phoneme in IPA, where the source reports it (espeak-ng for its non-English voices; empty for a pause).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ipa: Option<String>,
     /// Start, milliseconds from the start of the audio.
     pub start_ms: f64,
     /// End (the next span's start).

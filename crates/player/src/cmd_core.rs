@@ -46,6 +46,10 @@ pub enum BenchCommand {
     /// The window as a user sees it (needs a display; xvfb-run where there is none): frame times and Speak → first
     /// moving frame, percentiles over several scripted sessions, for a short and a long text.
     Window(crate::cmd_window::BenchWindowArgs),
+    /// Aligning recordings with their transcripts: phoneme and word boundary errors against known truth (espeak-ng
+    /// renditions with another voice, rate, pitch, noise, reverberation), confidence on mismatched transcripts,
+    /// and speed on 60 s of speech.
+    Align(crate::cmd_align::BenchAlignArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -171,6 +175,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Weights(a) => crate::cmd_weights::bench_weights(a),
         BenchCommand::Gltf(a) => crate::cmd_gltf::bench_gltf(a),
         BenchCommand::Window(a) => crate::cmd_window::bench_window(a),
+        BenchCommand::Align(a) => crate::cmd_align::bench_align(a),
     }
 }
 

@@ -21,8 +21,16 @@ use crate::cmd_speech::timeline_json;
 /// Arguments of `hypoface say`.
 #[derive(Args)]
 pub struct SayArgs {
-    /// The text to speak.
-    text: String,
+    /// The text to speak (with `--audio`: the recording's transcript).
+    text: Option<String>,
+    /// The text to speak, or the recording's transcript (instead of the positional text).
+    #[arg(long = "text", value_name = "TEXT")]
+    text_flag: Option<String>,
+    /// Animate a recording (WAV, FLAC or Ogg Vorbis) instead of synthesized speech: aligned to its transcript
+    /// (the text, or a `.txt` beside it with the same name); without one, the rough mode (the mouth from the sound
+    /// alone). The video, `.fap` and every other output follow the recording; speech.wav is the recording.
+    #[arg(long, value_name = "REC")]
+    audio: Option<PathBuf>,
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
@@ -106,7 +114,6 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &a.gltf {
         crate::cmd_gltf::check_glb_path(path)?;
     }
-    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
     let t_start = Instant::now();
     // The device starts (instance, adapter, device) on another thread while the head is generated and bound.
     let gpu_thread = (!a.cpu)
@@ -131,7 +138,41 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
             None => hypoface::ExpressionMix::NEUTRAL,
         },
     };
-    let performance = Performance::speak(&a.text, &settings, &face.geometry)?;
+    let text = a.text_flag.clone().or_else(|| a.text.clone());
+    let performance = match &a.audio {
+        Some(rec_path) => {
+            let transcript = crate::cmd_align::transcript(rec_path, &text, &None)?;
+            let (rec, tl) =
+                crate::cmd_align::recording_timeline(rec_path, transcript.as_deref(), &settings, a.voice.is_none())?;
+            for w in &tl.warnings {
+                eprintln!("warning: {w}");
+            }
+            match &tl.voice {
+                Some(v) => println!(
+                    "{}: aligned to its transcript (voice {v}, {} wpm), confidence {:.2}",
+                    rec_path.display(),
+                    tl.rate_wpm.unwrap_or(175),
+                    tl.confidence
+                ),
+                None => println!("{}: rough mode, no transcript", rec_path.display()),
+            }
+            Performance::from_recording(
+                &rec,
+                &tl,
+                transcript.as_deref().unwrap_or(""),
+                &settings,
+                &face.geometry,
+            )?
+        }
+        None => {
+            let Some(text) = &text else {
+                anyhow::bail!("say needs a text (or --audio REC)");
+            };
+            Performance::speak(text, &settings, &face.geometry)?
+        }
+    };
+    // Nothing is written until the performance exists: bad input leaves no half-done folder.
+    std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
     let (timeline, stream) = (&performance.timeline, &performance.stream);
     let n_frames = stream.frames.len();
     let wav = a.out.join("speech.wav");
@@ -358,7 +399,9 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
 /// `say` with the defaults, for the demo.
 pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
     say(&SayArgs {
-        text: text.into(),
+        text: Some(text.into()),
+        text_flag: None,
+        audio: None,
         out: out.to_path_buf(),
         fps: 30.0,
         size: "1280x720".into(),

@@ -83,6 +83,8 @@ pub struct BenchSpeechArgs {
 #[derive(Serialize)]
 struct PhonemeJson<'a> {
     symbol: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ipa: Option<&'a str>,
     start_ms: f64,
     end_ms: f64,
     viseme: u8,
@@ -121,6 +123,7 @@ pub fn timeline_json(tl: &Timeline, tracks: Option<&hypoface::lipsync::LipTracks
             .iter()
             .map(|p| PhonemeJson {
                 symbol: &p.symbol,
+                ipa: p.ipa.as_deref(),
                 start_ms: p.start_ms,
                 end_ms: p.end_ms,
                 viseme: p.viseme,

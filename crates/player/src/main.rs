@@ -2,6 +2,7 @@
 
 mod app;
 mod clock;
+mod cmd_align;
 mod cmd_core;
 mod cmd_fap;
 mod cmd_gltf;
@@ -54,6 +55,9 @@ enum Command {
     Head(cmd_head::HeadCommand),
     /// Speak text with the default head, headless: WAV, FAP, timeline, feature points and a video (or PNG frames).
     Say(cmd_say::SayArgs),
+    /// A recording's own timeline from its transcript (espeak-ng speaks the transcript; MFCC + dynamic time
+    /// warping carry its phonemes and words onto the recording); without a transcript, the rough mode.
+    Align(cmd_align::AlignArgs),
     /// Encode eight SAPI-4 lip-shape parameters as MPEG-4 FAPs (the paper's section 4).
     LipsToFap(cmd_lips::LipsArgs),
     /// Deform a head on the GPU (lavapipe where no GPU exists) and against the CPU reference; exit 1 when they differ.
@@ -78,6 +82,7 @@ fn main() -> ExitCode {
         Command::LipsToFap(a) => cmd_lips::lips_to_fap(&a),
         Command::Head(h) => cmd_head::run(&h),
         Command::Say(a) => cmd_say::say(&a),
+        Command::Align(a) => cmd_align::align(&a),
     };
     match result {
         Ok(code) => code,

@@ -117,10 +117,20 @@ impl PlayerApp {
     fn new(ctx: &egui::Context, device: HeadDevice, face: Arc<Face>, args: &PlayArgs) -> anyhow::Result<PlayerApp> {
         let gpu = GpuView::new(device, ctx, &face, args.msaa)?;
         let voices = match hypoface::espeak::voices() {
-            Ok(v) => v
-                .into_iter()
-                .map(|v| (v.identifier.clone(), format!("{} ({})", v.name, v.languages.join(", "))))
-                .collect(),
+            // By language name (espeak-ng names its voices after their languages, with `_` for spaces).
+            Ok(v) => {
+                let mut v: Vec<(String, String)> = v
+                    .into_iter()
+                    .map(|v| {
+                        (
+                            v.identifier.clone(),
+                            format!("{} ({})", v.name.replace('_', " "), v.languages.join(", ")),
+                        )
+                    })
+                    .collect();
+                v.sort_by(|a, b| a.1.to_lowercase().cmp(&b.1.to_lowercase()));
+                v
+            }
             Err(e) => {
                 eprintln!("hypoface: listing voices: {e}");
                 Vec::new()
@@ -182,7 +192,11 @@ impl PlayerApp {
             gpu,
         };
         if let Some(f) = &args.fap {
-            app.open_fap(f.clone(), args.wav.clone());
+            if is_recording(f) {
+                app.open_recording(f.clone());
+            } else {
+                app.open_fap(f.clone(), args.wav.clone());
+            }
             if let Some(e) = &app.error {
                 anyhow::bail!("{e}");
             }
@@ -261,6 +275,43 @@ impl PlayerApp {
         // A sentence takes a few ms: wait for it here, so this very frame starts playing. Longer texts keep the
         // UI responsive and arrive in a later frame.
         self.poll_job(SPEAK_WAIT);
+    }
+
+    /// Opens a `.fap` (with its `.wav`), or a recording (`.wav`, `.flac`, `.ogg`) with its transcript from a `.txt`
+    /// of the same name beside it (the rough mode without one).
+    fn open_file(&mut self, path: PathBuf) {
+        if is_recording(&path) {
+            self.open_recording(path);
+        } else {
+            self.open_fap(path, None);
+        }
+    }
+
+    fn open_recording(&mut self, path: PathBuf) {
+        let settings = SpeakSettings {
+            synth: SynthOptions {
+                voice: Some(self.voice.clone()),
+                ..Default::default()
+            },
+            fps: 60.0,
+            behaviour: self.behaviour,
+            expression: ExpressionMix::NEUTRAL,
+        };
+        let result = crate::cmd_align::transcript(&path, &None, &None).and_then(|text| {
+            let (rec, tl) = crate::cmd_align::recording_timeline(&path, text.as_deref(), &settings, true)?;
+            let p =
+                Performance::from_recording(&rec, &tl, text.as_deref().unwrap_or(""), &settings, &self.face.geometry)?;
+            Ok(p)
+        });
+        match result {
+            Ok(p) => {
+                for n in &p.notes {
+                    eprintln!("hypoface: {n}");
+                }
+                self.start(p)
+            }
+            Err(e) => self.error = Some(format!("{e:#}")),
+        }
     }
 
     fn open_fap(&mut self, fap: PathBuf, wav: Option<PathBuf>) {
@@ -422,9 +473,9 @@ impl eframe::App for PlayerApp {
         self.run_script(&ui.ctx().clone(), self.viewport);
         for f in ui.input(|i| i.raw.dropped_files.clone()) {
             let path = f.path().to_path_buf();
-            if path.extension().is_some_and(|e| e == "fap") {
+            if path.extension().is_some_and(|e| e == "fap") || is_recording(&path) {
                 self.fap_path = path.display().to_string();
-                self.open_fap(path, None);
+                self.open_file(path);
             }
         }
         if !ui.ctx().egui_wants_keyboard_input() && ui.input(|i| i.key_pressed(egui::Key::Space)) {
@@ -552,4 +603,11 @@ impl eframe::App for PlayerApp {
             ui.ctx().request_repaint();
         }
     }
+}
+
+/// Whether a path names a recording (by its extension).
+fn is_recording(path: &std::path::Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["wav", "flac", "ogg"].contains(&e.to_ascii_lowercase().as_str()))
 }

@@ -43,10 +43,10 @@ impl PlayerApp {
             }
         });
         ui.horizontal(|ui| {
-            ui.label(".fap file:");
+            ui.label(".fap or recording:");
             ui.add(egui::TextEdit::singleline(&mut self.fap_path).desired_width(360.0));
             if ui.button("Open").clicked() && !self.fap_path.trim().is_empty() {
-                self.open_fap(PathBuf::from(self.fap_path.trim()), None);
+                self.open_file(PathBuf::from(self.fap_path.trim()));
             }
             ui.separator();
             ui.checkbox(&mut self.behaviour, "behaviour");

@@ -12,7 +12,7 @@ pub struct PlayArgs {
     /// Speak this text as soon as the window opens.
     #[arg(long)]
     pub say: Option<String>,
-    /// Open and play a `.fap` file.
+    /// Open and play a `.fap` file, or a recording (`.wav`/`.flac`/`.ogg`, its transcript from a `.txt` beside it).
     #[arg(long)]
     pub fap: Option<PathBuf>,
     /// The `.wav` to play with `--fap`.
