@@ -688,7 +688,7 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
         let j: serde_json::Value = serde_json::from_str(&out).unwrap();
         let a = &j["alignment"];
         assert_eq!(a["mode"], "transcript");
-        assert!(a["confidence"].as_f64().unwrap() > 0.35, "{a}");
+        assert!(a["confidence"].as_f64().unwrap() > 0.25, "{a}");
         assert!(a["voice"].as_str().unwrap().starts_with("en"), "{a}");
         assert!((j["duration_ms"].as_f64().unwrap() - truth["duration_ms"].as_f64().unwrap()).abs() < 30.0);
         // The words are the transcript's; each starts near where the recording's own voice said it.
@@ -737,7 +737,7 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
     assert_eq!(code, 0, "{err}");
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(
-        j["alignment"]["confidence"].as_f64().unwrap() < 0.35,
+        j["alignment"]["confidence"].as_f64().unwrap() < 0.25,
         "{}",
         j["alignment"]
     );

@@ -3,6 +3,8 @@
 //! rough mode reads the mouth from the sound alone ([`hypoface_lipsync::rough_timeline`]).
 
 use fap_codec::FaceGeometry;
+#[cfg(feature = "espeak")]
+use hypoface_lipsync::{AlignSignal, align_signals, coarse_fit};
 use hypoface_lipsync::{FEATURE_RATE, Recording, Timeline, resample_mono, rough_timeline};
 
 use crate::{Error, Performance, SpeakSettings};
@@ -18,7 +20,7 @@ pub struct RecordingTimeline {
     pub voice: Option<String>,
     /// The speaking rate the transcript was rendered at to match the recording's tempo, words per minute.
     pub rate_wpm: Option<u32>,
-    /// Each voice tried and the confidence it reached.
+    /// Each voice tried and how well it fitted (the confidence of a coarse alignment; 1 when only one was tried).
     pub tried: Vec<(String, f64)>,
     /// Warnings (a low confidence, the rough mode).
     pub warnings: Vec<String>,
@@ -76,7 +78,10 @@ pub fn align_transcript(
     } else {
         vec![base.clone()]
     };
-    let mut best: Option<(hypoface_lipsync::Alignment, String, u32)> = None;
+    let recording_signal = AlignSignal::new(&signal);
+    // Each voice speaks the transcript at the recording's tempo; a coarse alignment says which fits best, and only
+    // that one is aligned in full.
+    let mut best: Option<(f64, AlignSignal, Timeline, String, u32)> = None;
     let mut tried = Vec::new();
     for voice in voices {
         let mut synth = settings.synth.clone();
@@ -95,15 +100,21 @@ pub fn align_transcript(
             synth.rate_wpm = Some(rate);
             (reference, timeline) = render(&synth)?;
         }
-        let a = hypoface_lipsync::align_recording(&reference, &timeline, &signal)?;
-        tried.push((voice.clone(), a.confidence));
-        if best.as_ref().is_none_or(|b| a.confidence > b.0.confidence) {
-            best = Some((a, voice, rate));
+        let reference_signal = AlignSignal::new(&reference);
+        let fit = if choose_voice {
+            coarse_fit(&reference_signal, &recording_signal)
+        } else {
+            1.0
+        };
+        tried.push((voice.clone(), fit));
+        if best.as_ref().is_none_or(|b| fit > b.0) {
+            best = Some((fit, reference_signal, timeline, voice, rate));
         }
     }
-    let Some((a, voice, rate)) = best else {
+    let Some((_, reference_signal, reference_timeline, voice, rate)) = best else {
         return Err(Error::InvalidArgument("no voice to align with".into()));
     };
+    let a = align_signals(&reference_signal, &reference_timeline, &recording_signal)?;
     let mut timeline = a.timeline;
     timeline.sample_rate = recording.sample_rate;
     Ok(RecordingTimeline {

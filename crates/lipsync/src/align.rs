@@ -11,13 +11,15 @@ use crate::{LipsyncError, Timeline};
 /// The alignment's frame hop, ms.
 pub const ALIGN_HOP_MS: f64 = 10.0;
 /// A confidence below this means the transcript probably does not match the recording.
-pub const LOW_CONFIDENCE: f64 = 0.35;
+pub const LOW_CONFIDENCE: f64 = 0.25;
 /// How far a boundary may move in the local refinement, ms.
-const REFINE_RADIUS_MS: f64 = 20.0;
+const REFINE_RADIUS_MS: f64 = 15.0;
+/// Half the window of features compared around a boundary in the refinement, ms.
+const REFINE_HALF_WINDOW_MS: f64 = 25.0;
+/// The refinement's cost of moving a boundary, per ms, relative to the window's mean frame distance.
+const REFINE_MOVE_COST: f64 = 0.004;
 /// The fine hop of the refinement's energy track, ms.
-const REFINE_HOP_MS: f64 = 2.5;
-/// A reference boundary is refined when its log energy changes by at least this across it.
-const REFINE_MIN_STEP: f32 = 1.5;
+pub const REFINE_HOP_MS: f64 = 5.0;
 
 /// A recording's timeline and how sure the alignment is of it.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,12 +30,60 @@ pub struct Alignment {
     /// 0–1: how much closer the aligned frames are than unrelated frames of the two signals are on average.
     /// Below [`LOW_CONFIDENCE`] the transcript probably does not match.
     pub confidence: f64,
-    /// The path's mean frame distance.
+    /// The path's mean frame distance over the reference's speech (not its pauses).
     pub mean_distance: f64,
     /// The mean distance of unrelated frame pairs (the confidence's yardstick).
     pub unrelated_distance: f64,
     /// What looked wrong (a low confidence, a very different length).
     pub warnings: Vec<String>,
+}
+
+/// A signal ready to align (mono at [`FEATURE_RATE`]): its features every [`ALIGN_HOP_MS`] and its fine energy
+/// track for the boundaries' refinement. Made once per signal: a recording is compared with several renditions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlignSignal {
+    /// MFCCs and deltas.
+    pub features: Features,
+    /// Features every [`REFINE_HOP_MS`], for the boundaries' local refinement.
+    pub fine_features: Features,
+    /// The signal's duration, ms.
+    pub duration_ms: f64,
+}
+
+impl AlignSignal {
+    /// Analyses `samples` (mono at [`FEATURE_RATE`]).
+    pub fn new(samples: &[f32]) -> AlignSignal {
+        AlignSignal {
+            features: features(samples, ALIGN_HOP_MS),
+            fine_features: features(samples, REFINE_HOP_MS),
+            duration_ms: samples.len() as f64 * 1000.0 / FEATURE_RATE as f64,
+        }
+    }
+}
+
+/// How well a rendition fits a recording, quickly: the confidence of a coarse alignment (frames of 8 hops). For
+/// choosing among renditions (voices) before the full alignment.
+pub fn coarse_fit(reference: &AlignSignal, recording: &AlignSignal) -> f64 {
+    let pool = |f: &Features| -> Features {
+        let mut frames = Vec::with_capacity(f.len() / 8 + 1);
+        let mut log_energy = Vec::with_capacity(f.len() / 8 + 1);
+        for (c, e) in f.frames.chunks(8).zip(f.log_energy.chunks(8)) {
+            frames.push(std::array::from_fn(|d| {
+                c.iter().map(|r| r[d]).sum::<f32>() / c.len() as f32
+            }));
+            log_energy.push(e.iter().copied().fold(f32::MIN, f32::max));
+        }
+        Features {
+            hop_ms: f.hop_ms * 8.0,
+            frames,
+            log_energy,
+        }
+    };
+    let (a, b) = (pool(&reference.features), pool(&recording.features));
+    if a.is_empty() || b.is_empty() {
+        return 0.0;
+    }
+    speech_confidence(&a, &b, &warp(&a.frames, &b.frames)).0
 }
 
 /// Aligns `reference_timeline` (whose audio is `reference`, mono at [`FEATURE_RATE`]) onto `recording` (mono at
@@ -43,24 +93,47 @@ pub fn align_recording(
     reference_timeline: &Timeline,
     recording: &[f32],
 ) -> Result<Alignment, LipsyncError> {
-    let fr = features(reference, ALIGN_HOP_MS);
-    let fx = features(recording, ALIGN_HOP_MS);
-    let fine_ref = energy_track(reference, REFINE_HOP_MS);
-    let fine_rec = energy_track(recording, REFINE_HOP_MS);
-    let duration_ms = recording.len() as f64 * 1000.0 / FEATURE_RATE as f64;
-    align_features(&fr, reference_timeline, &fx, duration_ms, Some((&fine_ref, &fine_rec)))
+    align_signals(
+        &AlignSignal::new(reference),
+        reference_timeline,
+        &AlignSignal::new(recording),
+    )
 }
 
-/// Aligns by features already computed (`reference` of the reference timeline's audio, `recording` of a recording
-/// `recording_duration_ms` long). `fine`, when given, holds both signals' log energy every [`REFINE_HOP_MS`] for
-/// the local refinement of the boundaries.
-pub fn align_features(
-    reference: &Features,
+/// The confidence of a path: how much closer its speech frames are than unrelated speech frames of the two
+/// signals; with the path's mean distance and the unrelated one.
+fn speech_confidence(reference: &Features, recording: &Features, path: &WarpPath) -> (f64, f64, f64) {
+    // Speech only: pauses match pauses whatever was said, and a noisy or reverberant recording's pauses are far
+    // from the reference's digital silence.
+    let (ref_active, rec_active) = (
+        active_frames(&reference.log_energy),
+        active_frames(&recording.log_energy),
+    );
+    let speech_cells: Vec<f64> = path
+        .cells
+        .iter()
+        .filter(|&&(i, _)| ref_active[i as usize])
+        .map(|&(i, j)| frame_distance(&reference.frames[i as usize], &recording.frames[j as usize]) as f64)
+        .collect();
+    let path_distance = if speech_cells.is_empty() {
+        path.mean_distance
+    } else {
+        speech_cells.iter().sum::<f64>() / speech_cells.len() as f64
+    };
+    let unrelated = unrelated_distance(reference, &ref_active, recording, &rec_active);
+    let confidence = ((unrelated - path_distance) / unrelated.max(1e-9)).clamp(0.0, 1.0);
+    (confidence, path_distance, unrelated)
+}
+
+/// Aligns a reference timeline (`reference_timeline`, whose audio `reference` is) onto a recording.
+pub fn align_signals(
+    reference_signal: &AlignSignal,
     reference_timeline: &Timeline,
-    recording: &Features,
-    recording_duration_ms: f64,
-    fine: Option<(&[f32], &[f32])>,
+    recording_signal: &AlignSignal,
 ) -> Result<Alignment, LipsyncError> {
+    let (reference, recording) = (&reference_signal.features, &recording_signal.features);
+    let recording_duration_ms = recording_signal.duration_ms;
+    let fine = Some((&reference_signal.fine_features, &recording_signal.fine_features));
     if reference.is_empty() || recording.is_empty() {
         return Err(LipsyncError::InvalidArgument(
             "nothing to align: a signal is empty".into(),
@@ -73,12 +146,11 @@ pub fn align_features(
     }
     let path = warp(&reference.frames, &recording.frames);
     let map = BoundaryMap::new(&path, reference.len(), recording.len(), reference.hop_ms);
-    let unrelated = unrelated_distance(reference, recording);
-    let confidence = ((unrelated - path.mean_distance) / unrelated.max(1e-9)).clamp(0.0, 1.0);
+    let (confidence, path_distance, unrelated) = speech_confidence(reference, recording, &path);
     let to_rec = |t_ms: f64| map.map(t_ms).clamp(0.0, recording_duration_ms);
     let refine = |t_ms: f64, mapped: f64| -> f64 {
-        let Some((er, ex)) = fine else { return mapped };
-        refine_boundary(er, ex, t_ms, mapped).clamp(0.0, recording_duration_ms)
+        let Some((fr, fx)) = fine else { return mapped };
+        refine_boundary(fr, fx, t_ms, mapped).clamp(0.0, recording_duration_ms)
     };
     let mut tl = reference_timeline.clone();
     let n = tl.phonemes.len();
@@ -104,17 +176,14 @@ pub fn align_features(
             .unwrap_or(recording_duration_ms)
             .max(starts[k]);
     }
-    for w in &mut tl.words {
-        // A word starts with its first phoneme.
-        w.start_ms = to_rec(w.start_ms);
-    }
-    let word_starts: Vec<Option<f64>> = (0..tl.words.len())
-        .map(|wi| tl.phonemes.iter().find(|p| p.word == Some(wi)).map(|p| p.start_ms))
-        .collect();
-    for (w, s) in tl.words.iter_mut().zip(word_starts) {
-        if let Some(s) = s {
-            w.start_ms = s;
-        }
+    // A word keeps its offset from its first phoneme (espeak-ng's word event comes a little before the phoneme).
+    let first_phoneme = |tl: &Timeline, wi: usize| tl.phonemes.iter().position(|p| p.word == Some(wi));
+    for wi in 0..tl.words.len() {
+        let t_ref = reference_timeline.words[wi].start_ms;
+        tl.words[wi].start_ms = match first_phoneme(reference_timeline, wi) {
+            Some(k) => (tl.phonemes[k].start_ms + t_ref - reference_timeline.phonemes[k].start_ms).max(0.0),
+            None => to_rec(t_ref),
+        };
     }
     for m in &mut tl.marks {
         m.time_ms = to_rec(m.time_ms);
@@ -135,7 +204,7 @@ pub fn align_features(
     Ok(Alignment {
         timeline: tl,
         confidence,
-        mean_distance: path.mean_distance,
+        mean_distance: path_distance,
         unrelated_distance: unrelated,
         warnings,
     })
@@ -177,13 +246,31 @@ impl BoundaryMap {
     }
 }
 
-/// The mean distance of frame pairs taken far from any alignment (a fixed stride through both signals).
-fn unrelated_distance(a: &Features, b: &Features) -> f64 {
+/// Frames of speech: log energy within 35 dB (8 natural-log units of power) of the loud frames (95th percentile).
+fn active_frames(log_energy: &[f32]) -> Vec<bool> {
+    let mut sorted = log_energy.to_vec();
+    sorted.sort_by(f32::total_cmp);
+    let loud = sorted
+        .get(((sorted.len().max(1) - 1) as f64 * 0.95) as usize)
+        .copied()
+        .unwrap_or(0.0);
+    log_energy.iter().map(|&e| e > loud - 8.0).collect()
+}
+
+/// The mean distance of speech frame pairs taken far from any alignment (a fixed stride through both signals).
+fn unrelated_distance(a: &Features, a_active: &[bool], b: &Features, b_active: &[bool]) -> f64 {
+    let ia: Vec<usize> = (0..a.len()).filter(|&i| a_active[i]).collect();
+    let ib: Vec<usize> = (0..b.len()).filter(|&j| b_active[j]).collect();
+    let (ia, ib) = if ia.is_empty() || ib.is_empty() {
+        ((0..a.len()).collect(), (0..b.len()).collect())
+    } else {
+        (ia, ib)
+    };
     let pairs = 4000usize;
     let mut sum = 0f64;
     for k in 0..pairs {
-        let i = (k * 7919) % a.len();
-        let j = (k * 104_729 + b.len() / 2) % b.len();
+        let i = ia[(k * 7919) % ia.len()];
+        let j = ib[(k * 104_729 + ib.len() / 2) % ib.len()];
         sum += frame_distance(&a.frames[i], &b.frames[j]) as f64;
     }
     sum / pairs as f64
@@ -205,30 +292,40 @@ pub fn energy_track(samples: &[f32], hop_ms: f64) -> Vec<f32> {
         .collect()
 }
 
-/// Moves a boundary the path put at `mapped` (recording ms) to the recording's sharpest energy change of the same
-/// sign within [`REFINE_RADIUS_MS`], when the reference changes sharply at `t_ref` (reference ms).
-fn refine_boundary(er: &[f32], ex: &[f32], t_ref: f64, mapped: f64) -> f64 {
-    let step = |e: &[f32], t: f64| -> Option<f32> {
-        let k = (t / REFINE_HOP_MS).round() as isize;
-        let d = (5.0 / REFINE_HOP_MS) as isize;
-        let get = |i: isize| e.get(i.max(0) as usize).copied();
-        Some(get(k + d)? - get(k - d)?)
-    };
-    let Some(ref_step) = step(er, t_ref) else { return mapped };
-    if ref_step.abs() < REFINE_MIN_STEP {
+/// Moves a boundary the path put at `mapped` (recording ms) to where the recording's features around it best
+/// match the reference's features around `t_ref` (reference ms): the same ±[`REFINE_HALF_WINDOW_MS`] of spectral
+/// change — a closure, a burst, a fricative's onset — compared at every [`REFINE_HOP_MS`] within
+/// ±[`REFINE_RADIUS_MS`], with a small cost for moving.
+fn refine_boundary(fr: &Features, fx: &Features, t_ref: f64, mapped: f64) -> f64 {
+    let hop = fr.hop_ms;
+    let half = (REFINE_HALF_WINDOW_MS / hop).round() as isize;
+    let radius = (REFINE_RADIUS_MS / hop).round() as isize;
+    let kr = (t_ref / hop).round() as isize;
+    let kx = (mapped / hop).round() as isize;
+    if kr - half < 0 || kr + half >= fr.len() as isize {
         return mapped;
     }
-    let r = (REFINE_RADIUS_MS / REFINE_HOP_MS) as isize;
-    let centre = (mapped / REFINE_HOP_MS).round() as isize;
-    let mut best = (0f32, mapped);
-    for dk in -r..=r {
-        let t = (centre + dk) as f64 * REFINE_HOP_MS;
-        let Some(s) = step(ex, t) else { continue };
-        // Same direction as the reference's change; nearer the path's estimate wins ties.
-        let score = s * ref_step.signum() - 0.01 * dk.unsigned_abs() as f32;
-        if score > best.0 {
-            best = (score, t);
+    let cost = |dk: isize| -> Option<f64> {
+        let mut sum = 0f64;
+        for w in -half..=half {
+            let j = kx + dk + w;
+            if j < 0 || j >= fx.len() as isize {
+                return None;
+            }
+            sum += frame_distance(&fr.frames[(kr + w) as usize], &fx.frames[j as usize]) as f64;
+        }
+        Some(sum / (2 * half + 1) as f64)
+    };
+    let Some(here) = cost(0) else { return mapped };
+    let mut best = (here, 0isize);
+    for dk in -radius..=radius {
+        if let Some(c) = cost(dk) {
+            let c = c + here * REFINE_MOVE_COST * (dk.unsigned_abs() as f64 * hop);
+            if c < best.0 {
+                best = (c, dk);
+            }
         }
     }
-    best.1
+    // The path's estimate keeps its sub-hop part; the refinement moves it by whole hops.
+    mapped + best.1 as f64 * hop
 }

@@ -192,8 +192,10 @@ pub fn resample_mono(samples: &[f32], from_hz: u32, to_hz: u32) -> Result<Vec<f3
         out.extend_from_slice(&o[0]);
         pos += n;
     }
-    let o = r.process_partial(Some(&[&samples[pos..]]), None).map_err(|e| err(&e))?;
-    out.extend_from_slice(&o[0]);
+    if pos < samples.len() {
+        let o = r.process_partial(Some(&[&samples[pos..]]), None).map_err(|e| err(&e))?;
+        out.extend_from_slice(&o[0]);
+    }
     // Flush the delay line.
     while out.len() < expected + delay {
         let o = r.process_partial::<&[f32]>(None, None).map_err(|e| err(&e))?;
@@ -220,6 +222,8 @@ mod tests {
             .collect();
         x[22_050] = 1.0;
         let y = resample_mono(&x, 44_100, 16_000).unwrap();
+        // A length that is a whole number of the resampler's chunks.
+        assert_eq!(resample_mono(&vec![0.1; 2048], 22_050, 16_000).unwrap().len(), 1486);
         assert_eq!(y.len(), 16_000);
         let peak = y
             .iter()

@@ -31,7 +31,9 @@ mod rough;
 mod timeline;
 mod viseme;
 
-pub use align::{ALIGN_HOP_MS, Alignment, LOW_CONFIDENCE, align_features, align_recording, energy_track};
+pub use align::{
+    ALIGN_HOP_MS, AlignSignal, Alignment, LOW_CONFIDENCE, align_recording, align_signals, coarse_fit, energy_track,
+};
 pub use audio::{MAX_RECORDING_S, Recording, read_recording, read_recording_bytes, resample_mono};
 pub use coarticulation::{ArticulatorParams, Articulators, CoarticulationParams, Dominance, LipTracks, coarticulate};
 pub use dtw::{WarpPath, frame_distance, warp};

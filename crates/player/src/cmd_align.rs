@@ -264,14 +264,17 @@ fn add_noise(x: &mut [f32], snr_db: f64, seed: u64) {
     }
 }
 
-/// A room: convolution with exponentially decaying noise (RT60 `rt60_s`), plus the direct sound; the result is
-/// scaled back to the input's peak.
+/// A room: convolution with an impulse response of the direct sound plus exponentially decaying noise (the
+/// late reverberation, −60 dB after `rt60_s`), at a direct-to-reverberant ratio of 0 dB (the speaker about as far
+/// from the microphone as the room's critical distance, 1–2 m in a living room); scaled back to the input's peak.
 fn add_reverb(x: &[f32], rate: u32, rt60_s: f64, seed: u64) -> Vec<f32> {
     let len = (rt60_s * rate as f64) as usize;
     let mut n = Noise(seed | 1);
-    let decay = (-6.9 / (rt60_s * rate as f64)).exp() as f32; // −60 dB over rt60
+    let decay = (-6.9 / (rt60_s * rate as f64)).exp() as f32; // amplitude: −60 dB over rt60
+    // The tail's energy: g0² · E[u²] · Σ decay^2k = g0² / 3 / (1 − decay²); 0 dB DRR makes it 1 (the direct sound's).
+    let g0 = (3.0 * (1.0 - decay * decay)).sqrt();
     let mut ir = Vec::with_capacity(len);
-    let mut g = 0.25f32;
+    let mut g = g0;
     for k in 0..len {
         ir.push(if k == 0 { 1.0 } else { g * n.next() });
         g *= decay;
@@ -322,7 +325,7 @@ fn render(text: &str, c: &Condition, seed: u64) -> anyhow::Result<(Recording, Ti
 }
 
 /// Pairs truth and aligned phonemes by symbol (an edit-distance alignment; voices of other accents say some
-/// phonemes differently) and returns the start-time errors of the paired non-initial phonemes, ms.
+/// phonemes differently) and returns the start-time errors (aligned − truth) of the paired non-initial phonemes, ms.
 fn boundary_errors(truth: &Timeline, aligned: &Timeline) -> Vec<f64> {
     let a: Vec<&str> = truth.phonemes.iter().map(|p| p.symbol.as_str()).collect();
     let b: Vec<&str> = aligned.phonemes.iter().map(|p| p.symbol.as_str()).collect();
@@ -331,8 +334,8 @@ fn boundary_errors(truth: &Timeline, aligned: &Timeline) -> Vec<f64> {
     for (i, row) in d.iter_mut().enumerate() {
         row[0] = i as u32;
     }
-    for j in 0..=m {
-        d[0][j] = j as u32;
+    for (j, cell) in d[0].iter_mut().enumerate() {
+        *cell = j as u32;
     }
     for i in 1..=n {
         for j in 1..=m {
@@ -347,7 +350,7 @@ fn boundary_errors(truth: &Timeline, aligned: &Timeline) -> Vec<f64> {
             let (tp, ap) = (&truth.phonemes[i - 1], &aligned.phonemes[j - 1]);
             // Pairs of the same phoneme, not the leading pause at 0 nor a pause after a pause.
             if a[i - 1] == b[j - 1] && i > 1 && !(is_pause(a[i - 1]) && is_pause(a[i - 2])) {
-                errors.push((ap.start_ms - tp.start_ms).abs());
+                errors.push(ap.start_ms - tp.start_ms);
             }
             i -= 1;
             j -= 1;
@@ -377,12 +380,14 @@ struct ConditionJson {
     condition: &'static str,
     sentences: usize,
     phoneme_boundaries: usize,
+    phoneme_bias_ms: f64,
     phoneme_median_ms: f64,
     phoneme_p95_ms: f64,
     word_boundaries: usize,
     word_median_ms: f64,
     word_p95_ms: f64,
     confidence_median: f64,
+    confidence_min: f64,
     voices_chosen: Vec<String>,
 }
 
@@ -427,10 +432,13 @@ pub fn bench_align(a: &BenchAlignArgs) -> anyhow::Result<ExitCode> {
     };
     for (ci, c) in CONDITIONS.iter().enumerate() {
         let (mut pe, mut we, mut conf, mut voices) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut bias = Vec::new();
         for (si, s) in sentences.iter().enumerate() {
             let (rec, truth) = render(s, c, (ci * 1000 + si) as u64 + 1)?;
             let tl = align_transcript(&rec, s, &settings, true)?;
-            pe.extend(boundary_errors(&truth, &tl.timeline));
+            let signed = boundary_errors(&truth, &tl.timeline);
+            bias.extend(signed.iter().copied());
+            pe.extend(signed.iter().map(|e| e.abs()));
             we.extend(word_errors(&truth, &tl.timeline));
             conf.push(tl.confidence);
             out.matched_confidence_min = out.matched_confidence_min.min(tl.confidence);
@@ -442,24 +450,28 @@ pub fn bench_align(a: &BenchAlignArgs) -> anyhow::Result<ExitCode> {
             condition: c.name,
             sentences: sentences.len(),
             phoneme_boundaries: pe.len(),
+            phoneme_bias_ms: median(bias),
             phoneme_median_ms: median(pe.clone()),
             phoneme_p95_ms: percentile(pe, 95.0),
             word_boundaries: we.len(),
             word_median_ms: median(we.clone()),
             word_p95_ms: percentile(we, 95.0),
+            confidence_min: conf.iter().copied().fold(1.0, f64::min),
             confidence_median: median(conf),
             voices_chosen: voices,
         };
         if !a.json {
             println!(
-                "{:48} phonemes median {:5.1} ms p95 {:5.1} ms ({} boundaries); words median {:5.1} p95 {:5.1} ms; confidence {:.2}; voices {:?}",
+                "{:44} bias {:+5.1} ms; phonemes median {:5.1} ms p95 {:5.1} ms ({} boundaries); words median {:5.1} p95 {:5.1} ms; confidence {:.2} (min {:.2}); voices {:?}",
                 row.condition,
+                row.phoneme_bias_ms,
                 row.phoneme_median_ms,
                 row.phoneme_p95_ms,
                 row.phoneme_boundaries,
                 row.word_median_ms,
                 row.word_p95_ms,
                 row.confidence_median,
+                row.confidence_min,
                 row.voices_chosen
             );
         }
@@ -480,7 +492,7 @@ pub fn bench_align(a: &BenchAlignArgs) -> anyhow::Result<ExitCode> {
     // Speed: about 60 s of speech (sentences repeated), another voice, aligned with and without the voice choice.
     let mut long = String::new();
     let mut k = 0;
-    while long.split_whitespace().count() < 165 {
+    while long.split_whitespace().count() < 190 {
         long.push_str(sentences[k % sentences.len()]);
         long.push(' ');
         k += 1;

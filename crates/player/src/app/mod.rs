@@ -128,7 +128,7 @@ impl PlayerApp {
                         )
                     })
                     .collect();
-                v.sort_by(|a, b| a.1.to_lowercase().cmp(&b.1.to_lowercase()));
+                v.sort_by_key(|a| a.1.to_lowercase());
                 v
             }
             Err(e) => {
