@@ -77,6 +77,25 @@ fn sanitize(text: &str) -> String {
         .collect()
 }
 
+/// Katakana as hiragana, for Japanese voices: espeak-ng 1.51 reads hiragana as Japanese but each katakana as the
+/// English words "Japanese letter". The two syllabaries map one to one (Unicode's katakana block is the hiragana
+/// block plus 0x60), so character positions are kept. Kanji it reads as "Chinese letter"; there is no such fix.
+fn katakana_as_hiragana(text: &str) -> String {
+    text.chars()
+        .map(|c| match c {
+            '\u{30A1}'..='\u{30F6}' | '\u{30FD}' | '\u{30FE}' => char::from_u32(c as u32 - 0x60).unwrap_or(c),
+            _ => c,
+        })
+        .collect()
+}
+
+/// Whether a voice speaks Japanese.
+fn speaks_japanese(voice: &str) -> bool {
+    let v = voice.split('+').next().unwrap_or("").to_ascii_lowercase();
+    let last = v.rsplit('/').next().unwrap_or("");
+    last == "ja" || last.starts_with("ja-") || last.starts_with("japanese")
+}
+
 /// Splits text at sentence ends into pieces of at most `max` bytes (at whitespace when a sentence is longer).
 fn chunks(text: &str, max: usize) -> Vec<&str> {
     let mut out = Vec::new();
@@ -283,7 +302,10 @@ pub fn synthesize_chunks(
     opts: &SynthOptions,
     mut sink: impl FnMut(Utterance, usize) -> Result<(), EspeakError>,
 ) -> Result<(), EspeakError> {
-    let clean = sanitize(text);
+    let mut clean = sanitize(text);
+    if speaks_japanese(opts.voice.as_deref().unwrap_or("en")) {
+        clean = katakana_as_hiragana(&clean);
+    }
     if clean.trim().is_empty() {
         return Err(EspeakError::InvalidText("the text is empty".into()));
     }
@@ -362,5 +384,7 @@ mod tests {
         assert_eq!(c.concat(), emoji);
         assert!(c.iter().all(|p| p.len() <= 10));
         assert_eq!(sanitize("a\u{7}b\nc"), "a b\nc");
+        assert_eq!(katakana_as_hiragana("パンとコーヒー"), "ぱんとこーひー");
+        assert!(speaks_japanese("jpx/ja") && speaks_japanese("ja+f3") && !speaks_japanese("jam"));
     }
 }

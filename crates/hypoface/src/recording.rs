@@ -43,6 +43,7 @@ fn analysis_signal(recording: &Recording) -> Result<Vec<f32>, Error> {
     Ok(resample_mono(&recording.samples, recording.sample_rate, FEATURE_RATE)?)
 }
 
+#[cfg(feature = "espeak")]
 /// The speech-active time of a signal at [`FEATURE_RATE`] (10 ms frames within 35 dB of its loud frames), ms.
 fn active_ms(signal: &[f32]) -> f64 {
     let hop = (FEATURE_RATE / 100) as usize;

@@ -329,3 +329,98 @@ fn refine_boundary(fr: &Features, fx: &Features, t_ref: f64, mapped: f64) -> f64
     // The path's estimate keeps its sub-hop part; the refinement moves it by whole hops.
     mapped + best.1 as f64 * hop
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{OCULUS_NAMES, PhonemeSpan};
+
+    /// A signal of "phonemes": tones (two partials each) and silences, each `ms` long.
+    fn signal(segments: &[(f32, f64)]) -> Vec<f32> {
+        let rate = FEATURE_RATE as f64;
+        let mut x = Vec::new();
+        let mut seed = 12_345u32;
+        for &(hz, ms) in segments {
+            let n = (ms * rate / 1000.0) as usize;
+            for i in 0..n {
+                let t = i as f64 / rate;
+                seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                let noise = (seed >> 9) as f32 / (1u32 << 23) as f32 - 0.5;
+                x.push(if hz == 0.0 {
+                    0.001 * noise
+                } else {
+                    (0.3 * (2.0 * std::f64::consts::PI * hz as f64 * t).sin()
+                        + 0.15 * (2.0 * std::f64::consts::PI * 2.7 * hz as f64 * t).sin()) as f32
+                        + 0.01 * noise
+                });
+            }
+        }
+        x
+    }
+
+    fn timeline(segments: &[(f32, f64)]) -> Timeline {
+        let mut tl = Timeline {
+            sample_rate: FEATURE_RATE,
+            ..Default::default()
+        };
+        let mut t = 0.0;
+        for (k, &(hz, ms)) in segments.iter().enumerate() {
+            tl.phonemes.push(PhonemeSpan {
+                symbol: if hz == 0.0 { "_".into() } else { format!("s{k}") },
+                ipa: None,
+                start_ms: t,
+                end_ms: t + ms,
+                viseme: 0,
+                sapi_viseme: None,
+                oculus: OCULUS_NAMES[0],
+                word: None,
+                lips: None,
+            });
+            t += ms;
+        }
+        tl.duration_ms = t;
+        tl
+    }
+
+    #[test]
+    fn boundaries_follow_a_recording_that_is_stretched_unevenly() {
+        let tones = [0.0, 300.0, 1200.0, 500.0, 0.0, 2200.0, 700.0, 1600.0, 400.0, 0.0];
+        let reference: Vec<(f32, f64)> = tones.iter().map(|&hz| (hz, 120.0)).collect();
+        // The recording: each segment its own length (0.6 to 1.9 times), a longer leading silence.
+        let factors = [3.0, 0.6, 1.5, 1.0, 1.9, 0.8, 1.2, 0.7, 1.4, 1.0];
+        let recording: Vec<(f32, f64)> = tones.iter().zip(factors).map(|(&hz, f)| (hz, 120.0 * f)).collect();
+        let a = align_recording(&signal(&reference), &timeline(&reference), &signal(&recording)).unwrap();
+        let truth = timeline(&recording);
+        assert_eq!(a.timeline.phonemes.len(), truth.phonemes.len());
+        for (got, want) in a.timeline.phonemes.iter().zip(&truth.phonemes).skip(1) {
+            assert!(
+                (got.start_ms - want.start_ms).abs() <= 12.0,
+                "{}: {} ms, truth {} ms",
+                got.symbol,
+                got.start_ms,
+                want.start_ms
+            );
+        }
+        assert!((a.timeline.duration_ms - truth.duration_ms).abs() < 1.0);
+        assert!(a.confidence > 0.5, "{}", a.confidence);
+        assert!(a.warnings.is_empty(), "{:?}", a.warnings);
+        // Another "text" (the tones in another order) fits worse.
+        let mut shuffled = reference.clone();
+        shuffled.reverse();
+        shuffled.swap(2, 5);
+        let b = align_recording(&signal(&shuffled), &timeline(&shuffled), &signal(&recording)).unwrap();
+        assert!(
+            b.confidence < a.confidence - 0.2,
+            "{} vs {}",
+            b.confidence,
+            a.confidence
+        );
+    }
+
+    #[test]
+    fn empty_signals_are_an_error() {
+        let tl = timeline(&[(300.0, 100.0)]);
+        assert!(align_recording(&[], &tl, &signal(&[(300.0, 100.0)])).is_err());
+        assert!(align_recording(&signal(&[(300.0, 100.0)]), &tl, &[]).is_err());
+    }
+}

@@ -35,9 +35,24 @@ const fn approx(mpeg4: u8, sapi: u8) -> Option<Class> {
     })
 }
 
+/// A vowel letter written precomposed with a diacritic (`ũ` as one code point, U+0169) → its base letter; the
+/// diacritic (nasal, central, tone) changes no mouth shape here. `ç` and `ø` are IPA letters of their own.
+fn base_letter(ch: char) -> char {
+    match ch {
+        'à' | 'á' | 'â' | 'ã' | 'ā' | 'ă' | 'ą' | 'ǎ' | 'ạ' | 'ả' | 'ấ' | 'ầ' | 'ẫ' | 'ậ' => 'a',
+        'è' | 'é' | 'ê' | 'ë' | 'ẽ' | 'ē' | 'ĕ' | 'ę' | 'ě' | 'ẹ' | 'ế' | 'ề' | 'ễ' | 'ệ' => 'e',
+        'ì' | 'í' | 'î' | 'ï' | 'ĩ' | 'ī' | 'ĭ' | 'į' | 'ǐ' | 'ị' => 'i',
+        'ò' | 'ó' | 'ô' | 'õ' | 'ö' | 'ō' | 'ŏ' | 'ő' | 'ǒ' | 'ọ' | 'ố' | 'ồ' | 'ỗ' | 'ộ' => 'o',
+        'ù' | 'ú' | 'û' | 'ü' | 'ũ' | 'ū' | 'ŭ' | 'ů' | 'ű' | 'ų' | 'ǔ' | 'ụ' => 'u',
+        'ý' | 'ÿ' | 'ỹ' | 'ŷ' | 'ȳ' => 'y',
+        'ñ' => 'ɲ',
+        other => other,
+    }
+}
+
 /// One IPA base letter (no diacritics).
 fn letter(ch: char) -> Option<Class> {
-    match ch {
+    match base_letter(ch) {
         // Bilabial stops and nasal.
         'p' | 'b' | 'm' | 'ɓ' => c(1, 21),
         // Bilabial fricatives, trill and click: drawn as the closure they almost are.
@@ -193,6 +208,10 @@ mod tests {
         assert_eq!(v("i˧˥"), 12);
         assert_eq!(v("a55"), 10);
         assert_eq!(v("ɯᵝ"), 12);
+        assert_eq!(v("ũ"), 14);
+        assert_eq!(v("u\u{303}"), 14);
+        assert_eq!(v("õ"), 13);
+        assert_eq!(v("ç"), 5);
         assert_eq!(v("tɕh"), 6);
         // Diphthongs: the first vowel, and SAPI's own ids.
         assert_eq!(visemes_for_ipa("aɪ").unwrap().0.sapi, 11);
