@@ -72,28 +72,46 @@ fn mix(interleaved: &[f32], channels: usize) -> Vec<f32> {
         .collect()
 }
 
-/// Reads a WAV, FLAC or Ogg Vorbis file (by its first bytes, not its name) into mono.
+/// Reads a WAV, FLAC or Ogg Vorbis file (by its first bytes, not its name) into mono. The file is read as it is
+/// decoded, and one longer than [`MAX_RECORDING_S`] is refused from its header (WAV, FLAC) or as soon as the
+/// decoded length passes it (a FLAC or Ogg stream that does not say its length), so memory stays bounded.
 pub fn read_recording(path: &Path) -> Result<Recording, LipsyncError> {
-    let bytes = std::fs::read(path).map_err(|source| LipsyncError::Io {
+    let io = |source| LipsyncError::Io {
         path: path.display().to_string(),
         source,
-    })?;
-    read_recording_bytes(&bytes, path)
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    read_recording_from(std::io::BufReader::new(file), path)
 }
 
 /// As [`read_recording`], from the file's bytes (`path` only names it in errors).
 pub fn read_recording_bytes(bytes: &[u8], path: &Path) -> Result<Recording, LipsyncError> {
-    let rec = match bytes.get(..4) {
-        Some(b"RIFF") | Some(b"RF64") => read_wav(bytes, path)?,
-        Some(b"fLaC") => read_flac(bytes, path)?,
-        Some(b"OggS") => read_ogg(bytes, path)?,
-        Some(_) => {
+    read_recording_from(std::io::Cursor::new(bytes), path)
+}
+
+fn read_recording_from<R: std::io::Read + std::io::Seek>(mut r: R, path: &Path) -> Result<Recording, LipsyncError> {
+    let mut magic = [0u8; 4];
+    let mut got = 0;
+    while got < 4 {
+        match r.read(&mut magic[got..]) {
+            Ok(0) => break,
+            Ok(n) => got += n,
+            Err(e) => return Err(bad(path, e.to_string())),
+        }
+    }
+    r.seek(std::io::SeekFrom::Start(0))
+        .map_err(|e| bad(path, e.to_string()))?;
+    let rec = match &magic[..got] {
+        b"RIFF" | b"RF64" => read_wav(r, path)?,
+        b"fLaC" => read_flac(r, path)?,
+        b"OggS" => read_ogg(r, path)?,
+        m if m.len() == 4 => {
             return Err(bad(
                 path,
                 "not a WAV, FLAC or Ogg Vorbis file (its first bytes say neither)",
             ));
         }
-        None => return Err(bad(path, "the file is empty or shorter than a header")),
+        _ => return Err(bad(path, "the file is empty or shorter than a header")),
     };
     if rec.samples.is_empty() {
         return Err(bad(path, "the file holds no samples"));
@@ -104,8 +122,8 @@ pub fn read_recording_bytes(bytes: &[u8], path: &Path) -> Result<Recording, Lips
     Ok(rec)
 }
 
-fn read_wav(bytes: &[u8], path: &Path) -> Result<Recording, LipsyncError> {
-    let mut r = hound::WavReader::new(std::io::Cursor::new(bytes)).map_err(|e| bad(path, format!("WAV: {e}")))?;
+fn read_wav<R: std::io::Read>(input: R, path: &Path) -> Result<Recording, LipsyncError> {
+    let mut r = hound::WavReader::new(input).map_err(|e| bad(path, format!("WAV: {e}")))?;
     let spec = r.spec();
     check_length(path, r.duration() as u64, spec.sample_rate)?;
     let channels = spec.channels.max(1) as usize;
@@ -129,16 +147,24 @@ fn read_wav(bytes: &[u8], path: &Path) -> Result<Recording, LipsyncError> {
     })
 }
 
-fn read_flac(bytes: &[u8], path: &Path) -> Result<Recording, LipsyncError> {
-    let mut r = claxon::FlacReader::new(std::io::Cursor::new(bytes)).map_err(|e| bad(path, format!("FLAC: {e}")))?;
+fn read_flac<R: std::io::Read>(input: R, path: &Path) -> Result<Recording, LipsyncError> {
+    let mut r = claxon::FlacReader::new(input).map_err(|e| bad(path, format!("FLAC: {e}")))?;
     let info = r.streaminfo();
     check_length(path, info.samples.unwrap_or(0), info.sample_rate)?;
     let scale = 1.0 / (1u64 << (info.bits_per_sample.clamp(1, 32) - 1)) as f32;
-    let interleaved: Vec<f32> = r
-        .samples()
-        .map(|s| s.map(|v| v as f32 * scale))
-        .collect::<Result<_, _>>()
-        .map_err(|e| bad(path, format!("FLAC: {e}")))?;
+    // A stream that does not say its length is checked as it is decoded.
+    let max_values = (MAX_RECORDING_S * info.sample_rate as f64) as u64 * info.channels.max(1) as u64;
+    let mut interleaved: Vec<f32> = Vec::new();
+    for v in r.samples() {
+        interleaved.push(v.map_err(|e| bad(path, format!("FLAC: {e}")))? as f32 * scale);
+        if interleaved.len() as u64 > max_values {
+            check_length(
+                path,
+                interleaved.len() as u64 / info.channels.max(1) as u64,
+                info.sample_rate,
+            )?;
+        }
+    }
     Ok(Recording {
         samples: mix(&interleaved, info.channels.max(1) as usize),
         sample_rate: info.sample_rate,
@@ -146,9 +172,8 @@ fn read_flac(bytes: &[u8], path: &Path) -> Result<Recording, LipsyncError> {
     })
 }
 
-fn read_ogg(bytes: &[u8], path: &Path) -> Result<Recording, LipsyncError> {
-    let mut r = lewton::inside_ogg::OggStreamReader::new(std::io::Cursor::new(bytes))
-        .map_err(|e| bad(path, format!("Ogg Vorbis: {e}")))?;
+fn read_ogg<R: std::io::Read + std::io::Seek>(input: R, path: &Path) -> Result<Recording, LipsyncError> {
+    let mut r = lewton::inside_ogg::OggStreamReader::new(input).map_err(|e| bad(path, format!("Ogg Vorbis: {e}")))?;
     let rate = r.ident_hdr.audio_sample_rate;
     let channels = r.ident_hdr.audio_channels.max(1) as usize;
     let max_frames = (MAX_RECORDING_S * rate as f64) as usize;
@@ -251,6 +276,29 @@ mod tests {
             let e = read_recording_bytes(bytes, p).unwrap_err();
             assert!(e.to_string().contains("x.wav"), "{e}");
         }
+    }
+
+    #[test]
+    fn a_two_hour_file_is_refused_from_its_header() {
+        // A WAV header for 2 h of 8 kHz mono 16-bit (115.2 MB of data), followed by only a few samples: the
+        // reader refuses it before decoding anything.
+        let data_len: u32 = 2 * 3600 * 8000 * 2;
+        let mut h = Vec::new();
+        h.extend_from_slice(b"RIFF");
+        h.extend_from_slice(&(36 + data_len).to_le_bytes());
+        h.extend_from_slice(b"WAVEfmt ");
+        h.extend_from_slice(&16u32.to_le_bytes());
+        h.extend_from_slice(&1u16.to_le_bytes()); // PCM
+        h.extend_from_slice(&1u16.to_le_bytes()); // mono
+        h.extend_from_slice(&8000u32.to_le_bytes());
+        h.extend_from_slice(&16_000u32.to_le_bytes());
+        h.extend_from_slice(&2u16.to_le_bytes());
+        h.extend_from_slice(&16u16.to_le_bytes());
+        h.extend_from_slice(b"data");
+        h.extend_from_slice(&data_len.to_le_bytes());
+        h.extend_from_slice(&[0u8; 64]);
+        let e = read_recording_bytes(&h, Path::new("long.wav")).unwrap_err().to_string();
+        assert!(e.contains("long.wav") && e.contains("120 min long"), "{e}");
     }
 
     #[test]
