@@ -21,11 +21,15 @@
 //! # Ok::<(), hypoface::Error>(())
 //! ```
 //!
+//! A recorded voice instead of synthesized speech: [`align_transcript`] (with the `espeak` feature) finds a
+//! recording's timeline from its transcript, [`rough_recording_timeline`] from its sound alone, and
+//! [`Performance::from_recording`] encodes either with the recording as the audio.
+//!
 //! # Cargo features
 //!
 //! | feature | default | what it adds | licence it brings in |
 //! |---|---|---|---|
-//! | `espeak` | yes | [`Performance::speak`], [`Performance::stream`]: text to speech with espeak-ng ([`espeak`]) | **GPL-3.0-or-later** (libespeak-ng, loaded at run time): a binary built with it is GPL-3.0-or-later |
+//! | `espeak` | yes | [`Performance::speak`], [`Performance::stream`]: text to speech with espeak-ng ([`espeak`]); [`align_transcript`] | **GPL-3.0-or-later** (libespeak-ng, loaded at run time): a binary built with it is GPL-3.0-or-later |
 //! | `gpu` | yes | [`Face::gpu_deformer`], [`Face::gpu_renderer`] on the caller's `wgpu::Device` ([`gpu`], [`wgpu`]) | MIT OR Apache-2.0 (wgpu: MIT OR Apache-2.0) |
 //! | `default-head` | yes | [`Face::default_head`], [`Face::from_head`]: the procedural default head ([`head_gen`]) | MIT OR Apache-2.0 |
 //!

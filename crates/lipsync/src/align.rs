@@ -276,22 +276,6 @@ fn unrelated_distance(a: &Features, a_active: &[bool], b: &Features, b_active: &
     sum / pairs as f64
 }
 
-/// Log energy every `hop_ms` over a 5 ms window (for the refinement: fine enough to find a burst).
-pub fn energy_track(samples: &[f32], hop_ms: f64) -> Vec<f32> {
-    let hop = ((hop_ms * FEATURE_RATE as f64 / 1000.0).round() as usize).max(1);
-    let half = (0.0025 * FEATURE_RATE as f64) as isize;
-    (0..samples.len().div_ceil(hop))
-        .map(|k| {
-            let c = (k * hop) as isize;
-            let lo = (c - half).max(0) as usize;
-            let hi = ((c + half) as usize).min(samples.len());
-            let n = (hi - lo).max(1) as f64;
-            let e: f64 = samples[lo..hi].iter().map(|&x| (x as f64).powi(2)).sum::<f64>() / n;
-            (e.max(1e-10)).ln() as f32
-        })
-        .collect()
-}
-
 /// Moves a boundary the path put at `mapped` (recording ms) to where the recording's features around it best
 /// match the reference's features around `t_ref` (reference ms): the same ±[`REFINE_HALF_WINDOW_MS`] of spectral
 /// change — a closure, a burst, a fricative's onset — compared at every [`REFINE_HOP_MS`] within

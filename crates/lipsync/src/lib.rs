@@ -2,6 +2,11 @@
 //! imported from Amazon Polly, Azure, Rhubarb, MBROLA or a CSV of lip shapes) → MPEG-4, SAPI-5 and Oculus visemes →
 //! SAPI-4 lip shapes ([`LipTable`]) → coarticulated lip-shape tracks at any frame rate ([`coarticulate`]).
 //!
+//! Phonemes of any language map to visemes through their IPA ([`visemes_for_ipa`]). A recording (WAV, FLAC, Ogg
+//! Vorbis: [`read_recording`], [`resample_mono`]) gets its own timeline from a rendition of its transcript: MFCC
+//! features ([`features`]), multi-resolution dynamic time warping ([`warp`]) and the boundaries carried across
+//! ([`align_recording`]); without a transcript, [`rough_timeline`] reads the mouth from the sound alone.
+//!
 //! **Licence:** MIT OR Apache-2.0. Nothing here links or loads espeak-ng, so an app that takes its timing from a cloud
 //! TTS or from Rhubarb stays free of the GPL.
 //!
@@ -32,7 +37,7 @@ mod timeline;
 mod viseme;
 
 pub use align::{
-    ALIGN_HOP_MS, AlignSignal, Alignment, LOW_CONFIDENCE, align_recording, align_signals, coarse_fit, energy_track,
+    ALIGN_HOP_MS, AlignSignal, Alignment, LOW_CONFIDENCE, REFINE_HOP_MS, align_recording, align_signals, coarse_fit,
 };
 pub use audio::{MAX_RECORDING_S, Recording, read_recording, read_recording_bytes, resample_mono};
 pub use coarticulation::{ArticulatorParams, Articulators, CoarticulationParams, Dominance, LipTracks, coarticulate};
