@@ -742,6 +742,42 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
         j["alignment"]
     );
     assert!(err.contains("low alignment confidence"), "{err}");
+    // A transcript in another language, spoken by that language's voice: the same.
+    let (code, out, err) = hypoface(&[
+        "align",
+        flac.to_str().unwrap(),
+        "--text",
+        "Guten Morgen, ich möchte bitte einen Kaffee und ein Stück Kuchen.",
+        "--voice",
+        "de",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        j["alignment"]["confidence"].as_f64().unwrap() < 0.25,
+        "{}",
+        j["alignment"]
+    );
+    assert!(err.contains("low alignment confidence"), "{err}");
+    // Leading and trailing silence (1.2 s and 0.8 s, 48 kHz mono): the words move with the speech.
+    let padded = dir.join("padded.wav");
+    let mut with_silence = vec![0i16; rate as usize * 6 / 5];
+    with_silence.extend_from_slice(&samples);
+    with_silence.extend(vec![0i16; rate as usize * 4 / 5]);
+    write_wav_as(&padded, &with_silence, rate, 48_000, 1);
+    let (code, out, err) = hypoface(&["align", padded.to_str().unwrap(), "--text", text, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let mut errors: Vec<f64> = j["words"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(truth["words"].as_array().unwrap())
+        .map(|(a, t)| (a["start_ms"].as_f64().unwrap() - 1200.0 - t["start_ms"].as_f64().unwrap()).abs())
+        .collect();
+    errors.sort_by(f64::total_cmp);
+    assert!(errors[errors.len() / 2] < 40.0, "padded: word errors {errors:?}");
 
     // say --audio: every output follows the recording, and the lips seal on its bilabials.
     let out_dir = dir.join("say");

@@ -4,7 +4,7 @@
 
 use fap_codec::FaceGeometry;
 #[cfg(feature = "espeak")]
-use hypoface_lipsync::{AlignSignal, align_signals, coarse_fit};
+use hypoface_lipsync::{AlignSignal, align_signals, coarse_fit, pad_reference};
 use hypoface_lipsync::{FEATURE_RATE, Recording, Timeline, resample_mono, rough_timeline};
 
 use crate::{Error, Performance, SpeakSettings};
@@ -90,7 +90,8 @@ pub fn align_transcript(
         let render = |synth: &hypoface_espeak::SynthOptions| -> Result<(Vec<f32>, Timeline), Error> {
             let u = synthesize(text, synth)?;
             let x: Vec<f32> = u.samples.iter().map(|&s| s as f32 / 32768.0).collect();
-            Ok((resample_mono(&x, ESPEAK_SAMPLE_RATE, FEATURE_RATE)?, u.timeline))
+            let x = resample_mono(&x, ESPEAK_SAMPLE_RATE, FEATURE_RATE)?;
+            Ok(pad_reference(&x, &u.timeline))
         };
         let mut rate = synth.rate_wpm.unwrap_or(175);
         let (mut reference, mut timeline) = render(&synth)?;

@@ -4,7 +4,7 @@
 //! warping path onto the recording (aeneas's method). Each boundary is then refined locally where the reference has
 //! a sharp change of energy (a stop's closure or burst, a fricative's onset, the start or end of a pause).
 
-use crate::dtw::{WarpPath, frame_distance, warp};
+use crate::dtw::{WarpPath, frame_distance, warp, warp_with_row_cost};
 use crate::features::{FEATURE_RATE, Features, features};
 use crate::{LipsyncError, Timeline};
 
@@ -86,18 +86,71 @@ pub fn coarse_fit(reference: &AlignSignal, recording: &AlignSignal) -> f64 {
     speech_confidence(&a, &b, &warp(&a.frames, &b.frames)).0
 }
 
+/// What a reference frame inside a sound (not a pause) adds to each cell of the warping, in units of the
+/// features' distance (a matched frame is about 2–3 away, an unrelated one about 5).
+const SOUND_STRETCH_COST: f32 = 0.1;
+
+/// Silence added before and after a rendition (ms), so that a recording's own leading and trailing silence has
+/// a pause to align with (a rendition may start with its first sound at sample 0).
+pub const REFERENCE_PAD_MS: f64 = 100.0;
+
+/// A rendition with [`REFERENCE_PAD_MS`] of silence before and after it: its samples (mono at [`FEATURE_RATE`])
+/// and its timeline, shifted, with a pause at each end (the rendition's own pauses there lengthened).
+pub fn pad_reference(samples: &[f32], timeline: &Timeline) -> (Vec<f32>, Timeline) {
+    let pad = (REFERENCE_PAD_MS * FEATURE_RATE as f64 / 1000.0) as usize;
+    let pad_ms = pad as f64 * 1000.0 / FEATURE_RATE as f64;
+    let mut x = vec![0f32; pad];
+    x.extend_from_slice(samples);
+    x.extend(std::iter::repeat_n(0f32, pad));
+    let mut tl = timeline.clone();
+    for p in &mut tl.phonemes {
+        p.start_ms += pad_ms;
+        p.end_ms += pad_ms;
+    }
+    for w in &mut tl.words {
+        w.start_ms += pad_ms;
+    }
+    for m in &mut tl.marks {
+        m.time_ms += pad_ms;
+    }
+    let pause = |start_ms: f64, end_ms: f64| crate::PhonemeSpan {
+        symbol: "_".into(),
+        ipa: None,
+        start_ms,
+        end_ms,
+        viseme: 0,
+        sapi_viseme: Some(0),
+        oculus: crate::OCULUS_NAMES[0],
+        word: None,
+        lips: None,
+    };
+    match tl.phonemes.first_mut() {
+        Some(first) if crate::is_pause(&first.symbol) => first.start_ms = 0.0,
+        _ => tl.phonemes.insert(0, pause(0.0, pad_ms)),
+    }
+    let end = timeline.duration_ms + pad_ms;
+    match tl.phonemes.last_mut() {
+        Some(last) if crate::is_pause(&last.symbol) => last.end_ms = end + pad_ms,
+        _ => tl.phonemes.push(pause(end, end + pad_ms)),
+    }
+    tl.duration_ms = end + pad_ms;
+    (x, tl)
+}
+
 /// Aligns `reference_timeline` (whose audio is `reference`, mono at [`FEATURE_RATE`]) onto `recording` (mono at
-/// [`FEATURE_RATE`]). Both must hold some sound.
+/// [`FEATURE_RATE`]), the reference padded with silence first ([`pad_reference`]). Both must hold some sound.
 pub fn align_recording(
     reference: &[f32],
     reference_timeline: &Timeline,
     recording: &[f32],
 ) -> Result<Alignment, LipsyncError> {
-    align_signals(
-        &AlignSignal::new(reference),
-        reference_timeline,
-        &AlignSignal::new(recording),
-    )
+    if reference.is_empty() || recording.is_empty() {
+        return Err(LipsyncError::InvalidArgument(
+            "nothing to align: a signal is empty".into(),
+        ));
+    }
+    let (padded, timeline) = pad_reference(reference, reference_timeline);
+    align_signals(&AlignSignal::new(&padded), &timeline, &AlignSignal::new(recording))
 }
 
 /// The confidence of a path: how much closer its speech frames are than unrelated speech frames of the two
@@ -144,7 +197,14 @@ pub fn align_signals(
             "the two signals' features have different hops".into(),
         ));
     }
-    let path = warp(&reference.frames, &recording.frames);
+    // A sound pays a little for every recording frame it takes, a pause nothing (see `warp_with_row_cost`).
+    let row_cost: Vec<f32> = (0..reference.len())
+        .map(|i| match reference_timeline.span_at(i as f64 * reference.hop_ms) {
+            Some(p) if !crate::is_pause(&p.symbol) => SOUND_STRETCH_COST,
+            _ => 0.0,
+        })
+        .collect();
+    let path = warp_with_row_cost(&reference.frames, &recording.frames, &row_cost);
     let map = BoundaryMap::new(&path, reference.len(), recording.len(), reference.hop_ms);
     let (confidence, path_distance, unrelated) = speech_confidence(reference, recording, &path);
     let to_rec = |t_ms: f64| map.map(t_ms).clamp(0.0, recording_duration_ms);

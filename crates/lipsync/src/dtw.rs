@@ -37,6 +37,14 @@ fn halve(x: &[Row]) -> Vec<Row> {
 
 /// Aligns `a` and `b` (each non-empty).
 pub fn warp(a: &[Row], b: &[Row]) -> WarpPath {
+    warp_with_row_cost(a, b, &vec![0.0; a.len()])
+}
+
+/// Aligns `a` and `b`, each cell of row `i` costing `row_cost[i]` on top of its frame distance: rows that should
+/// not stretch (a sound) pay for every frame of `b` they take, rows that may (a pause) pay nothing. Where `b` is
+/// silent and `a` holds both a pause and a sound's silent closure, the pause takes the silence. The path's mean
+/// distance leaves the row costs out.
+pub fn warp_with_row_cost(a: &[Row], b: &[Row], row_cost: &[f32]) -> WarpPath {
     let (n, m) = (a.len(), b.len());
     if n == 0 || m == 0 {
         return WarpPath {
@@ -56,10 +64,14 @@ pub fn warp(a: &[Row], b: &[Row]) -> WarpPath {
             })
             .collect::<Vec<_>>()
     } else {
-        let coarse = warp(&halve(a), &halve(b));
+        let coarse_cost: Vec<f32> = row_cost
+            .chunks(2)
+            .map(|c| c.iter().sum::<f32>() / c.len() as f32)
+            .collect();
+        let coarse = warp_with_row_cost(&halve(a), &halve(b), &coarse_cost);
         project(&coarse.cells, n, m)
     };
-    dtw_in_window(a, b, &window)
+    dtw_in_window(a, b, &window, row_cost)
 }
 
 /// For each row of the finer level, the column range the coarse path covers, widened by [`RADIUS`].
@@ -110,7 +122,7 @@ fn project(coarse: &[(u32, u32)], n: usize, m: usize) -> Vec<(usize, usize)> {
 
 /// Standard symmetric DTW (steps (1,0), (0,1), (1,1), each adding the cell's distance) inside a window of column
 /// ranges per row; memory is the window's cells (one byte each for the back-pointers) plus two rows of costs.
-fn dtw_in_window(a: &[Row], b: &[Row], window: &[(usize, usize)]) -> WarpPath {
+fn dtw_in_window(a: &[Row], b: &[Row], window: &[(usize, usize)], row_cost: &[f32]) -> WarpPath {
     let n = a.len();
     let mut offsets = Vec::with_capacity(n + 1);
     let mut total = 0usize;
@@ -128,7 +140,7 @@ fn dtw_in_window(a: &[Row], b: &[Row], window: &[(usize, usize)]) -> WarpPath {
         let (lo, hi) = window[i];
         let mut cur = vec![inf; hi + 1 - lo];
         for j in lo..=hi {
-            let d = frame_distance(&a[i], &b[j]) as f64;
+            let d = (frame_distance(&a[i], &b[j]) + row_cost.get(i).copied().unwrap_or(0.0)) as f64;
             let up = |jj: usize| -> f64 {
                 if i == 0 || jj < prev_lo || jj >= prev_lo + prev.len() {
                     inf

@@ -37,11 +37,12 @@ mod timeline;
 mod viseme;
 
 pub use align::{
-    ALIGN_HOP_MS, AlignSignal, Alignment, LOW_CONFIDENCE, REFINE_HOP_MS, align_recording, align_signals, coarse_fit,
+    ALIGN_HOP_MS, AlignSignal, Alignment, LOW_CONFIDENCE, REFERENCE_PAD_MS, REFINE_HOP_MS, align_recording,
+    align_signals, coarse_fit, pad_reference,
 };
 pub use audio::{MAX_RECORDING_S, Recording, read_recording, read_recording_bytes, resample_mono};
 pub use coarticulation::{ArticulatorParams, Articulators, CoarticulationParams, Dominance, LipTracks, coarticulate};
-pub use dtw::{WarpPath, frame_distance, warp};
+pub use dtw::{WarpPath, frame_distance, warp, warp_with_row_cost};
 pub use error::LipsyncError;
 pub use features::{FEATURE_DIM, FEATURE_RATE, Features, N_CEPSTRA, features};
 pub use import::{import_azure, import_lip_csv, import_mbrola, import_polly, import_rhubarb_json, import_rhubarb_tsv};

@@ -166,8 +166,13 @@ pub fn phonemes(a: &PhonemesArgs) -> anyhow::Result<ExitCode> {
         for p in &u.timeline.phonemes {
             writeln!(
                 o,
-                "{:9.1} {:9.1}  {:4}  viseme {:2} {}",
-                p.start_ms, p.end_ms, p.symbol, p.viseme, p.oculus
+                "{:9.1} {:9.1}  {:4}  {:5}  viseme {:2} {}",
+                p.start_ms,
+                p.end_ms,
+                p.symbol,
+                p.ipa.as_deref().map(|i| format!("/{i}/")).unwrap_or_default(),
+                p.viseme,
+                p.oculus
             )?;
         }
         writeln!(o, "{:.1} ms; unknown: {:?}", u.timeline.duration_ms, u.timeline.unknown)?;
