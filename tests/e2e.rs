@@ -68,9 +68,11 @@ fn a_missing_head_file_is_a_clear_error() {
 }
 
 fn shared_fixture(name: &str) -> Option<std::path::PathBuf> {
-    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/fixtures/fap/xface")
-        .join(name);
+    // The project's shared reference folder beside the checkout, or $HYPOFACE_SHARED (as the fap-codec tests read it).
+    let shared = std::env::var_os("HYPOFACE_SHARED")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared"));
+    let p = shared.join("fixtures/fap/xface").join(name);
     if p.is_file() {
         return Some(p);
     }
