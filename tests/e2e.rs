@@ -508,6 +508,33 @@ fn the_window_plays_a_fap_file_with_its_wav_under_xvfb() {
     let r = [0, 1, 2, 3].map(|i| mouth[i].as_f64().unwrap());
     let d = region_diff(&first, &open, r);
     assert!(d > 6.0, "mouth region barely changed while the .fap played: {d:.2}");
+    // The same speech as a recording with its transcript beside it: the window aligns it and plays it.
+    std::fs::write(said.join("speech.txt"), "Bob met Pam by the map.").unwrap();
+    let shots = dir.join("shots-recording");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24"])
+        .arg(env!("CARGO_BIN_EXE_hypoface"))
+        .args(["play", "--mute", "--fap"])
+        .arg(said.join("speech.wav"))
+        .arg("--shots")
+        .arg(&shots)
+        .output()
+        .expect("runs xvfb-run");
+    assert!(
+        out.status.success(),
+        "the window failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(shots.join("report.json")).expect("report.json")).unwrap();
+    assert!((report["audio_ms"].as_f64().expect("the recording was loaded") - audio_ms).abs() < 1e-6);
+    let first = image::open(shots.join("neutral.png")).unwrap().to_rgba8();
+    let open = image::open(shots.join("speech.png")).unwrap().to_rgba8();
+    let d = region_diff(&first, &open, r);
+    assert!(
+        d > 6.0,
+        "mouth region barely changed while the recording played: {d:.2}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
