@@ -480,22 +480,7 @@ fn the_window_plays_a_fap_file_with_its_wav_under_xvfb() {
     ]);
     assert_eq!(code, 0, "{err}");
     let shots = dir.join("shots");
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x900x24"])
-        .arg(env!("CARGO_BIN_EXE_hypoface"))
-        .args(["play", "--mute", "--fap"])
-        .arg(said.join("speech.fap"))
-        .arg("--shots")
-        .arg(&shots)
-        .output()
-        .expect("runs xvfb-run");
-    assert!(
-        out.status.success(),
-        "the window failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(shots.join("report.json")).expect("report.json")).unwrap();
+    let report = window_plays(&said.join("speech.fap"), &shots);
     // The WAV beside the .fap came with it; the FAP stream and the audio agree within a frame.
     let wav = hound::WavReader::open(said.join("speech.wav")).unwrap();
     let audio_ms = wav.duration() as f64 * 1000.0 / wav.spec().sample_rate as f64;
@@ -511,22 +496,7 @@ fn the_window_plays_a_fap_file_with_its_wav_under_xvfb() {
     // The same speech as a recording with its transcript beside it: the window aligns it and plays it.
     std::fs::write(said.join("speech.txt"), "Bob met Pam by the map.").unwrap();
     let shots = dir.join("shots-recording");
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1400x900x24"])
-        .arg(env!("CARGO_BIN_EXE_hypoface"))
-        .args(["play", "--mute", "--fap"])
-        .arg(said.join("speech.wav"))
-        .arg("--shots")
-        .arg(&shots)
-        .output()
-        .expect("runs xvfb-run");
-    assert!(
-        out.status.success(),
-        "the window failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(shots.join("report.json")).expect("report.json")).unwrap();
+    let report = window_plays(&said.join("speech.wav"), &shots);
     assert!((report["audio_ms"].as_f64().expect("the recording was loaded") - audio_ms).abs() < 1e-6);
     let first = image::open(shots.join("neutral.png")).unwrap().to_rgba8();
     let open = image::open(shots.join("speech.png")).unwrap().to_rgba8();
@@ -536,6 +506,25 @@ fn the_window_plays_a_fap_file_with_its_wav_under_xvfb() {
         "mouth region barely changed while the recording played: {d:.2}"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Plays a `.fap` or a recording in the window under Xvfb (scripted: shots into `shots`) and returns its report.
+fn window_plays(file: &std::path::Path, shots: &std::path::Path) -> serde_json::Value {
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24"])
+        .arg(env!("CARGO_BIN_EXE_hypoface"))
+        .args(["play", "--mute", "--fap"])
+        .arg(file)
+        .arg("--shots")
+        .arg(shots)
+        .output()
+        .expect("runs xvfb-run");
+    assert!(
+        out.status.success(),
+        "the window failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(shots.join("report.json")).expect("report.json")).unwrap()
 }
 
 fn has_xvfb() -> bool {
