@@ -79,43 +79,69 @@ pub fn align_transcript(
     } else {
         vec![base.clone()]
     };
-    let recording_signal = AlignSignal::new(&signal);
-    // Each voice speaks the transcript at the recording's tempo; a coarse alignment says which fits best, and only
-    // that one is aligned in full.
-    let mut best: Option<(f64, AlignSignal, Timeline, String, u32)> = None;
-    let mut tried = Vec::new();
-    for voice in voices {
-        let mut synth = settings.synth.clone();
-        synth.voice = Some(voice.clone());
-        let render = |synth: &hypoface_espeak::SynthOptions| -> Result<(Vec<f32>, Timeline), Error> {
-            let u = synthesize(text, synth)?;
-            let x: Vec<f32> = u.samples.iter().map(|&s| s as f32 / 32768.0).collect();
-            let x = resample_mono(&x, ESPEAK_SAMPLE_RATE, FEATURE_RATE)?;
-            Ok(pad_reference(&x, &u.timeline))
+    let render = |voice: &str, rate_wpm: u32| -> Result<(Vec<f32>, Timeline), Error> {
+        let synth = hypoface_espeak::SynthOptions {
+            voice: Some(voice.to_string()),
+            rate_wpm: Some(rate_wpm),
+            ..settings.synth.clone()
         };
-        let mut rate = synth.rate_wpm.unwrap_or(175);
-        let (mut reference, mut timeline) = render(&synth)?;
-        // Speak the transcript at the recording's tempo: the warping then only has to absorb local differences.
-        let ratio = active_ms(&reference) / rec_active.max(1.0);
-        if !(0.9..=1.1).contains(&ratio) {
-            rate = ((rate as f64 * ratio).round() as u32).clamp(80, 450);
-            synth.rate_wpm = Some(rate);
-            (reference, timeline) = render(&synth)?;
-        }
-        let reference_signal = AlignSignal::new(&reference);
-        let fit = if choose_voice {
-            coarse_fit(&reference_signal, &recording_signal)
-        } else {
-            1.0
-        };
-        tried.push((voice.clone(), fit));
+        let u = synthesize(text, &synth)?;
+        let x: Vec<f32> = u.samples.iter().map(|&s| s as f32 / 32768.0).collect();
+        let x = resample_mono(&x, ESPEAK_SAMPLE_RATE, FEATURE_RATE)?;
+        Ok(pad_reference(&x, &u.timeline))
+    };
+    // The tempo from the first voice: speak the transcript at the recording's rate, so that the warping only has
+    // to absorb local differences. The voice's variants keep its timing, so the rate serves them all. The
+    // recording's features are made meanwhile on the other core.
+    let asked_rate = settings.synth.rate_wpm.unwrap_or(175);
+    let (first, recording_signal) = rayon::join(|| render(&voices[0], asked_rate), || AlignSignal::new(&signal));
+    let first = first?;
+    let ratio = active_ms(&first.0) / rec_active.max(1.0);
+    let (rate, first) = if (0.9..=1.1).contains(&ratio) {
+        (asked_rate, Some(first))
+    } else {
+        (((asked_rate as f64 * ratio).round() as u32).clamp(80, 450), None)
+    };
+    // Each voice speaks the transcript (espeak-ng is one process-wide engine, so the syntheses take turns, while
+    // the features and the coarse fit of one run beside the next one's synthesis); a coarse alignment says which
+    // fits best, and only that one is aligned in full.
+    use rayon::prelude::*;
+    let first = std::sync::Mutex::new(first);
+    let candidates: Vec<(f64, AlignSignal, Vec<f32>, Timeline, String)> = voices
+        .par_iter()
+        .enumerate()
+        .map(|(k, voice)| -> Result<_, Error> {
+            let reused = if k == 0 {
+                first.lock().ok().and_then(|mut f| f.take())
+            } else {
+                None
+            };
+            let (reference, timeline) = match reused {
+                Some(f) => f,
+                None => render(voice, rate)?,
+            };
+            // Only the coarse features here: the fine ones are made for the voice that wins.
+            let reference_signal = AlignSignal::coarse(&reference);
+            let fit = if choose_voice {
+                coarse_fit(&reference_signal, &recording_signal)
+            } else {
+                1.0
+            };
+            Ok((fit, reference_signal, reference, timeline, voice.clone()))
+        })
+        .collect::<Result<_, _>>()?;
+    let tried: Vec<(String, f64)> = candidates.iter().map(|c| (c.4.clone(), c.0)).collect();
+    // The best fit; the first of equal ones.
+    let mut best: Option<(f64, AlignSignal, Vec<f32>, Timeline, String, u32)> = None;
+    for (fit, sig, reference, timeline, voice) in candidates {
         if best.as_ref().is_none_or(|b| fit > b.0) {
-            best = Some((fit, reference_signal, timeline, voice, rate));
+            best = Some((fit, sig, reference, timeline, voice, rate));
         }
     }
-    let Some((_, reference_signal, reference_timeline, voice, rate)) = best else {
+    let Some((_, reference_signal, reference, reference_timeline, voice, rate)) = best else {
         return Err(Error::InvalidArgument("no voice to align with".into()));
     };
+    let reference_signal = reference_signal.with_fine(&reference);
     let a = align_signals(&reference_signal, &reference_timeline, &recording_signal)?;
     let mut timeline = a.timeline;
     timeline.sample_rate = recording.sample_rate;

@@ -53,11 +53,26 @@ pub struct AlignSignal {
 impl AlignSignal {
     /// Analyses `samples` (mono at [`FEATURE_RATE`]).
     pub fn new(samples: &[f32]) -> AlignSignal {
+        AlignSignal::coarse(samples).with_fine(samples)
+    }
+
+    /// The features every [`ALIGN_HOP_MS`] only, enough for [`coarse_fit`]; [`AlignSignal::with_fine`] adds the
+    /// rest before a full alignment (without them the boundaries are not refined).
+    pub fn coarse(samples: &[f32]) -> AlignSignal {
         AlignSignal {
             features: features(samples, ALIGN_HOP_MS),
-            fine_features: features(samples, REFINE_HOP_MS),
+            fine_features: Features {
+                hop_ms: REFINE_HOP_MS,
+                ..Default::default()
+            },
             duration_ms: samples.len() as f64 * 1000.0 / FEATURE_RATE as f64,
         }
+    }
+
+    /// Adds the fine features of the same `samples`.
+    pub fn with_fine(mut self, samples: &[f32]) -> AlignSignal {
+        self.fine_features = features(samples, REFINE_HOP_MS);
+        self
     }
 }
 

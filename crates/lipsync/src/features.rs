@@ -5,7 +5,7 @@
 //! window, a 26-band mel filter bank from 100 Hz to 7.6 kHz on the power spectrum, log, DCT-II to 13 coefficients,
 //! c0 replaced by log energy, deltas over ±2 frames.
 
-use rustfft::{FftPlanner, num_complex::Complex};
+use realfft::RealFftPlanner;
 
 /// The rate features are computed at (Hz); audio of any other rate is resampled first ([`crate::resample_mono`]).
 pub const FEATURE_RATE: u32 = 16_000;
@@ -93,31 +93,36 @@ pub fn features(samples: &[f32], hop_ms: f64) -> Features {
             row
         })
         .collect();
-    let fft = FftPlanner::<f32>::new().plan_fft_forward(n_fft);
-    let mut buf = vec![Complex::new(0f32, 0f32); n_fft];
-    let mut scratch = vec![Complex::new(0f32, 0f32); fft.get_inplace_scratch_len()];
+    let fft = RealFftPlanner::<f32>::new().plan_fft_forward(n_fft);
+    let mut input = fft.make_input_vec();
+    let mut spectrum = fft.make_output_vec();
+    let mut scratch = fft.make_scratch_vec();
     let mut cepstra = Vec::with_capacity(n_frames);
     let mut log_energy = Vec::with_capacity(n_frames);
-    let at = |i: isize| -> f32 {
-        if i < 0 || i as usize >= samples.len() {
-            0.0
-        } else {
-            samples[i as usize]
-        }
-    };
+    // The signal with half a window of zeros before and a window after, and its pre-emphasised copy: frame k is
+    // the window starting at k·hop in these.
+    let lead = window / 2;
+    let mut padded = vec![0f32; lead + samples.len() + window];
+    padded[lead..lead + samples.len()].copy_from_slice(samples);
+    let emphasised: Vec<f32> = (0..padded.len())
+        .map(|i| padded[i] - if i > 0 { PRE_EMPHASIS * padded[i - 1] } else { 0.0 })
+        .collect();
     for k in 0..n_frames {
-        let start = (k * hop) as isize - (window / 2) as isize;
-        let mut energy = 0f64;
-        for (i, b) in buf.iter_mut().enumerate() {
-            if i < window {
-                let x = at(start + i as isize) - PRE_EMPHASIS * at(start + i as isize - 1);
-                energy += (at(start + i as isize) as f64).powi(2);
-                *b = Complex::new(x * hamming[i], 0.0);
-            } else {
-                *b = Complex::new(0.0, 0.0);
-            }
+        let start = k * hop;
+        let raw = &padded[start..start + window];
+        let energy: f64 = raw.iter().map(|&x| (x as f64) * (x as f64)).sum();
+        for ((slot, &x), &w) in input.iter_mut().zip(&emphasised[start..start + window]).zip(&hamming) {
+            *slot = x * w;
         }
-        fft.process_with_scratch(&mut buf, &mut scratch);
+        input[window..].fill(0.0);
+        // The lengths come from the plan itself, so the transform cannot fail.
+        if fft
+            .process_with_scratch(&mut input, &mut spectrum, &mut scratch)
+            .is_err()
+        {
+            spectrum.fill(Default::default());
+        }
+        let buf = &spectrum;
         let mut log_mel = [0f32; N_MEL];
         for (m, f) in filters.iter().enumerate() {
             let e: f32 = f.iter().map(|&(b, w)| w * buf[b].norm_sqr()).sum();
