@@ -671,6 +671,18 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
     assert_eq!(code, 0, "{err}");
     let (_, truth, _) = hypoface(&["phonemes", text, "--voice", "en-us+f2", "--rate", "150", "--json"]);
     let truth: serde_json::Value = serde_json::from_str(&truth).unwrap();
+    // Each aligned word's start (less `offset_ms` of added lead) against the truth's, sorted.
+    let word_errors_ms = |j: &serde_json::Value, offset_ms: f64| -> Vec<f64> {
+        let mut e: Vec<f64> = j["words"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(truth["words"].as_array().unwrap())
+            .map(|(a, t)| (a["start_ms"].as_f64().unwrap() - offset_ms - t["start_ms"].as_f64().unwrap()).abs())
+            .collect();
+        e.sort_by(f64::total_cmp);
+        e
+    };
     let mut r = hound::WavReader::open(&raw).unwrap();
     let rate = r.spec().sample_rate;
     let samples: Vec<i16> = r.samples::<i16>().map(Result::unwrap).collect();
@@ -717,14 +729,7 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
             .map(|w| w["text"].as_str().unwrap())
             .collect();
         assert_eq!(words.len(), 14, "{words:?}");
-        let mut errors: Vec<f64> = j["words"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .zip(truth["words"].as_array().unwrap())
-            .map(|(a, t)| (a["start_ms"].as_f64().unwrap() - t["start_ms"].as_f64().unwrap()).abs())
-            .collect();
-        errors.sort_by(f64::total_cmp);
+        let errors = word_errors_ms(&j, 0.0);
         assert!(
             errors[errors.len() / 2] < 40.0,
             "{}: word errors {errors:?}",
@@ -744,40 +749,29 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
             assert!((x - y).abs() < 60.0, "bilabial at {x} ms aligned to {y} ms");
         }
     }
-    // A transcript of something else: a low confidence and a warning, not a confident wrong answer.
-    let (code, out, err) = hypoface(&[
-        "align",
-        flac.to_str().unwrap(),
-        "--text",
-        "Seven quiet engineers wrote their reports in the evening.",
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!(
-        j["alignment"]["confidence"].as_f64().unwrap() < 0.25,
-        "{}",
-        j["alignment"]
-    );
-    assert!(err.contains("low alignment confidence"), "{err}");
-    // A transcript in another language, spoken by that language's voice: the same.
-    let (code, out, err) = hypoface(&[
-        "align",
-        flac.to_str().unwrap(),
-        "--text",
-        "Guten Morgen, ich möchte bitte einen Kaffee und ein Stück Kuchen.",
-        "--voice",
-        "de",
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let j: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert!(
-        j["alignment"]["confidence"].as_f64().unwrap() < 0.25,
-        "{}",
-        j["alignment"]
-    );
-    assert!(err.contains("low alignment confidence"), "{err}");
+    // A transcript of something else, and one in another language spoken by that language's voice: a low
+    // confidence and a warning, not a confident wrong answer.
+    for extra in [
+        &["--text", "Seven quiet engineers wrote their reports in the evening."][..],
+        &[
+            "--text",
+            "Guten Morgen, ich möchte bitte einen Kaffee und ein Stück Kuchen.",
+            "--voice",
+            "de",
+        ],
+    ] {
+        let mut args = vec!["align", flac.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let (code, out, err) = hypoface(&args);
+        assert_eq!(code, 0, "{err}");
+        let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(
+            j["alignment"]["confidence"].as_f64().unwrap() < 0.25,
+            "{}",
+            j["alignment"]
+        );
+        assert!(err.contains("low alignment confidence"), "{err}");
+    }
     // Leading and trailing silence (1.2 s and 0.8 s, 48 kHz mono): the words move with the speech.
     let padded = dir.join("padded.wav");
     let mut with_silence = vec![0i16; rate as usize * 6 / 5];
@@ -787,14 +781,7 @@ fn a_recording_aligns_to_its_transcript_and_the_head_follows_it() {
     let (code, out, err) = hypoface(&["align", padded.to_str().unwrap(), "--text", text, "--json"]);
     assert_eq!(code, 0, "{err}");
     let j: serde_json::Value = serde_json::from_str(&out).unwrap();
-    let mut errors: Vec<f64> = j["words"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip(truth["words"].as_array().unwrap())
-        .map(|(a, t)| (a["start_ms"].as_f64().unwrap() - 1200.0 - t["start_ms"].as_f64().unwrap()).abs())
-        .collect();
-    errors.sort_by(f64::total_cmp);
+    let errors = word_errors_ms(&j, 1200.0);
     assert!(errors[errors.len() / 2] < 40.0, "padded: word errors {errors:?}");
 
     // say --audio: every output follows the recording, and the lips seal on its bilabials.

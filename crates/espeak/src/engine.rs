@@ -91,9 +91,19 @@ fn katakana_as_hiragana(text: &str) -> String {
 
 /// Whether a voice speaks Japanese.
 fn speaks_japanese(voice: &str) -> bool {
+    speaks(voice, "ja", "japanese")
+}
+
+/// A voice's base name without its `+variant` and folder (`gmw/en-US+f3` → `en-us`), lowercase.
+fn voice_base(voice: &str) -> String {
     let v = voice.split('+').next().unwrap_or("").to_ascii_lowercase();
-    let last = v.rsplit('/').next().unwrap_or("");
-    last == "ja" || last.starts_with("ja-") || last.starts_with("japanese")
+    v.rsplit('/').next().unwrap_or("").to_string()
+}
+
+/// Whether a voice speaks the language with code `code` (`en`, `en-…`) or name `name` (`english…`).
+fn speaks(voice: &str, code: &str, name: &str) -> bool {
+    let base = voice_base(voice);
+    base == code || base.strip_prefix(code).is_some_and(|rest| rest.starts_with('-')) || base.starts_with(name)
 }
 
 /// Splits text at sentence ends into pieces of at most `max` bytes (at whitespace when a sentence is longer).
@@ -182,9 +192,7 @@ const VOICE_ALIASES: &[(&str, &str)] = &[
 /// Whether a voice (name, identifier or language, with or without a `+variant`) speaks English: its phonemes map
 /// through hypoface's table of espeak-ng's English mnemonics; every other voice's map through their IPA.
 pub fn speaks_english(voice: &str) -> bool {
-    let v = voice.split('+').next().unwrap_or("").to_ascii_lowercase();
-    let last = v.rsplit('/').next().unwrap_or("");
-    last == "en" || last.starts_with("en-") || last.starts_with("english")
+    speaks(voice, "en", "english")
 }
 
 /// Builds a timeline from one espeak call's events: a phoneme starts at its event's sample index and ends at the
@@ -314,6 +322,8 @@ pub fn synthesize_chunks(
     } else {
         chunks(&clean, MAX_CHUNK_BYTES)
     };
+    let flags = if opts.ssml { ffi::SSML } else { 0 };
+    let english = speaks_english(opts.voice.as_deref().unwrap_or("en"));
     let mut char_offset = 0;
     for piece in pieces {
         let n_chars = piece.chars().count();
@@ -321,8 +331,6 @@ pub fn synthesize_chunks(
             char_offset += n_chars;
             continue;
         }
-        let flags = if opts.ssml { ffi::SSML } else { 0 };
-        let english = speaks_english(opts.voice.as_deref().unwrap_or("en"));
         let (samples, events, ipa, rate) = {
             let mut e = lock()?;
             e.set_ipa_events(false)?;

@@ -132,13 +132,10 @@ pub fn align_transcript(
         .collect::<Result<_, _>>()?;
     let tried: Vec<(String, f64)> = candidates.iter().map(|c| (c.4.clone(), c.0)).collect();
     // The best fit; the first of equal ones.
-    let mut best: Option<(f64, AlignSignal, Vec<f32>, Timeline, String, u32)> = None;
-    for (fit, sig, reference, timeline, voice) in candidates {
-        if best.as_ref().is_none_or(|b| fit > b.0) {
-            best = Some((fit, sig, reference, timeline, voice, rate));
-        }
-    }
-    let Some((_, reference_signal, reference, reference_timeline, voice, rate)) = best else {
+    let best = candidates
+        .into_iter()
+        .reduce(|best, c| if c.0 > best.0 { c } else { best });
+    let Some((_, reference_signal, reference, reference_timeline, voice)) = best else {
         return Err(Error::InvalidArgument("no voice to align with".into()));
     };
     let reference_signal = reference_signal.with_fine(&reference);

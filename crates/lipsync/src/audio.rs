@@ -238,6 +238,23 @@ pub fn resample_mono(samples: &[f32], from_hz: u32, to_hz: u32) -> Result<Vec<f3
 mod tests {
     use super::*;
 
+    /// A WAV file's bytes: integer PCM, `interleaved` samples.
+    fn wav_bytes(channels: u16, sample_rate: u32, bits_per_sample: u16, interleaved: &[i32]) -> Vec<u8> {
+        let mut buf = std::io::Cursor::new(Vec::new());
+        let spec = hound::WavSpec {
+            channels,
+            sample_rate,
+            bits_per_sample,
+            sample_format: hound::SampleFormat::Int,
+        };
+        let mut w = hound::WavWriter::new(&mut buf, spec).unwrap();
+        for &v in interleaved {
+            w.write_sample(v).unwrap();
+        }
+        w.finalize().unwrap();
+        buf.into_inner()
+    }
+
     #[test]
     fn resampling_keeps_time_and_pitch() {
         // A 1 kHz tone with a click at 0.5 s, 44.1 kHz → 16 kHz.
@@ -303,21 +320,8 @@ mod tests {
 
     #[test]
     fn truncated_and_damaged_files_are_errors_not_panics() {
-        let mut buf = std::io::Cursor::new(Vec::new());
-        {
-            let spec = hound::WavSpec {
-                channels: 1,
-                sample_rate: 8000,
-                bits_per_sample: 16,
-                sample_format: hound::SampleFormat::Int,
-            };
-            let mut w = hound::WavWriter::new(&mut buf, spec).unwrap();
-            for i in 0..400 {
-                w.write_sample((i * 37 % 2000) as i16).unwrap();
-            }
-            w.finalize().unwrap();
-        }
-        let good = buf.into_inner();
+        let samples: Vec<i32> = (0..400).map(|i| i * 37 % 2000).collect();
+        let good = wav_bytes(1, 8000, 16, &samples);
         for n in 0..good.len() {
             let _ = read_recording_bytes(&good[..n], Path::new("t.wav"));
         }
@@ -343,22 +347,11 @@ mod tests {
 
     #[test]
     fn wav_any_rate_and_channels_mixes_to_mono() {
-        let mut buf = std::io::Cursor::new(Vec::new());
-        {
-            let spec = hound::WavSpec {
-                channels: 2,
-                sample_rate: 48_000,
-                bits_per_sample: 24,
-                sample_format: hound::SampleFormat::Int,
-            };
-            let mut w = hound::WavWriter::new(&mut buf, spec).unwrap();
-            for i in 0..4800 {
-                w.write_sample(if i % 2 == 0 { 4_194_304 } else { 0 }).unwrap();
-                w.write_sample(4_194_304).unwrap();
-            }
-            w.finalize().unwrap();
-        }
-        let r = read_recording_bytes(buf.get_ref(), Path::new("a.wav")).unwrap();
+        let samples: Vec<i32> = (0..4800)
+            .flat_map(|i| [if i % 2 == 0 { 4_194_304 } else { 0 }, 4_194_304])
+            .collect();
+        let bytes = wav_bytes(2, 48_000, 24, &samples);
+        let r = read_recording_bytes(&bytes, Path::new("a.wav")).unwrap();
         assert_eq!((r.sample_rate, r.channels, r.samples.len()), (48_000, 2, 4800));
         assert!((r.samples[0] - 0.5).abs() < 1e-6 && (r.samples[1] - 0.25).abs() < 1e-6);
         assert!((r.duration_ms() - 100.0).abs() < 1e-9);
