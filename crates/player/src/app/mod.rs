@@ -108,6 +108,8 @@ pub struct PlayerApp {
     timeline_view: timeline::TimelineView,
     /// The timeline curves' peaks, for the performance they were measured on.
     curve_peaks: Option<(Arc<Performance>, [f32; timeline::CURVES.len()])>,
+    /// Whether the font atlas holds the glyphs the timeline needs (`timeline::warm_fonts`).
+    fonts_warm: bool,
     /// Per frame (the last 120): the UI's own time before the head is drawn, and the head's draw (deform, raster,
     /// read back, upload), ms.
     stage_ms: Vec<[f64; 2]>,
@@ -168,6 +170,7 @@ impl PlayerApp {
             stage_ms: Vec::new(),
             timeline_view: Default::default(),
             curve_peaks: None,
+            fonts_warm: false,
             clock: PlaybackClock::open(args.mute),
             performance: None,
             text: args.say.clone().unwrap_or_else(|| WINDOW_SENTENCE.to_string()),
@@ -451,7 +454,16 @@ impl PlayerApp {
 }
 
 impl eframe::App for PlayerApp {
+    /// The panels' colour: they are drawn without a fill of their own.
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        if !self.fonts_warm {
+            timeline::warm_fonts(ui.ctx());
+            self.fonts_warm = true;
+        }
         let now = Instant::now();
         self.frame_ms
             .push(now.duration_since(self.last_frame).as_secs_f64() * 1e3);
@@ -471,6 +483,7 @@ impl eframe::App for PlayerApp {
         self.poll_job(std::time::Duration::ZERO);
         // The scripted session acts where a click would: before this frame is drawn.
         self.run_script(&ui.ctx().clone(), self.viewport);
+
         for f in ui.input(|i| i.raw.dropped_files.clone()) {
             let path = f.path().to_path_buf();
             if path.extension().is_some_and(|e| e == "fap") || is_recording(&path) {
@@ -486,20 +499,25 @@ impl eframe::App for PlayerApp {
             }
         }
 
-        egui::Panel::top("controls").show(ui, |ui| {
+        // The panels have no fill of their own: the window is cleared to the panels' colour (`clear_color`), so a
+        // software rasterizer does not shade their pixels a second time (half of egui's fragments at 1280×800).
+        let panel = egui::Frame::side_top_panel(ui.style()).fill(egui::Color32::TRANSPARENT);
+        egui::Panel::top("controls").frame(panel).show(ui, |ui| {
             ui.add_space(4.0);
             self.controls(ui);
             ui.add_space(2.0);
         });
-        egui::Panel::bottom("timeline").show(ui, |ui| {
+        egui::Panel::bottom("timeline").frame(panel).show(ui, |ui| {
             ui.add_space(4.0);
             self.transport(ui);
             self.timeline(ui);
             ui.add_space(4.0);
         });
+
         let mut side_px = self.gpu.side.renderer.size();
         if self.show_side {
             egui::Panel::right("side")
+                .frame(panel)
                 .resizable(false)
                 .exact_size(336.0)
                 .show(ui, |ui| {
@@ -533,6 +551,7 @@ impl eframe::App for PlayerApp {
                     }
                 });
         }
+
         self.clock.check();
         let t_ms = self.clock.position_ms();
         if let Some(job) = &self.job {

@@ -30,6 +30,45 @@ pub(super) struct TimelineView {
     pub user_moved: bool,
 }
 
+/// The fonts and sizes the timeline and the overlays write in.
+const FONTS: [egui::FontId; 5] = [
+    egui::FontId::monospace(10.0),
+    egui::FontId::monospace(9.0),
+    egui::FontId::monospace(12.0),
+    egui::FontId::proportional(12.0),
+    egui::FontId::proportional(11.0),
+];
+
+/// Rasterizes the glyphs the timeline and the overlays will need into egui's font atlas, once, before the first
+/// Speak: otherwise the frame that first shows a performance also rasterizes its labels' glyphs and uploads the
+/// atlas (5–6 ms on a 2-core machine, all of it added to Speak → first moving frame). epaint keeps each glyph at four
+/// sub-pixel offsets (quarter pixels): the text is laid out at each of them.
+pub(super) fn warm_fonts(ctx: &egui::Context) {
+    let printable: String = (' '..='~').chain("–…·ʃʒθðŋɪʊəɛæɑɔʌɜː".chars()).collect();
+    // The style is read before the fonts are locked: the context's lock is not re-entrant.
+    let style = ctx.global_style();
+    let points_per_pixel = 1.0 / ctx.pixels_per_point().max(0.1);
+    let styled = [
+        egui::TextStyle::Body,
+        egui::TextStyle::Button,
+        egui::TextStyle::Monospace,
+        egui::TextStyle::Small,
+    ]
+    .iter()
+    .filter_map(|s| style.text_styles.get(s).cloned());
+    let fonts_used: Vec<egui::FontId> = FONTS.into_iter().chain(styled).collect();
+    ctx.fonts_mut(|fonts| {
+        for font in fonts_used {
+            for quarter in 0..4u8 {
+                let mut job = egui::text::LayoutJob::default();
+                let format = egui::TextFormat::simple(font.clone(), egui::Color32::WHITE);
+                job.append(&printable, f32::from(quarter) * 0.25 * points_per_pixel, format);
+                fonts.layout_job(job);
+            }
+        }
+    });
+}
+
 impl PlayerApp {
     /// The timeline: phoneme/viseme strip, words, FAP curves, playhead, over the visible span only (a 3-minute text
     /// costs a frame no more than a 3-second one). Click or drag to seek; scroll to zoom about the pointer; shift +
