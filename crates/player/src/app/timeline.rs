@@ -245,3 +245,53 @@ impl PlayerApp {
         peaks
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One frame of a bare context; whether it changed the font atlas.
+    fn frame_grows_atlas(ctx: &egui::Context, draw: impl FnMut(&mut egui::Ui)) -> bool {
+        let out = ctx.run_ui(egui::RawInput::default(), draw);
+        !out.textures_delta.set.is_empty()
+    }
+
+    /// Labels as the timeline writes them: at fractional positions, in each of its fonts.
+    fn labels(ui: &mut egui::Ui) {
+        let painter = ui.painter();
+        for (k, font) in FONTS.iter().enumerate() {
+            for (i, text) in ["@", "aI", "3:", "tS", "19", "3 open_jaw", "harbour, dawn."]
+                .iter()
+                .enumerate()
+            {
+                let x = 10.0 + 37.37 * i as f32 + 0.13 * k as f32;
+                painter.text(
+                    egui::pos2(x, 20.0 * k as f32 + 0.61),
+                    egui::Align2::CENTER_CENTER,
+                    *text,
+                    font.clone(),
+                    egui::Color32::WHITE,
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn after_the_warm_up_the_timelines_labels_rasterize_no_new_glyphs() {
+        let ctx = egui::Context::default();
+        // The first frame loads the fonts (and their atlas) in any case.
+        frame_grows_atlas(&ctx, |_| {});
+        assert!(
+            frame_grows_atlas(&ctx, |ui| warm_fonts(ui.ctx())),
+            "the warm-up adds glyphs"
+        );
+        assert!(
+            !frame_grows_atlas(&ctx, labels),
+            "labels after the warm-up needed new glyphs"
+        );
+        // Without the warm-up the same labels do rasterize glyphs: the test can tell.
+        let cold = egui::Context::default();
+        frame_grows_atlas(&cold, |_| {});
+        assert!(frame_grows_atlas(&cold, labels));
+    }
+}
