@@ -252,8 +252,11 @@ mod tests {
 
     /// One frame of a bare context; whether it changed the font atlas.
     fn frame_grows_atlas(ctx: &egui::Context, draw: impl FnMut(&mut egui::Ui)) -> bool {
-        let out = ctx.run_ui(egui::RawInput::default(), draw);
-        !out.textures_delta.set.is_empty()
+        let mut out = ctx.run_ui(egui::RawInput::default(), draw);
+        let grew = !out.textures_delta.set.is_empty();
+        // No painter takes the deltas here (egui asserts in debug builds that someone did).
+        out.textures_delta.clear();
+        grew
     }
 
     /// Labels as the timeline writes them: at fractional positions, in each of its fonts.
