@@ -483,7 +483,6 @@ impl eframe::App for PlayerApp {
         self.poll_job(std::time::Duration::ZERO);
         // The scripted session acts where a click would: before this frame is drawn.
         self.run_script(&ui.ctx().clone(), self.viewport);
-
         for f in ui.input(|i| i.raw.dropped_files.clone()) {
             let path = f.path().to_path_buf();
             if path.extension().is_some_and(|e| e == "fap") || is_recording(&path) {
@@ -513,7 +512,6 @@ impl eframe::App for PlayerApp {
             self.timeline(ui);
             ui.add_space(4.0);
         });
-
         let mut side_px = self.gpu.side.renderer.size();
         if self.show_side {
             egui::Panel::right("side")

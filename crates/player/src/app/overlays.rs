@@ -109,7 +109,7 @@ impl PlayerApp {
             rect.left_top() + egui::vec2(8.0, 8.0),
             egui::Align2::LEFT_TOP,
             lines.join("\n"),
-            egui::FontId::monospace(12.0),
+            timeline::OVERLAY_FONT,
             egui::Color32::from_rgb(180, 255, 180),
         );
     }

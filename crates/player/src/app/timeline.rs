@@ -30,14 +30,16 @@ pub(super) struct TimelineView {
     pub user_moved: bool,
 }
 
+/// The timeline's fonts: phoneme symbols; viseme numbers and curve names; words; the visible span's caption.
+const PHONEME_FONT: egui::FontId = egui::FontId::monospace(10.0);
+const SMALL_MONO_FONT: egui::FontId = egui::FontId::monospace(9.0);
+const WORD_FONT: egui::FontId = egui::FontId::proportional(12.0);
+const CAPTION_FONT: egui::FontId = egui::FontId::proportional(11.0);
+/// The overlays' font (`overlays.rs`).
+pub(super) const OVERLAY_FONT: egui::FontId = egui::FontId::monospace(12.0);
+
 /// The fonts and sizes the timeline and the overlays write in.
-const FONTS: [egui::FontId; 5] = [
-    egui::FontId::monospace(10.0),
-    egui::FontId::monospace(9.0),
-    egui::FontId::monospace(12.0),
-    egui::FontId::proportional(12.0),
-    egui::FontId::proportional(11.0),
-];
+const FONTS: [egui::FontId; 5] = [PHONEME_FONT, SMALL_MONO_FONT, OVERLAY_FONT, WORD_FONT, CAPTION_FONT];
 
 /// Rasterizes the glyphs the timeline and the overlays will need into egui's font atlas, once, before the first
 /// Speak: otherwise the frame that first shows a performance also rasterizes its labels' glyphs and uploads the
@@ -117,7 +119,7 @@ impl PlayerApp {
         painter.rect_filled(rect, 2.0, egui::Color32::from_gray(24));
         let x_of = |t: f64| rect.left() + ((t - t0) / span) as f32 * rect.width();
         let strip = egui::Rect::from_min_max(rect.min, egui::pos2(rect.right(), rect.top() + 34.0));
-        let font = egui::FontId::monospace(10.0);
+        let font = PHONEME_FONT;
         let phonemes = &p.timeline.phonemes;
         let first = phonemes.partition_point(|s| s.end_ms < t0);
         for (k, s) in phonemes
@@ -147,7 +149,7 @@ impl PlayerApp {
                     egui::pos2(r.center().x, r.bottom() + 1.0),
                     egui::Align2::CENTER_TOP,
                     format!("{}", s.viseme),
-                    egui::FontId::monospace(9.0),
+                    SMALL_MONO_FONT,
                     egui::Color32::GRAY,
                 );
             }
@@ -164,7 +166,7 @@ impl PlayerApp {
                 egui::pos2(x + 2.0, strip.bottom() + 2.0),
                 egui::Align2::LEFT_TOP,
                 &w.text,
-                egui::FontId::proportional(12.0),
+                WORD_FONT,
                 egui::Color32::from_rgb(200, 220, 255),
             );
         }
@@ -192,7 +194,7 @@ impl PlayerApp {
                 egui::pos2(plot.right() - 4.0, plot.top() + 2.0 + 11.0 * i as f32),
                 egui::Align2::RIGHT_TOP,
                 format!("{fap} {name}"),
-                egui::FontId::monospace(9.0),
+                SMALL_MONO_FONT,
                 *color,
             );
         }
@@ -206,7 +208,7 @@ impl PlayerApp {
                     t1 / 1e3,
                     duration / 1e3
                 ),
-                egui::FontId::proportional(11.0),
+                CAPTION_FONT,
                 egui::Color32::GRAY,
             );
         }
