@@ -31,6 +31,11 @@ use script::{Script, Shot};
 pub use window::{PlayArgs, WINDOW_SENTENCE, play};
 
 /// How long Speak waits in the UI thread for the speech before letting a later frame pick it up.
+/// How much of a performance's title the side panel shows.
+const TITLE_PREVIEW_CHARS: usize = 160;
+/// Texts longer than this show a one-line preview in the controls until clicked: egui lays out and tessellates a text
+/// field's whole text every frame, which for a 3,000-character text costs several milliseconds on a software rasterizer.
+const TEXT_PREVIEW_CHARS: usize = 240;
 const SPEAK_WAIT: std::time::Duration = std::time::Duration::from_millis(40);
 
 /// A text being spoken: its sentences arrive one by one (the library's stream), the first starts playing, the
@@ -76,6 +81,8 @@ pub struct PlayerApp {
     clock: PlaybackClock,
     performance: Option<Arc<Performance>>,
     text: String,
+    /// Whether the text field is open for editing; a long text shows a one-line preview otherwise.
+    editing_text: bool,
     voices: Vec<(String, String)>,
     voice: String,
     rate_wpm: u32,
@@ -174,6 +181,7 @@ impl PlayerApp {
             clock: PlaybackClock::open(args.mute),
             performance: None,
             text: args.say.clone().unwrap_or_else(|| WINDOW_SENTENCE.to_string()),
+            editing_text: false,
             voice: args.voice.clone().unwrap_or_else(|| "en".to_string()),
             voices,
             rate_wpm: args.rate.clamp(80, 450),
@@ -545,7 +553,9 @@ impl eframe::App for PlayerApp {
                     if let Some(p) = &self.performance {
                         ui.separator();
                         ui.label(format!("{} FAP frames at {} fps", p.stream.frames.len(), p.stream.fps));
-                        ui.label(egui::RichText::new(&p.title).italics());
+                        // A long title's first words only: a wrapped 3,000-character label costs every frame.
+                        ui.label(egui::RichText::new(panels::preview(&p.title, TITLE_PREVIEW_CHARS)).italics())
+                            .on_hover_text(format!("{} characters", p.title.chars().count()));
                     }
                 });
         }

@@ -9,12 +9,33 @@ use super::*;
 impl PlayerApp {
     pub(super) fn controls(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            let edit = ui.add(
-                egui::TextEdit::singleline(&mut self.text)
-                    .hint_text("Type a sentence")
-                    .desired_width(ui.available_width() - 420.0),
-            );
-            let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            let width = ui.available_width() - 420.0;
+            let enter = if self.editing_text || self.text.chars().count() <= TEXT_PREVIEW_CHARS {
+                let edit = ui.add(
+                    egui::TextEdit::singleline(&mut self.text)
+                        .id(egui::Id::unique(TEXT_FIELD_ID))
+                        .hint_text("Type a sentence")
+                        .desired_width(width),
+                );
+                if edit.lost_focus() {
+                    self.editing_text = false;
+                }
+                edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter))
+            } else {
+                let shown = format!("{} ({} characters)", preview(&self.text, 90), self.text.chars().count());
+                let clicked = ui
+                    .add_sized(
+                        [width, ui.spacing().interact_size.y],
+                        egui::Button::new(egui::RichText::new(shown)).truncate(),
+                    )
+                    .on_hover_text("Click to edit the text")
+                    .clicked();
+                if clicked {
+                    self.editing_text = true;
+                    ui.memory_mut(|m| m.request_focus(egui::Id::unique(TEXT_FIELD_ID)));
+                }
+                false
+            };
             // Busy until the first sentence plays; the rest streams in while it does.
             let busy = self.streaming().is_some_and(|(received, _)| received == 0);
             if ui.add_enabled(!busy, egui::Button::new("Speak")).clicked() || (enter && !busy) {
@@ -112,5 +133,35 @@ impl PlayerApp {
             cam.distance = (cam.distance * (1.0 - scroll * 0.001) / zoom).clamp(150.0, 2000.0);
         }
         self.gpu.main.camera = cam;
+    }
+}
+
+/// The text field's id, so that a click on the long text's preview can give it the focus.
+const TEXT_FIELD_ID: &str = "hypoface-text";
+
+/// The first `max_chars` characters of `text`, cut at a word where one is near, with an ellipsis when shortened.
+pub(super) fn preview(text: &str, max_chars: usize) -> std::borrow::Cow<'_, str> {
+    let Some((cut, _)) = text.char_indices().nth(max_chars) else {
+        return text.into();
+    };
+    let head = &text[..cut];
+    let head = match head.rfind(char::is_whitespace) {
+        Some(space) if space >= cut / 2 => &head[..space],
+        _ => head,
+    };
+    format!("{}…", head.trim_end()).into()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::preview;
+
+    #[test]
+    fn a_preview_keeps_short_texts_and_cuts_long_ones_at_a_word() {
+        assert_eq!(preview("Hello there.", 40), "Hello there.");
+        assert_eq!(preview("one two three four", 12), "one two…");
+        // No space in the second half: cut at the character, never inside one (multi-byte letters).
+        assert_eq!(preview("ééééééééé", 4), "éééé…");
+        assert_eq!(preview("", 4), "");
     }
 }
