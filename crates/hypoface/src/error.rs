@@ -22,6 +22,10 @@ pub enum Error {
     #[cfg(feature = "default-head")]
     #[error(transparent)]
     Head(#[from] hypoface_head_gen::HeadError),
+    /// Importing a glTF/OBJ head.
+    #[cfg(feature = "import")]
+    #[error(transparent)]
+    Import(#[from] hypoface_import::ImportError),
     /// The GPU.
     #[cfg(feature = "gpu")]
     #[error(transparent)]

@@ -32,6 +32,7 @@
 //! | `espeak` | yes | [`Performance::speak`], [`Performance::stream`]: text to speech with espeak-ng ([`espeak`]); [`align_transcript`] | **GPL-3.0-or-later** (libespeak-ng, loaded at run time): a binary built with it is GPL-3.0-or-later |
 //! | `gpu` | yes | [`Face::gpu_deformer`], [`Face::gpu_renderer`] on the caller's `wgpu::Device` ([`gpu`], [`wgpu`]) | MIT OR Apache-2.0 (wgpu: MIT OR Apache-2.0) |
 //! | `default-head` | yes | [`Face::default_head`], [`Face::from_head`]: the procedural default head ([`head_gen`]) | MIT OR Apache-2.0 |
+//! | `import` | yes | [`Face::import`], [`Face::load_imported`]: glTF/OBJ heads with their feature points found ([`import`]; implies `default-head`) | MIT OR Apache-2.0 |
 //!
 //! Without `espeak` (`default-features = false, features = ["gpu", "default-head"]`) the crate and everything it
 //! pulls in is MIT OR Apache-2.0 (or more permissive); a test checks that with `cargo metadata`. Speech then comes
@@ -50,6 +51,8 @@ mod default_head;
 mod error;
 mod face;
 mod gltf_export;
+#[cfg(feature = "import")]
+mod imported;
 #[cfg(feature = "gpu")]
 mod gpu_face;
 mod markup;
@@ -84,5 +87,7 @@ pub use hypoface_gpu as gpu;
 #[cfg(feature = "default-head")]
 pub use hypoface_head_gen as head_gen;
 pub use hypoface_lipsync as lipsync;
+#[cfg(feature = "import")]
+pub use hypoface_import as import;
 #[cfg(feature = "gpu")]
 pub use wgpu;

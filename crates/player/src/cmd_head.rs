@@ -12,6 +12,9 @@ use clap::{Args, Subcommand};
 pub enum HeadCommand {
     /// Render front, three-quarter and side views (and Fig. 10/11) to PNG.
     Render(RenderArgs),
+    /// Import a glTF (.glb/.gltf) or OBJ head: find which way it looks, its units and its MPEG-4 feature points,
+    /// and save it for `--head` (DIR/head.json, DIR/head.obj).
+    Import(ImportArgs),
     /// Render the six expressions of FAP 2 (joy, sadness, anger, fear, disgust, surprise) beside the neutral face,
     /// front (top row) and three-quarter (bottom row), into one PNG.
     Expressions(ExpressionsArgs),
@@ -32,6 +35,23 @@ pub struct ExpressionsArgs {
     /// Size of one tile, WIDTHxHEIGHT.
     #[arg(long, default_value = "300x340")]
     tile: String,
+}
+
+/// Arguments of `hypoface head import`.
+#[derive(Args)]
+pub struct ImportArgs {
+    /// The head: .glb, .gltf or .obj.
+    file: PathBuf,
+    /// Output folder (head.json, head.obj).
+    #[arg(long)]
+    out: PathBuf,
+    /// Points to use instead of (or besides) the ones found: a JSON object from FDP id to a position in the file's
+    /// coordinates (`{"2.2": [x, y, z]}`) or to a vertex of a named mesh (`{"9.3": {"mesh": "Head", "vertex": 812}}`).
+    #[arg(long, value_name = "POINTS.json")]
+    points: Option<PathBuf>,
+    /// Print the result as JSON (feature points in the file's own coordinates).
+    #[arg(long)]
+    json: bool,
 }
 
 /// Arguments of `hypoface head render`.
@@ -84,9 +104,88 @@ pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        HeadCommand::Import(a) => import(a),
         HeadCommand::Expressions(a) => expressions(a),
         HeadCommand::Blendshapes(a) => crate::cmd_gltf::blendshapes(a),
     }
+}
+
+/// `hypoface head import`: import, bind (to check that the head animates) and save.
+fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
+    use hypoface::import::{ImportOptions, Scene, import_scene};
+    let start = std::time::Instant::now();
+    let scene = Scene::read(&a.file)?;
+    let mut options = ImportOptions::default();
+    if let Some(path) = &a.points {
+        options.points = read_points(path, &scene)?;
+    }
+    let mut head = import_scene(&scene, &options)?;
+    // Binding is part of the import: a head that cannot be bound is not saved.
+    let face = hypoface::Face::from_imported(&head).context("binding the imported head")?;
+    head.import_ms = start.elapsed().as_secs_f64() * 1e3;
+    head.write_dir(&a.out)?;
+    let mut summary = head.summary_json();
+    summary["bound"] = face.binding.report.bound.into();
+    summary["unbound"] = face.binding.report.unbound.into();
+    let f = face.geometry.fapu;
+    summary["fapu"] = serde_json::json!({
+        "IRISD0": f.IRISD0, "ES0": f.ES0, "ENS0": f.ENS0, "MNS0": f.MNS0, "MW0": f.MW0,
+    });
+    summary["out"] = a.out.display().to_string().into();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "{}: {} meshes, units {}, {} feature points ({} missing), fit {:.2} mm, {} bound / {} unbound vertices, {:.0} ms -> {}",
+            a.file.display(),
+            head.meshes.len(),
+            summary["units"].as_str().unwrap_or("?"),
+            head.feature_points.len(),
+            head.missing.len(),
+            head.fit_median_mm,
+            face.binding.report.bound,
+            face.binding.report.unbound,
+            head.import_ms,
+            a.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `--points`: FDP id → a position (file coordinates) or a vertex of a named mesh.
+fn read_points(
+    path: &std::path::Path,
+    scene: &hypoface::import::Scene,
+) -> anyhow::Result<std::collections::BTreeMap<hypoface::FeaturePointId, hypoface::Vec3>> {
+    let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
+    let json: serde_json::Value = serde_json::from_str(&text).with_context(|| path.display().to_string())?;
+    let map = json
+        .as_object()
+        .with_context(|| format!("{}: a JSON object from FDP id to a point was expected", path.display()))?;
+    let mut out = std::collections::BTreeMap::new();
+    for (k, v) in map {
+        let id: hypoface::FeaturePointId = k
+            .parse()
+            .map_err(|e| anyhow::anyhow!("{}: {k:?} is not a feature point id: {e}", path.display()))?;
+        let p = if let Some(a) = v.as_array() {
+            let c: Vec<f32> = a.iter().filter_map(|x| x.as_f64()).map(|x| x as f32).collect();
+            anyhow::ensure!(c.len() == 3, "{}: {k}: [x, y, z] was expected", path.display());
+            hypoface::Vec3::new(c[0], c[1], c[2])
+        } else {
+            let mesh = v["mesh"].as_str().with_context(|| format!("{}: {k}: \"mesh\" was expected", path.display()))?;
+            let vertex = v["vertex"].as_u64().with_context(|| format!("{}: {k}: \"vertex\" was expected", path.display()))?;
+            let m = scene
+                .meshes
+                .iter()
+                .find(|m| m.name == mesh)
+                .with_context(|| format!("{}: {k}: the file has no mesh {mesh:?}", path.display()))?;
+            *m.positions
+                .get(vertex as usize)
+                .with_context(|| format!("{}: {k}: mesh {mesh:?} has {} vertices", path.display(), m.positions.len()))?
+        };
+        out.insert(id, p);
+    }
+    Ok(out)
 }
 
 /// The neutral face and each expression as a FAP 2 frame alone (the face expands it: [`hypoface::fap::expand_expression`]),

@@ -26,6 +26,10 @@ pub struct SayArgs {
     /// The text to speak, or the recording's transcript (instead of the positional text).
     #[arg(long = "text", value_name = "TEXT")]
     text_flag: Option<String>,
+    /// Speak with this head instead of the default one: a folder `hypoface head import` wrote, or a glTF/OBJ file
+    /// (imported on the fly).
+    #[arg(long, value_name = "DIR|FILE")]
+    head: Option<PathBuf>,
     /// Animate a recording (WAV, FLAC or Ogg Vorbis) instead of synthesized speech: aligned to its transcript
     /// (the text, or a `.txt` beside it with the same name); without one, the rough mode (the mouth from the sound
     /// alone). The video, `.fap` and every other output follow the recording; speech.wav is the recording.
@@ -124,7 +128,10 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
                 .ok()
         })
         .flatten();
-    let face = Face::default_head()?;
+    let face = match &a.head {
+        Some(path) => Face::import(path).with_context(|| format!("--head {}", path.display()))?,
+        None => Face::default_head()?,
+    };
     let head_s = t_start.elapsed().as_secs_f64();
     let settings = SpeakSettings {
         synth: SynthOptions {
@@ -402,6 +409,7 @@ pub fn say_text(text: &str, out: &Path) -> anyhow::Result<ExitCode> {
         text: Some(text.into()),
         text_flag: None,
         audio: None,
+        head: None,
         out: out.to_path_buf(),
         fps: 30.0,
         size: "1280x720".into(),

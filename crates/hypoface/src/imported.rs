@@ -1,0 +1,39 @@
+//! Faces from imported heads: a glTF or OBJ file, or a folder `hypoface head import` wrote.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use hypoface_import::{ImportOptions, ImportedHead, import_head};
+
+use crate::{Error, Face, FaceMesh};
+
+impl Face {
+    /// Imports a glTF (`.glb`/`.gltf`) or OBJ head, finds its feature points ([`hypoface_import::import_head`]) and
+    /// binds it; or, given a folder, loads the head `hypoface head import` saved there.
+    pub fn import(path: &Path) -> Result<Face, Error> {
+        let head = if path.is_dir() {
+            ImportedHead::read_dir(path)?
+        } else {
+            import_head(path, &ImportOptions::default())?
+        };
+        Face::from_imported(&head)
+    }
+
+    /// Loads the head saved in a folder by `hypoface head import` (`head.json` and `head.obj`).
+    pub fn load_imported(dir: &Path) -> Result<Face, Error> {
+        Face::from_imported(&ImportedHead::read_dir(dir)?)
+    }
+
+    /// Binds an imported head (MPEG-4 frame, millimetres) to the standard net over its feature points.
+    pub fn from_imported(head: &ImportedHead) -> Result<Face, Error> {
+        let mesh = FaceMesh {
+            positions: head.positions.clone(),
+            triangles: head.triangles.clone(),
+            parts: head.parts.clone(),
+            rigid_groups: head.rigid_groups.clone(),
+            materials: head.colors.iter().map(|c| [c[0], c[1], c[2], 0.1]).collect(),
+            closed_triangles: 0,
+        };
+        Face::new(mesh, head.feature_points.clone(), BTreeMap::new())
+    }
+}

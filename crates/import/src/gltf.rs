@@ -1,0 +1,600 @@
+//! glTF 2.0 (`.gltf` with its buffers, `.glb`): the default scene's node tree with its transforms, every triangle
+//! primitive's positions and indices (float or `KHR_mesh_quantization`'s normalized and integer positions, sparse
+//! accessors), base colours, morph targets' positions and whether a skin drives a mesh.
+//!
+//! Reference: the glTF 2.0 specification (Khronos), sections 3.6 (binary data), 3.7 (geometry), 4.4 (GLB).
+
+use std::path::Path;
+
+use glam::{Mat4, Quat, Vec3};
+use serde_json::Value;
+
+use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
+use crate::ImportError;
+
+/// Extensions a file may require that the importer reads (or may ignore without changing the geometry).
+const UNDERSTOOD: &[&str] = &[
+    "KHR_mesh_quantization",
+    "KHR_materials_unlit",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_materials_transmission",
+    "KHR_materials_volume",
+    "KHR_materials_clearcoat",
+    "KHR_materials_sheen",
+    "KHR_texture_transform",
+    "KHR_texture_basisu",
+];
+
+struct Reader<'a> {
+    file: &'a str,
+    json: Value,
+    buffers: Vec<Vec<u8>>,
+}
+
+fn err(file: &str, at: impl Into<String>, message: impl Into<String>) -> ImportError {
+    ImportError::Parse {
+        file: file.into(),
+        at: at.into(),
+        message: message.into(),
+    }
+}
+
+/// Reads a glTF or GLB file's bytes; `dir` is where external buffers are looked for.
+pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<Scene, ImportError> {
+    let (json_bytes, bin) = if bytes.starts_with(b"glTF") {
+        split_glb(file, bytes)?
+    } else {
+        (bytes, None)
+    };
+    let json: Value = serde_json::from_slice(json_bytes).map_err(|e| {
+        err(
+            file,
+            format!("JSON line {} column {}", e.line(), e.column()),
+            format!("{e} (a glTF 2.0 JSON document was expected)"),
+        )
+    })?;
+    let version = json.pointer("/asset/version").and_then(Value::as_str).unwrap_or("");
+    if !version.starts_with('2') {
+        return Err(err(file, "asset.version", format!("version {version:?}; glTF 2.0 was expected")));
+    }
+    for ext in json
+        .get("extensionsRequired")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .filter_map(Value::as_str)
+    {
+        if UNDERSTOOD.contains(&ext) {
+            continue;
+        }
+        let hint = match ext {
+            "KHR_draco_mesh_compression" => {
+                "no maintained pure-Rust Draco decoder exists; re-export without Draco (gltf-transform: `gltf-transform copy in.glb out.glb` after `draco --decode`, or Blender's exporter with compression off)"
+            }
+            "EXT_meshopt_compression" => {
+                "meshopt decoding is not implemented yet; decode it first (`gltf-transform copy in.glb out.glb`)"
+            }
+            _ => "re-export the file without it",
+        };
+        return Err(ImportError::UnsupportedExtension {
+            file: file.into(),
+            extension: ext.into(),
+            hint: hint.into(),
+        });
+    }
+    let mut reader = Reader {
+        file,
+        json,
+        buffers: Vec::new(),
+    };
+    reader.load_buffers(bin, dir)?;
+    reader.scene()
+}
+
+fn split_glb<'a>(file: &str, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u8]>), ImportError> {
+    let u32_at = |o: usize| -> Option<u32> {
+        bytes
+            .get(o..o + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let version = u32_at(4).ok_or_else(|| err(file, "byte 4", "the GLB header is truncated"))?;
+    if version != 2 {
+        return Err(err(file, "byte 4", format!("GLB version {version}; version 2 was expected")));
+    }
+    let length = u32_at(8).ok_or_else(|| err(file, "byte 8", "the GLB header is truncated"))? as usize;
+    if length > bytes.len() {
+        return Err(err(
+            file,
+            "byte 8",
+            format!("the header says {length} bytes but the file has {} (truncated?)", bytes.len()),
+        ));
+    }
+    let mut offset = 12;
+    let mut json = None;
+    let mut bin = None;
+    while offset + 8 <= length {
+        let chunk_len = u32_at(offset).unwrap_or(0) as usize;
+        let kind = u32_at(offset + 4).unwrap_or(0);
+        let start = offset + 8;
+        let end = start
+            .checked_add(chunk_len)
+            .filter(|&e| e <= length)
+            .ok_or_else(|| err(file, format!("byte {offset}"), "a chunk runs past the end of the file (truncated?)"))?;
+        match kind {
+            0x4E4F_534A if json.is_none() => json = Some(&bytes[start..end]),
+            0x004E_4942 if bin.is_none() => bin = Some(&bytes[start..end]),
+            _ => {}
+        }
+        offset = (end + 3) & !3;
+    }
+    let json = json.ok_or_else(|| err(file, "byte 12", "the GLB has no JSON chunk"))?;
+    Ok((json, bin))
+}
+
+fn decode_base64(s: &str) -> Option<Vec<u8>> {
+    let mut out = Vec::with_capacity(s.len() * 3 / 4);
+    let mut acc = 0u32;
+    let mut bits = 0;
+    for c in s.bytes() {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            b'=' | b'\n' | b'\r' | b' ' => continue,
+            _ => return None,
+        };
+        acc = (acc << 6) | v as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    Some(out)
+}
+
+impl Reader<'_> {
+    fn array(&self, key: &str) -> &[Value] {
+        self.json.get(key).and_then(Value::as_array).map_or(&[], Vec::as_slice)
+    }
+
+    fn index(&self, v: Option<&Value>, at: &str, what: &str, len: usize) -> Result<Option<usize>, ImportError> {
+        match v {
+            None => Ok(None),
+            Some(v) => match v.as_u64() {
+                Some(i) if (i as usize) < len => Ok(Some(i as usize)),
+                _ => Err(err(
+                    self.file,
+                    at,
+                    format!("{v} is not an index into the {len} {what}"),
+                )),
+            },
+        }
+    }
+
+    fn load_buffers(&mut self, bin: Option<&[u8]>, dir: Option<&Path>) -> Result<(), ImportError> {
+        let defs = self.array("buffers").to_vec();
+        for (i, b) in defs.iter().enumerate() {
+            let at = format!("buffers[{i}]");
+            let declared = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let data = match b.get("uri").and_then(Value::as_str) {
+                None if i == 0 => bin
+                    .ok_or_else(|| err(self.file, &at, "no uri and no GLB binary chunk"))?
+                    .to_vec(),
+                None => return Err(err(self.file, &at, "a buffer without uri that is not the GLB's first")),
+                Some(uri) if uri.starts_with("data:") => {
+                    let payload = uri
+                        .split_once(";base64,")
+                        .map(|(_, p)| p)
+                        .ok_or_else(|| err(self.file, &at, "a data: URI that is not base64"))?;
+                    decode_base64(payload).ok_or_else(|| err(self.file, &at, "the data: URI is not valid base64"))?
+                }
+                Some(uri) => {
+                    let dir = dir.ok_or_else(|| {
+                        err(self.file, &at, format!("refers to the external file {uri:?}, which cannot be read here"))
+                    })?;
+                    let path = dir.join(percent_decode(uri));
+                    std::fs::read(&path).map_err(|source| ImportError::Io {
+                        path: path.display().to_string(),
+                        source,
+                    })?
+                }
+            };
+            if data.len() < declared {
+                return Err(err(
+                    self.file,
+                    &at,
+                    format!("byteLength {declared} but {} bytes are there (truncated?)", data.len()),
+                ));
+            }
+            self.buffers.push(data);
+        }
+        Ok(())
+    }
+
+    /// The bytes of bufferView `v`, and its stride (0: tightly packed).
+    fn view(&self, v: usize) -> Result<(&[u8], usize), ImportError> {
+        let at = format!("bufferViews[{v}]");
+        let def = &self.array("bufferViews")[v];
+        let buffer = self
+            .index(def.get("buffer"), &at, "buffers", self.buffers.len())?
+            .ok_or_else(|| err(self.file, &at, "no buffer"))?;
+        let offset = def.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let length = def.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let stride = def.get("byteStride").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let data = offset
+            .checked_add(length)
+            .and_then(|end| self.buffers[buffer].get(offset..end))
+            .ok_or_else(|| err(self.file, &at, "runs past the end of its buffer"))?;
+        Ok((data, stride))
+    }
+
+    /// Accessor `a` as f32 values, `width` per element (normalized integers mapped as the spec says).
+    fn read_floats(&self, a: usize, width: usize) -> Result<Vec<f32>, ImportError> {
+        let at = format!("accessors[{a}]");
+        let def = &self.array("accessors")[a];
+        let count = def.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
+        if count > MAX_VERTICES {
+            return Err(ImportError::Limit {
+                file: self.file.into(),
+                message: format!("{at} has {count} elements; at most {MAX_VERTICES} are read"),
+            });
+        }
+        let kind = def.get("type").and_then(Value::as_str).unwrap_or("");
+        let expected = match width {
+            1 => "SCALAR",
+            3 => "VEC3",
+            _ => "VEC4",
+        };
+        if kind != expected {
+            return Err(err(self.file, &at, format!("type {kind:?}; {expected} was expected")));
+        }
+        let component = def.get("componentType").and_then(Value::as_u64).unwrap_or(0);
+        let normalized = def.get("normalized").and_then(Value::as_bool).unwrap_or(false);
+        let size = match component {
+            5120 | 5121 => 1,
+            5122 | 5123 => 2,
+            5125 | 5126 => 4,
+            c => return Err(err(self.file, &at, format!("componentType {c} is not a glTF component type"))),
+        };
+        let decode = |b: &[u8]| -> f32 {
+            match (component, normalized) {
+                (5126, _) => f32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                (5120, true) => (b[0] as i8 as f32 / 127.0).max(-1.0),
+                (5120, false) => b[0] as i8 as f32,
+                (5121, true) => b[0] as f32 / 255.0,
+                (5121, false) => b[0] as f32,
+                (5122, true) => (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0),
+                (5122, false) => i16::from_le_bytes([b[0], b[1]]) as f32,
+                (5123, true) => u16::from_le_bytes([b[0], b[1]]) as f32 / 65535.0,
+                (5123, false) => u16::from_le_bytes([b[0], b[1]]) as f32,
+                (_, true) => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / u32::MAX as f32,
+                _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32,
+            }
+        };
+        let mut out = vec![0f32; count * width];
+        if let Some(v) = self.index(def.get("bufferView"), &at, "bufferViews", self.array("bufferViews").len())? {
+            let (data, stride) = self.view(v)?;
+            let offset = def.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let element = size * width;
+            let stride = if stride == 0 { element } else { stride };
+            if count > 0 {
+                let needed = offset
+                    .checked_add(stride.saturating_mul(count - 1))
+                    .and_then(|n| n.checked_add(element));
+                if needed.is_none_or(|n| n > data.len()) {
+                    return Err(err(self.file, &at, "runs past the end of its bufferView (truncated?)"));
+                }
+            }
+            for (i, o) in out.chunks_exact_mut(width).enumerate() {
+                let base = offset + i * stride;
+                for (c, o) in o.iter_mut().enumerate() {
+                    *o = decode(&data[base + c * size..base + (c + 1) * size]);
+                }
+            }
+        }
+        if let Some(sparse) = def.get("sparse") {
+            let n = sparse.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let views = self.array("bufferViews").len();
+            let iv = self
+                .index(sparse.pointer("/indices/bufferView"), &at, "bufferViews", views)?
+                .ok_or_else(|| err(self.file, &at, "sparse indices without a bufferView"))?;
+            let vv = self
+                .index(sparse.pointer("/values/bufferView"), &at, "bufferViews", views)?
+                .ok_or_else(|| err(self.file, &at, "sparse values without a bufferView"))?;
+            let ic = sparse.pointer("/indices/componentType").and_then(Value::as_u64).unwrap_or(0);
+            let isize = match ic {
+                5121 => 1,
+                5123 => 2,
+                5125 => 4,
+                c => return Err(err(self.file, &at, format!("sparse index componentType {c}"))),
+            };
+            let (idata, _) = self.view(iv)?;
+            let (vdata, _) = self.view(vv)?;
+            let ioff = sparse.pointer("/indices/byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let voff = sparse.pointer("/values/byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+            for s in 0..n {
+                let ib = idata
+                    .get(ioff + s * isize..ioff + (s + 1) * isize)
+                    .ok_or_else(|| err(self.file, &at, "sparse indices run past their bufferView"))?;
+                let target = match isize {
+                    1 => ib[0] as usize,
+                    2 => u16::from_le_bytes([ib[0], ib[1]]) as usize,
+                    _ => u32::from_le_bytes([ib[0], ib[1], ib[2], ib[3]]) as usize,
+                };
+                if target >= count {
+                    return Err(err(self.file, &at, format!("sparse index {target} past the {count} elements")));
+                }
+                for c in 0..width {
+                    let o = voff + (s * width + c) * size;
+                    let b = vdata
+                        .get(o..o + size)
+                        .ok_or_else(|| err(self.file, &at, "sparse values run past their bufferView"))?;
+                    out[target * width + c] = decode(b);
+                }
+            }
+        }
+        if let Some(i) = out.iter().position(|v| !v.is_finite()) {
+            return Err(err(self.file, &at, format!("element {} is not a finite number", i / width)));
+        }
+        Ok(out)
+    }
+
+    fn read_indices(&self, a: usize, vertices: usize) -> Result<Vec<u32>, ImportError> {
+        let at = format!("accessors[{a}]");
+        let def = &self.array("accessors")[a];
+        let count = def.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
+        if count > MAX_TRIANGLES * 3 {
+            return Err(ImportError::Limit {
+                file: self.file.into(),
+                message: format!("{at} has {count} indices"),
+            });
+        }
+        let component = def.get("componentType").and_then(Value::as_u64).unwrap_or(0);
+        let size = match component {
+            5121 => 1,
+            5123 => 2,
+            5125 => 4,
+            c => return Err(err(self.file, &at, format!("componentType {c}; indices are 5121, 5123 or 5125"))),
+        };
+        let v = self
+            .index(def.get("bufferView"), &at, "bufferViews", self.array("bufferViews").len())?
+            .ok_or_else(|| err(self.file, &at, "indices without a bufferView"))?;
+        let (data, _) = self.view(v)?;
+        let offset = def.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let bytes = offset
+            .checked_add(count * size)
+            .and_then(|end| data.get(offset..end))
+            .ok_or_else(|| err(self.file, &at, "runs past the end of its bufferView (truncated?)"))?;
+        let out: Vec<u32> = bytes
+            .chunks_exact(size)
+            .map(|b| match size {
+                1 => b[0] as u32,
+                2 => u16::from_le_bytes([b[0], b[1]]) as u32,
+                _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+            })
+            .collect();
+        if let Some(i) = out.iter().find(|&&i| i as usize >= vertices) {
+            return Err(err(self.file, &at, format!("index {i} is past the primitive's {vertices} vertices")));
+        }
+        Ok(out)
+    }
+
+    fn scene(&self) -> Result<Scene, ImportError> {
+        let nodes = self.array("nodes");
+        let roots: Vec<usize> = match self
+            .json
+            .get("scene")
+            .and_then(Value::as_u64)
+            .or(Some(0))
+            .and_then(|s| self.array("scenes").get(s as usize))
+        {
+            Some(s) => {
+                let list = s.get("nodes").and_then(Value::as_array).map_or(&[][..], Vec::as_slice);
+                let mut out = Vec::new();
+                for (k, n) in list.iter().enumerate() {
+                    if let Some(i) = self.index(Some(n), &format!("scenes.nodes[{k}]"), "nodes", nodes.len())? {
+                        out.push(i);
+                    }
+                }
+                out
+            }
+            None => {
+                let mut child = vec![false; nodes.len()];
+                for n in nodes {
+                    for c in n.get("children").and_then(Value::as_array).into_iter().flatten() {
+                        if let Some(c) = c.as_u64().filter(|&c| (c as usize) < nodes.len()) {
+                            child[c as usize] = true;
+                        }
+                    }
+                }
+                (0..nodes.len()).filter(|&i| !child[i]).collect()
+            }
+        };
+        let mut meshes = Vec::new();
+        let mut stack: Vec<(usize, Mat4, usize)> = roots.into_iter().map(|r| (r, Mat4::IDENTITY, 0)).collect();
+        let mut visits = 0usize;
+        while let Some((n, parent, depth)) = stack.pop() {
+            visits += 1;
+            if depth > 256 || visits > 1_000_000 {
+                return Err(err(self.file, format!("nodes[{n}]"), "the node tree has a cycle or is too deep"));
+            }
+            let at = format!("nodes[{n}]");
+            let node = &nodes[n];
+            let world = parent * self.local_transform(node, &at)?;
+            if let Some(m) = self.index(node.get("mesh"), &at, "meshes", self.array("meshes").len())? {
+                let name = node
+                    .get("name")
+                    .and_then(Value::as_str)
+                    .or_else(|| self.array("meshes")[m].get("name").and_then(Value::as_str))
+                    .unwrap_or("mesh");
+                self.mesh(m, name, world, node.get("skin").is_some(), &mut meshes)?;
+            }
+            for c in node.get("children").and_then(Value::as_array).into_iter().flatten() {
+                if let Some(c) = self.index(Some(c), &at, "nodes", nodes.len())? {
+                    stack.push((c, world, depth + 1));
+                }
+            }
+        }
+        unique_names(&mut meshes);
+        Ok(Scene {
+            file: self.file.into(),
+            meshes,
+        })
+    }
+
+    fn local_transform(&self, node: &Value, at: &str) -> Result<Mat4, ImportError> {
+        let floats = |key: &str, n: usize| -> Result<Option<Vec<f32>>, ImportError> {
+            match node.get(key).and_then(Value::as_array) {
+                None => Ok(None),
+                Some(a) => {
+                    let v: Vec<f32> = a.iter().filter_map(Value::as_f64).map(|f| f as f32).collect();
+                    if v.len() != n || v.iter().any(|f| !f.is_finite()) {
+                        return Err(err(self.file, format!("{at}.{key}"), format!("{n} finite numbers were expected")));
+                    }
+                    Ok(Some(v))
+                }
+            }
+        };
+        if let Some(m) = floats("matrix", 16)? {
+            let mut a = [0f32; 16];
+            a.copy_from_slice(&m);
+            return Ok(Mat4::from_cols_array(&a));
+        }
+        let t = floats("translation", 3)?.map_or(Vec3::ZERO, |v| Vec3::new(v[0], v[1], v[2]));
+        let r = floats("rotation", 4)?.map_or(Quat::IDENTITY, |v| Quat::from_xyzw(v[0], v[1], v[2], v[3]).normalize());
+        let s = floats("scale", 3)?.map_or(Vec3::ONE, |v| Vec3::new(v[0], v[1], v[2]));
+        Ok(Mat4::from_scale_rotation_translation(s, if r.is_finite() { r } else { Quat::IDENTITY }, t))
+    }
+
+    fn mesh(&self, m: usize, name: &str, world: Mat4, skinned: bool, out: &mut Vec<SceneMesh>) -> Result<(), ImportError> {
+        let mesh = &self.array("meshes")[m];
+        let target_names: Vec<String> = mesh
+            .pointer("/extras/targetNames")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .map(|v| v.as_str().unwrap_or("").to_string())
+            .collect();
+        let accessors = self.array("accessors").len();
+        for (p, prim) in mesh.get("primitives").and_then(Value::as_array).into_iter().flatten().enumerate() {
+            let at = format!("meshes[{m}].primitives[{p}]");
+            let mode = prim.get("mode").and_then(Value::as_u64).unwrap_or(4);
+            if !(4..=6).contains(&mode) {
+                continue; // points and lines carry no surface
+            }
+            if prim.pointer("/extensions/KHR_draco_mesh_compression").is_some()
+                && prim.pointer("/attributes/POSITION").is_none()
+            {
+                return Err(ImportError::UnsupportedExtension {
+                    file: self.file.into(),
+                    extension: "KHR_draco_mesh_compression".into(),
+                    hint: "re-export the file without Draco compression".into(),
+                });
+            }
+            let Some(pa) = self.index(prim.pointer("/attributes/POSITION"), &at, "accessors", accessors)? else {
+                continue;
+            };
+            let raw = self.read_floats(pa, 3)?;
+            let positions: Vec<Vec3> = raw
+                .chunks_exact(3)
+                .map(|c| world.transform_point3(Vec3::new(c[0], c[1], c[2])))
+                .collect();
+            if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
+                return Err(err(self.file, &at, format!("vertex {i} is not finite after the node transforms")));
+            }
+            let indices = match self.index(prim.get("indices"), &at, "accessors", accessors)? {
+                Some(ia) => self.read_indices(ia, positions.len())?,
+                None => (0..positions.len() as u32).collect(),
+            };
+            let triangles: Vec<[u32; 3]> = match mode {
+                4 => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+                5 => (2..indices.len())
+                    .map(|i| {
+                        if i % 2 == 0 {
+                            [indices[i - 2], indices[i - 1], indices[i]]
+                        } else {
+                            [indices[i - 1], indices[i - 2], indices[i]]
+                        }
+                    })
+                    .collect(),
+                _ => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
+            };
+            let triangles: Vec<[u32; 3]> = triangles
+                .into_iter()
+                .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                .collect();
+            // A mirroring node transform turns the winding.
+            let triangles = if world.determinant() < 0.0 {
+                triangles.into_iter().map(|[a, b, c]| [a, c, b]).collect()
+            } else {
+                triangles
+            };
+            let mut morph_targets = Vec::new();
+            for (t, target) in prim.get("targets").and_then(Value::as_array).into_iter().flatten().enumerate() {
+                if let Some(ta) = self.index(target.get("POSITION"), &format!("{at}.targets[{t}]"), "accessors", accessors)? {
+                    let d = self.read_floats(ta, 3)?;
+                    if d.len() != raw.len() {
+                        return Err(err(self.file, format!("{at}.targets[{t}]"), "not one offset per vertex"));
+                    }
+                    let offsets = d
+                        .chunks_exact(3)
+                        .map(|c| world.transform_vector3(Vec3::new(c[0], c[1], c[2])))
+                        .collect();
+                    let name = target_names.get(t).cloned().unwrap_or_else(|| format!("target{t}"));
+                    morph_targets.push((name, offsets));
+                }
+            }
+            let materials = self.array("materials");
+            let material = self.index(prim.get("material"), &at, "materials", materials.len())?;
+            let color = material
+                .and_then(|i| materials[i].pointer("/pbrMetallicRoughness/baseColorFactor"))
+                .and_then(Value::as_array)
+                .and_then(|c| {
+                    let v: Vec<f32> = c.iter().filter_map(Value::as_f64).map(|f| f as f32).collect();
+                    (v.len() == 4 && v.iter().all(|f| f.is_finite())).then(|| [v[0], v[1], v[2]])
+                });
+            let primitives = mesh.get("primitives").and_then(Value::as_array).map_or(0, Vec::len);
+            out.push(SceneMesh {
+                name: if primitives > 1 { format!("{name}.{p}") } else { name.to_string() },
+                material: material.and_then(|i| materials[i].get("name").and_then(Value::as_str).map(String::from)),
+                color,
+                positions,
+                triangles,
+                morph_targets,
+                skinned,
+            });
+            let total: usize = out.iter().map(|m| m.positions.len()).sum();
+            if total > MAX_VERTICES {
+                return Err(ImportError::Limit {
+                    file: self.file.into(),
+                    message: format!("more than {MAX_VERTICES} vertices"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn percent_decode(uri: &str) -> String {
+    let b = uri.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%'
+            && let Some(h) = b.get(i + 1..i + 3).and_then(|h| std::str::from_utf8(h).ok())
+            && let Ok(v) = u8::from_str_radix(h, 16)
+        {
+            out.push(v);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}

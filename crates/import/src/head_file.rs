@@ -1,0 +1,270 @@
+//! `DIR/head.json` and `DIR/head.obj`: an imported head saved for the other commands. head.json holds the feature
+//! points (MPEG-4 frame, and the input file's own coordinates), their confidences, what is missing, the file → MPEG-4
+//! transform, the meshes and their roles, and each vertex's part label and rigid group; head.obj the merged mesh in
+//! the MPEG-4 frame (millimetres), one group per source mesh.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use glam::{Mat4, Vec3};
+use hypoface_core::{FeaturePointId, PartLabel};
+use serde::{Deserialize, Serialize};
+
+use crate::{ImportError, ImportedHead, MeshInfo, MeshRole, Units};
+
+/// The file name of the head description.
+pub const HEAD_JSON: &str = "head.json";
+/// The file name of the mesh beside it.
+pub const HEAD_OBJ: &str = "head.obj";
+
+#[derive(Serialize, Deserialize)]
+struct HeadJson {
+    format: String,
+    file: String,
+    units: String,
+    to_mpeg4: [f32; 16],
+    meshes: Vec<MeshJson>,
+    feature_points: BTreeMap<String, [f32; 3]>,
+    feature_points_mpeg4: BTreeMap<String, [f32; 3]>,
+    confidence: BTreeMap<String, f32>,
+    missing: Vec<String>,
+    fit_median_mm: f32,
+    import_ms: f64,
+    mesh: String,
+    parts: Vec<u8>,
+    rigid_groups: Vec<u32>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct MeshJson {
+    name: String,
+    vertices: usize,
+    triangles: usize,
+    role: String,
+}
+
+const FORMAT: &str = "hypoface-head-1";
+
+fn role_name(r: MeshRole) -> &'static str {
+    match r {
+        MeshRole::Skin => "skin",
+        MeshRole::LeftEye => "left_eye",
+        MeshRole::RightEye => "right_eye",
+        MeshRole::Other => "other",
+    }
+}
+
+impl ImportedHead {
+    /// The JSON summary `hypoface head import --json` prints (feature points in the input file's coordinates).
+    pub fn summary_json(&self) -> serde_json::Value {
+        let file_points: BTreeMap<String, [f32; 3]> = self
+            .feature_points_in_file()
+            .iter()
+            .map(|(k, p)| (k.to_string(), p.to_array()))
+            .collect();
+        serde_json::json!({
+            "file": self.file,
+            "meshes": self.meshes.iter().map(|m| serde_json::json!({
+                "name": m.name, "vertices": m.vertices, "triangles": m.triangles, "role": role_name(m.role)
+            })).collect::<Vec<_>>(),
+            "units": format!("{:?}", self.units).to_lowercase(),
+            "to_mpeg4": self.to_mpeg4.to_cols_array(),
+            "feature_points": file_points,
+            "confidence": self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect::<BTreeMap<_, _>>(),
+            "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
+            "fit_median_mm": self.fit_median_mm,
+            "import_ms": self.import_ms,
+        })
+    }
+
+    /// Writes `dir/head.json` and `dir/head.obj` (the folder is made if needed). Both are written to temporary
+    /// names first and renamed, so a failed write leaves no half-done head.
+    pub fn write_dir(&self, dir: &Path) -> Result<(), ImportError> {
+        let io = |path: &Path| {
+            let path = path.display().to_string();
+            move |source| ImportError::Io { path, source }
+        };
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        let json = HeadJson {
+            format: FORMAT.into(),
+            file: self.file.clone(),
+            units: format!("{:?}", self.units).to_lowercase(),
+            to_mpeg4: self.to_mpeg4.to_cols_array(),
+            meshes: self
+                .meshes
+                .iter()
+                .map(|m| MeshJson {
+                    name: m.name.clone(),
+                    vertices: m.vertices,
+                    triangles: m.triangles,
+                    role: role_name(m.role).into(),
+                })
+                .collect(),
+            feature_points: self
+                .feature_points_in_file()
+                .iter()
+                .map(|(k, p)| (k.to_string(), p.to_array()))
+                .collect(),
+            feature_points_mpeg4: self.feature_points.iter().map(|(k, p)| (k.to_string(), p.to_array())).collect(),
+            confidence: self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect(),
+            missing: self.missing.iter().map(|k| k.to_string()).collect(),
+            fit_median_mm: self.fit_median_mm,
+            import_ms: self.import_ms,
+            mesh: HEAD_OBJ.into(),
+            parts: self.parts.iter().map(|p| *p as u8).collect(),
+            rigid_groups: self.rigid_groups.clone(),
+        };
+        let mut obj = String::with_capacity(self.positions.len() * 40 + self.triangles.len() * 24);
+        obj += "# hypoface imported head: MPEG-4 frame (x the face's left, y up, z out of the face), millimetres\n";
+        for p in &self.positions {
+            let _ = writeln!(obj, "v {} {} {}", p.x, p.y, p.z);
+        }
+        let mut current = u32::MAX;
+        for t in &self.triangles {
+            let m = self.mesh_of_vertex.get(t[0] as usize).copied().unwrap_or(0);
+            if m != current {
+                current = m;
+                let name = self.meshes.get(m as usize).map_or("mesh", |i| i.name.as_str());
+                let _ = writeln!(obj, "g {name}");
+            }
+            let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+        }
+        let text = serde_json::to_string_pretty(&json).map_err(|e| ImportError::Parse {
+            file: HEAD_JSON.into(),
+            at: "writing".into(),
+            message: e.to_string(),
+        })?;
+        for (name, data) in [(HEAD_OBJ, obj.as_bytes()), (HEAD_JSON, text.as_bytes())] {
+            let tmp = dir.join(format!(".{name}.part"));
+            std::fs::write(&tmp, data).map_err(io(&tmp))?;
+            std::fs::rename(&tmp, dir.join(name)).map_err(io(&dir.join(name)))?;
+        }
+        Ok(())
+    }
+
+    /// Reads a head written by [`ImportedHead::write_dir`].
+    pub fn read_dir(dir: &Path) -> Result<ImportedHead, ImportError> {
+        let path = dir.join(HEAD_JSON);
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|source| ImportError::Io {
+            path: file.clone(),
+            source,
+        })?;
+        let bad = |at: String, message: String| ImportError::Parse {
+            file: file.clone(),
+            at,
+            message,
+        };
+        let json: HeadJson = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("line {} column {}", e.line(), e.column()), e.to_string()))?;
+        if json.format != FORMAT {
+            return Err(bad("format".into(), format!("{:?}; {FORMAT:?} was expected", json.format)));
+        }
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        let mut mesh_of_vertex = vec![0u32; 0];
+        // head.obj lists every vertex once, in order, before the faces: read it back as one numbering.
+        let obj = std::fs::read_to_string(dir.join(&json.mesh)).map_err(|source| ImportError::Io {
+            path: dir.join(&json.mesh).display().to_string(),
+            source,
+        })?;
+        let mut group = 0u32;
+        let names: Vec<&str> = json.meshes.iter().map(|m| m.name.as_str()).collect();
+        for line in obj.lines() {
+            let mut w = line.split_ascii_whitespace();
+            match w.next() {
+                Some("v") => {
+                    let c: Vec<f32> = w.filter_map(|x| x.parse().ok()).collect();
+                    if c.len() == 3 {
+                        positions.push(Vec3::new(c[0], c[1], c[2]));
+                    }
+                }
+                Some("g") => {
+                    let name = w.collect::<Vec<_>>().join(" ");
+                    group = names.iter().position(|n| *n == name).unwrap_or(0) as u32;
+                }
+                Some("f") => {
+                    let c: Vec<u32> = w.filter_map(|x| x.parse::<u32>().ok()).collect();
+                    if c.len() == 3 && c.iter().all(|&i| i >= 1) {
+                        let t = [c[0] - 1, c[1] - 1, c[2] - 1];
+                        for &i in &t {
+                            if mesh_of_vertex.len() <= i as usize {
+                                mesh_of_vertex.resize(i as usize + 1, 0);
+                            }
+                            mesh_of_vertex[i as usize] = group;
+                        }
+                        triangles.push(t);
+                    }
+                }
+                _ => {}
+            }
+        }
+        mesh_of_vertex.resize(positions.len(), 0);
+        let n = positions.len();
+        if json.parts.len() != n || json.rigid_groups.len() != n {
+            return Err(bad(
+                "parts".into(),
+                format!("{} part labels and {} rigid groups for {n} vertices", json.parts.len(), json.rigid_groups.len()),
+            ));
+        }
+        let parts = json
+            .parts
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                PartLabel::ALL
+                    .get(*p as usize)
+                    .copied()
+                    .ok_or_else(|| bad(format!("parts[{i}]"), format!("{p} is not a part label (0–12)")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let id = |k: &String| -> Result<FeaturePointId, ImportError> {
+            k.parse()
+                .map_err(|_| bad("feature_points_mpeg4".into(), format!("{k:?} is not a feature point id")))
+        };
+        let units = match json.units.as_str() {
+            "m" => Units::M,
+            "dm" => Units::Dm,
+            "cm" => Units::Cm,
+            "mm" => Units::Mm,
+            u => return Err(bad("units".into(), format!("{u:?}; m, dm, cm or mm was expected"))),
+        };
+        let role = |r: &str| match r {
+            "skin" => MeshRole::Skin,
+            "left_eye" => MeshRole::LeftEye,
+            "right_eye" => MeshRole::RightEye,
+            _ => MeshRole::Other,
+        };
+        Ok(ImportedHead {
+            file: json.file.clone(),
+            meshes: json
+                .meshes
+                .iter()
+                .map(|m| MeshInfo {
+                    name: m.name.clone(),
+                    vertices: m.vertices,
+                    triangles: m.triangles,
+                    role: role(&m.role),
+                })
+                .collect(),
+            units,
+            to_mpeg4: Mat4::from_cols_array(&json.to_mpeg4),
+            feature_points: json
+                .feature_points_mpeg4
+                .iter()
+                .map(|(k, p)| Ok((id(k)?, Vec3::from_array(*p))))
+                .collect::<Result<_, ImportError>>()?,
+            confidence: json.confidence.iter().map(|(k, c)| Ok((id(k)?, *c))).collect::<Result<_, ImportError>>()?,
+            missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
+            positions,
+            triangles,
+            mesh_of_vertex,
+            parts,
+            rigid_groups: json.rigid_groups.clone(),
+            colors: vec![[0.80, 0.55, 0.42]; n],
+            fit_median_mm: json.fit_median_mm,
+            import_ms: json.import_ms,
+        })
+    }
+}

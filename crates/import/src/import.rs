@@ -1,0 +1,345 @@
+//! The whole import: read the file, place the template, fit it, read the feature points off the fit, label the
+//! parts and express everything in the MPEG-4 frame.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use glam::{Mat4, Vec3};
+use hypoface_core::{FeaturePointId, LEFT_EYE_GROUP, PartLabel, RIGHT_EYE_GROUP, STATIC_GROUP};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::fit::{LANDMARK_STAGES, fit_net, fit_net_from};
+use crate::orient::place;
+use crate::scene::Scene;
+use crate::spatial::TriangleGrid;
+use crate::template::{Sample, Template, deformed};
+use crate::ImportError;
+
+/// The length unit a file was written in, guessed from the head's size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Units {
+    /// Metres.
+    M,
+    /// Decimetres.
+    Dm,
+    /// Centimetres.
+    Cm,
+    /// Millimetres.
+    Mm,
+}
+
+impl Units {
+    /// Millimetres per file unit.
+    pub fn mm(self) -> f32 {
+        match self {
+            Units::M => 1000.0,
+            Units::Dm => 100.0,
+            Units::Cm => 10.0,
+            Units::Mm => 1.0,
+        }
+    }
+}
+
+/// What a mesh of the file is to the face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshRole {
+    /// Facial skin (follows the net).
+    Skin,
+    /// The face's left eyeball (+x).
+    LeftEye,
+    /// The face's right eyeball.
+    RightEye,
+    /// Anything else (hair, clothes, lashes, helpers): follows the net where it is near the face, else stays.
+    Other,
+}
+
+/// One mesh of the file as the import saw it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MeshInfo {
+    /// Its name in the file (made unique).
+    pub name: String,
+    /// Vertices.
+    pub vertices: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// What it is to the face.
+    pub role: MeshRole,
+}
+
+/// A head read from a file, with its feature points found: everything `Face::import` binds, in the MPEG-4 frame
+/// (x the face's own left, y up, z out of the face; millimetres; origin between the pupils).
+#[derive(Clone, Debug)]
+pub struct ImportedHead {
+    /// The file.
+    pub file: String,
+    /// Its meshes.
+    pub meshes: Vec<MeshInfo>,
+    /// The unit the file was written in.
+    pub units: Units,
+    /// File coordinates → MPEG-4 frame (millimetres).
+    pub to_mpeg4: Mat4,
+    /// Every feature point the net needs, MPEG-4 frame; the ones in `missing` are estimates from the fit.
+    pub feature_points: BTreeMap<FeaturePointId, Vec3>,
+    /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
+    pub confidence: BTreeMap<FeaturePointId, f32>,
+    /// Points the mesh does not have (no surface there): they come from the template's fit alone.
+    pub missing: Vec<FeaturePointId>,
+    /// All meshes merged, MPEG-4 frame.
+    pub positions: Vec<Vec3>,
+    /// Triangles of the merged mesh.
+    pub triangles: Vec<[u32; 3]>,
+    /// Which mesh each merged vertex came from (index into `meshes`).
+    pub mesh_of_vertex: Vec<u32>,
+    /// Part labels per merged vertex.
+    pub parts: Vec<PartLabel>,
+    /// Rigid groups per merged vertex.
+    pub rigid_groups: Vec<u32>,
+    /// Display colour per merged vertex (linear RGB).
+    pub colors: Vec<[f32; 3]>,
+    /// How well the template's face lies on the mesh after the fit: median distance, millimetres.
+    pub fit_median_mm: f32,
+    /// How long the import took, milliseconds.
+    pub import_ms: f64,
+}
+
+impl ImportedHead {
+    /// The feature points in the input file's own coordinates (glTF scene space, OBJ as written).
+    pub fn feature_points_in_file(&self) -> BTreeMap<FeaturePointId, Vec3> {
+        let back = self.to_mpeg4.inverse();
+        self.feature_points.iter().map(|(k, p)| (*k, back.transform_point3(*p))).collect()
+    }
+}
+
+/// Options of [`import_head`].
+#[derive(Clone, Debug, Default)]
+pub struct ImportOptions {
+    /// Points given by the user (file coordinates), replacing what the import finds.
+    pub points: BTreeMap<FeaturePointId, Vec3>,
+}
+
+/// Reads `path` and finds its head ([`import_scene`] on the file's scene).
+pub fn import_head(path: &Path, options: &ImportOptions) -> Result<ImportedHead, ImportError> {
+    let start = Instant::now();
+    let scene = Scene::read(path)?;
+    let mut head = import_scene(&scene, options)?;
+    head.import_ms = start.elapsed().as_secs_f64() * 1e3;
+    Ok(head)
+}
+
+/// Finds the head in a scene that is already read.
+pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, ImportError> {
+    let start = Instant::now();
+    let not_a_head = |message: String| ImportError::NotAHead {
+        file: scene.file.clone(),
+        message,
+    };
+    let mut positions = Vec::with_capacity(scene.vertex_count());
+    let mut triangles = Vec::with_capacity(scene.triangle_count());
+    let mut mesh_of_vertex = Vec::with_capacity(scene.vertex_count());
+    let mut colors = Vec::with_capacity(scene.vertex_count());
+    for (m, mesh) in scene.meshes.iter().enumerate() {
+        let base = positions.len() as u32;
+        positions.extend_from_slice(&mesh.positions);
+        mesh_of_vertex.extend(std::iter::repeat_n(m as u32, mesh.positions.len()));
+        colors.extend(std::iter::repeat_n(mesh.color.unwrap_or([0.80, 0.55, 0.42]), mesh.positions.len()));
+        triangles.extend(mesh.triangles.iter().map(|t| t.map(|v| v + base)));
+    }
+    let extent = positions
+        .iter()
+        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
+    let size = (extent.1 - extent.0).max_element();
+    if !(size > 0.0) || !size.is_finite() {
+        return Err(not_a_head("the mesh has no extent (every vertex at one place)".into()));
+    }
+    let template = Template::new()?;
+    let grid = TriangleGrid::new(positions.clone(), triangles.clone());
+    let placement = place(&template, &grid).ok_or_else(|| not_a_head("the template could not be placed".into()))?;
+    let to_file = placement.template_to_file;
+    let points = fit_net(&template, &grid, &placement);
+    // Points the user gave are held in a second fit, so that their neighbours follow them.
+    let held: Vec<(Sample, Vec3)> = options
+        .points
+        .iter()
+        .filter_map(|(id, p)| template.feature_samples.get(id).map(|s| (s.clone(), to_file.inverse().apply(*p))))
+        .collect();
+    let points = if held.is_empty() {
+        points
+    } else {
+        fit_net_from(&template, &grid, &placement, &points, &LANDMARK_STAGES, &held)
+    };
+    let to_template = to_file.inverse();
+
+    // How well does the fitted face lie on the mesh? A cube, a sphere or a teapot leaves it far off.
+    let mut dist: Vec<f32> = template
+        .face
+        .par_iter()
+        .filter_map(|s| grid.closest(to_file.apply(deformed(s, &points))).map(|c| c.distance / to_file.scale))
+        .collect();
+    dist.sort_by(f32::total_cmp);
+    let fit_median_mm = dist.get(dist.len() / 2).copied().unwrap_or(f32::INFINITY);
+    let p90 = dist.get(dist.len() * 9 / 10).copied().unwrap_or(f32::INFINITY);
+    let ens0 = template.ens0_mm;
+    if !(fit_median_mm < 0.08 * ens0 && p90 < 0.35 * ens0) {
+        return Err(not_a_head(format!(
+            "no face found: the best fit of a face leaves it {fit_median_mm:.1} mm (median) and {p90:.1} mm (90th \
+             percentile) from the mesh, against at most {:.1} and {:.1} for a face",
+            0.08 * ens0,
+            0.35 * ens0
+        )));
+    }
+
+    // Feature points: the template's own vertices, deformed, put on the mesh; the other net points as fitted.
+    let mut fp_template: BTreeMap<FeaturePointId, Vec3> = BTreeMap::new();
+    let mut confidence = BTreeMap::new();
+    let mut missing = Vec::new();
+    let near = 0.12 * ens0;
+    for (id, neutral) in &template.feature_points {
+        let fitted = match (template.feature_samples.get(id), template.net.point_index(*id)) {
+            (Some(s), _) => deformed(s, &points),
+            (None, Some(j)) => points[j],
+            // Off the net (pupils, teeth, tongue): moved as the four nearest net points moved.
+            (None, None) => *neutral + local_motion(&template.points, &points, *neutral),
+        };
+        let on_mesh = grid.closest(to_file.apply(fitted)).map(|c| (to_template.apply(c.point), c.distance / to_file.scale));
+        match on_mesh {
+            Some((p, d)) if d <= near => {
+                fp_template.insert(*id, p);
+                confidence.insert(*id, (1.0 - d / near).clamp(0.05, 1.0) * (1.0 - fit_median_mm / (0.08 * ens0)).clamp(0.1, 1.0));
+            }
+            _ => {
+                fp_template.insert(*id, fitted);
+                confidence.insert(*id, 0.0);
+                missing.push(*id);
+            }
+        }
+    }
+    // The net needs each of its points; those not in the template's list come from the fit.
+    for (j, id) in template.net.points.iter().enumerate() {
+        fp_template.entry(*id).or_insert(points[j]);
+    }
+    for (id, p) in &options.points {
+        fp_template.insert(*id, to_template.apply(*p));
+        confidence.insert(*id, 1.0);
+        missing.retain(|m| m != id);
+    }
+
+    let (pupil_l_id, pupil_r_id) = (FeaturePointId::new(3, 5)?, FeaturePointId::new(3, 6)?);
+    // Units: the scale of template millimetres in file units, to the nearest power of ten.
+    let units = match to_file.scale.log10().round() as i32 {
+        i32::MIN..=-3 => Units::M,
+        -2 => Units::Dm,
+        -1 => Units::Cm,
+        _ => Units::Mm,
+    };
+    // MPEG-4 frame: the template's axes, the file's own scale in millimetres, origin between the pupils.
+    let mid_pupil_t = match (fp_template.get(&pupil_l_id), fp_template.get(&pupil_r_id)) {
+        (Some(l), Some(r)) => (*l + *r) * 0.5,
+        _ => Vec3::ZERO,
+    };
+    let rotation = to_template.rotation;
+    let mm = units.mm();
+    let mid_pupil_file = to_file.apply(mid_pupil_t);
+    let to_mpeg4 = Mat4::from_scale(Vec3::splat(mm)) * Mat4::from_quat(rotation) * Mat4::from_translation(-mid_pupil_file);
+    let feature_points = fp_template
+        .iter()
+        .map(|(k, p)| (*k, to_mpeg4.transform_point3(to_file.apply(*p))))
+        .collect();
+
+    // Labels: each skin vertex takes the label of the nearest fitted template vertex.
+    let deformed_template: Vec<(Vec3, PartLabel)> = template
+        .face
+        .iter()
+        .chain(&template.rest)
+        .map(|s| (to_file.apply(deformed(s, &points)), template.parts[s.vertex as usize]))
+        .collect();
+    let label_grid = TriangleGrid::points(deformed_template.iter().map(|d| d.0).collect());
+    // Which meshes are skin: the ones the fitted face lies on.
+    let mut hits = vec![0usize; scene.meshes.len()];
+    for s in &template.face {
+        if let Some(c) = grid.closest(to_file.apply(deformed(s, &points))) {
+            let v = triangles[c.triangle as usize][0] as usize;
+            hits[mesh_of_vertex[v] as usize] += 1;
+        }
+    }
+    let total_hits: usize = hits.iter().sum();
+    let pupil_file = |id: FeaturePointId| template.feature_points.get(&id).map(|p| {
+        let j = template.net.point_index(id).map_or(*p, |j| points[j]);
+        to_file.apply(j)
+    });
+    let (pupil_l, pupil_r) = (pupil_file(pupil_l_id), pupil_file(pupil_r_id));
+    let es0_file = match (pupil_l, pupil_r) {
+        (Some(l), Some(r)) => (l - r).length(),
+        _ => 0.0,
+    };
+    let mut meshes = Vec::new();
+    let mut roles = Vec::new();
+    for (m, mesh) in scene.meshes.iter().enumerate() {
+        let center = mesh.positions.iter().copied().sum::<Vec3>() / mesh.positions.len().max(1) as f32;
+        let radius = mesh.positions.iter().map(|p| (*p - center).length()).fold(0.0, f32::max);
+        let eye_like = |pupil: Option<Vec3>| {
+            pupil.is_some_and(|p| (p - center).length() < 0.3 * es0_file && radius < 0.4 * es0_file && radius > 0.1 * es0_file)
+        };
+        let role = if hits[m] * 10 >= total_hits {
+            MeshRole::Skin
+        } else if eye_like(pupil_l) {
+            MeshRole::LeftEye
+        } else if eye_like(pupil_r) {
+            MeshRole::RightEye
+        } else {
+            MeshRole::Other
+        };
+        roles.push(role);
+        meshes.push(MeshInfo {
+            name: mesh.name.clone(),
+            vertices: mesh.positions.len(),
+            triangles: mesh.triangles.len(),
+            role,
+        });
+    }
+    let labels: Vec<(PartLabel, u32)> = positions
+        .par_iter()
+        .zip(&mesh_of_vertex)
+        .map(|(p, m)| match roles[*m as usize] {
+            MeshRole::LeftEye => (PartLabel::LeftEye, LEFT_EYE_GROUP),
+            MeshRole::RightEye => (PartLabel::RightEye, RIGHT_EYE_GROUP),
+            MeshRole::Skin | MeshRole::Other => {
+                let label = label_grid
+                    .closest(*p)
+                    .map_or(PartLabel::Skin, |c| deformed_template[c.triangle as usize].1);
+                (label, STATIC_GROUP)
+            }
+        })
+        .collect();
+    let positions_mpeg4 = positions.iter().map(|p| to_mpeg4.transform_point3(*p)).collect();
+    Ok(ImportedHead {
+        file: scene.file.clone(),
+        meshes,
+        units,
+        to_mpeg4,
+        feature_points,
+        confidence,
+        missing,
+        positions: positions_mpeg4,
+        triangles,
+        mesh_of_vertex,
+        parts: labels.iter().map(|l| l.0).collect(),
+        rigid_groups: labels.iter().map(|l| l.1).collect(),
+        colors,
+        fit_median_mm,
+        import_ms: start.elapsed().as_secs_f64() * 1e3,
+    })
+}
+
+/// The mean motion of the four net points nearest `at` (template frame).
+fn local_motion(neutral: &[Vec3], fitted: &[Vec3], at: Vec3) -> Vec3 {
+    let mut near: Vec<(f32, usize)> = neutral.iter().enumerate().map(|(j, p)| ((*p - at).length(), j)).collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let k = near.len().min(4).max(1);
+    near.iter().take(k).map(|(_, j)| fitted[*j] - neutral[*j]).sum::<Vec3>() / k as f32
+}

@@ -1,0 +1,21 @@
+//! Bring your own head: read a glTF or OBJ head, find its MPEG-4 feature points, bind it to the hypothetical face.
+//!
+//! Work in progress; see the module docs.
+
+mod error;
+mod field;
+mod fit;
+mod import;
+mod orient;
+mod similarity;
+mod spatial;
+mod template;
+mod gltf;
+mod head_file;
+mod obj;
+mod scene;
+
+pub use error::ImportError;
+pub use head_file::{HEAD_JSON, HEAD_OBJ};
+pub use import::{ImportOptions, ImportedHead, MeshInfo, MeshRole, Units, import_head, import_scene};
+pub use scene::{MAX_FILE_BYTES, MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh};

@@ -1,0 +1,197 @@
+//! Wavefront OBJ (and its MTL colours): `v`, `f` (n-gons fanned), `o`/`g` and `usemtl` split the meshes.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::Vec3;
+
+use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
+use crate::ImportError;
+
+/// Reads OBJ text. `dir` is where `mtllib` files are looked for (none: colours are not read).
+pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<Scene, ImportError> {
+    let parse = |line: usize, message: String| ImportError::Parse {
+        file: file.to_string(),
+        at: format!("line {line}"),
+        message,
+    };
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+        parse(line, "the file is not UTF-8 text (an OBJ file was expected)".into())
+    })?;
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut colors: HashMap<String, [f32; 3]> = HashMap::new();
+    // (object/group name, material) → mesh with its own vertex numbering.
+    let mut meshes: Vec<SceneMesh> = Vec::new();
+    let mut local: Vec<HashMap<u32, u32>> = Vec::new();
+    let mut current: Option<usize> = None;
+    let mut name = String::from("mesh");
+    let mut material: Option<String> = None;
+    let mut keys: HashMap<(String, Option<String>), usize> = HashMap::new();
+    let mut triangles = 0usize;
+    let mut corners: Vec<u32> = Vec::with_capacity(8);
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let line = raw.split('#').next().unwrap_or("").trim();
+        let mut words = line.split_ascii_whitespace();
+        let Some(tag) = words.next() else { continue };
+        match tag {
+            "v" => {
+                let mut xyz = [0f32; 3];
+                for c in &mut xyz {
+                    let w = words
+                        .next()
+                        .ok_or_else(|| parse(line_no, "a vertex needs three coordinates (`v x y z`)".into()))?;
+                    *c = w
+                        .parse()
+                        .map_err(|_| parse(line_no, format!("`{w}` is not a number (a vertex coordinate)")))?;
+                }
+                let p = Vec3::from_array(xyz);
+                if !p.is_finite() {
+                    return Err(parse(line_no, "the vertex is not finite (NaN or infinity)".into()));
+                }
+                if positions.len() >= MAX_VERTICES {
+                    return Err(ImportError::Limit {
+                        file: file.into(),
+                        message: format!("more than {MAX_VERTICES} vertices"),
+                    });
+                }
+                positions.push(p);
+            }
+            "f" => {
+                corners.clear();
+                for w in words {
+                    let first = w.split('/').next().unwrap_or("");
+                    let k: i64 = first
+                        .parse()
+                        .map_err(|_| parse(line_no, format!("`{w}` is not a vertex reference (`f 1 2 3` or `f 1/1/1 …`)")))?;
+                    let n = positions.len() as i64;
+                    let index = if k > 0 { k - 1 } else { n + k };
+                    if k == 0 || index < 0 || index >= n {
+                        return Err(parse(
+                            line_no,
+                            format!("vertex {k} does not exist ({n} vertices are defined above this line)"),
+                        ));
+                    }
+                    corners.push(index as u32);
+                }
+                if corners.len() < 3 {
+                    return Err(parse(line_no, "a face needs at least three vertices".into()));
+                }
+                let m = match current {
+                    Some(m) => m,
+                    None => {
+                        let key = (name.clone(), material.clone());
+                        let m = *keys.entry(key).or_insert_with(|| {
+                            meshes.push(SceneMesh {
+                                name: name.clone(),
+                                material: material.clone(),
+                                ..Default::default()
+                            });
+                            local.push(HashMap::new());
+                            meshes.len() - 1
+                        });
+                        current = Some(m);
+                        m
+                    }
+                };
+                let mesh = &mut meshes[m];
+                let map = &mut local[m];
+                let ids: Vec<u32> = corners
+                    .iter()
+                    .map(|&c| {
+                        *map.entry(c).or_insert_with(|| {
+                            mesh.positions.push(positions[c as usize]);
+                            (mesh.positions.len() - 1) as u32
+                        })
+                    })
+                    .collect();
+                for j in 1..ids.len() - 1 {
+                    mesh.triangles.push([ids[0], ids[j], ids[j + 1]]);
+                }
+                triangles += ids.len() - 2;
+                if triangles > MAX_TRIANGLES {
+                    return Err(ImportError::Limit {
+                        file: file.into(),
+                        message: format!("more than {MAX_TRIANGLES} triangles"),
+                    });
+                }
+            }
+            "o" | "g" => {
+                name = words.collect::<Vec<_>>().join(" ");
+                current = None;
+            }
+            "usemtl" => {
+                material = Some(words.collect::<Vec<_>>().join(" "));
+                current = None;
+            }
+            "mtllib" => {
+                if let Some(dir) = dir {
+                    for lib in words {
+                        // A missing MTL leaves the meshes uncoloured; it does not stop the import.
+                        if let Ok(mtl) = std::fs::read_to_string(dir.join(lib)) {
+                            read_mtl(&mtl, &mut colors);
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    for m in &mut meshes {
+        m.color = m.material.as_ref().and_then(|k| colors.get(k)).copied();
+    }
+    meshes.retain(|m| !m.triangles.is_empty());
+    unique_names(&mut meshes);
+    Ok(Scene {
+        file: file.into(),
+        meshes,
+    })
+}
+
+/// `newmtl` names and their `Kd` colours (sRGB in the file, linear here).
+fn read_mtl(text: &str, out: &mut HashMap<String, [f32; 3]>) {
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        let mut words = line.split('#').next().unwrap_or("").split_ascii_whitespace();
+        match words.next() {
+            Some("newmtl") => current = Some(words.collect::<Vec<_>>().join(" ")),
+            Some("Kd") => {
+                let c: Vec<f32> = words.filter_map(|w| w.parse().ok()).collect();
+                if let (Some(name), [r, g, b]) = (&current, c.as_slice())
+                    && [r, g, b].iter().all(|v| v.is_finite())
+                {
+                    let lin = |v: f32| v.clamp(0.0, 1.0).powf(2.2);
+                    out.insert(name.clone(), [lin(*r), lin(*g), lin(*b)]);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_groups_quads_and_negative_indices() {
+        let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng a\nf 1 2 3 4\ng b\nusemtl red\nf -1 -2 -3\n";
+        let s = read_obj("t.obj", text.as_bytes(), None).unwrap();
+        assert_eq!(s.meshes.len(), 2);
+        assert_eq!(s.meshes[0].name, "a");
+        assert_eq!(s.meshes[0].triangles, vec![[0, 1, 2], [0, 2, 3]]);
+        assert_eq!(s.meshes[1].positions, vec![Vec3::new(0., 1., 0.), Vec3::new(1., 1., 0.), Vec3::new(1., 0., 0.)]);
+        assert_eq!(s.meshes[1].material.as_deref(), Some("red"));
+    }
+
+    #[test]
+    fn bad_input_names_the_line() {
+        let e = read_obj("t.obj", b"v 0 0 0\nv 1 0 0\nf 1 2 3\n", None).unwrap_err();
+        assert!(e.to_string().contains("t.obj: line 3: vertex 3 does not exist"), "{e}");
+        let e = read_obj("t.obj", b"v 0 nan 0\n", None).unwrap_err();
+        assert!(e.to_string().contains("line 1"), "{e}");
+        let e = read_obj("t.obj", b"v 0 0\n", None).unwrap_err();
+        assert!(e.to_string().contains("three coordinates"), "{e}");
+    }
+}

@@ -1,0 +1,306 @@
+//! Test heads: MediaPipe's canonical face fetched from npm into an ignored cache (../shared spec: test-heads), and
+//! variants of the default head re-meshed by vertex clustering, turned, rescaled and moved, each with its truth.
+
+#![allow(dead_code, reason = "each test file uses part of the support module")]
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use glam::{Mat4, Quat, Vec3};
+use hypoface_core::{FeaturePointId, PartLabel};
+use hypoface_head_gen::{HeadParams, generate};
+
+/// A test head: an OBJ file and the true feature points in the file's coordinates.
+pub struct TestHead {
+    pub name: String,
+    pub file: PathBuf,
+    pub truth: BTreeMap<FeaturePointId, Vec3>,
+    /// ENS0 in file units (for errors in ENS0).
+    pub ens0: f32,
+    pub units: &'static str,
+}
+
+/// The points the accuracy target is measured over: lip contours and corners, lids and eye corners, nose tip,
+/// subnasale, chin.
+pub const MEASURED: &[&str] = &[
+    "2.2", "2.3", "2.4", "2.5", "2.6", "2.7", "2.8", "2.9", "8.1", "8.2", "8.3", "8.4", "8.5", "8.6", "8.7", "8.8",
+    "8.9", "8.10", "3.1", "3.2", "3.3", "3.4", "3.7", "3.8", "3.11", "3.12", "9.3", "9.15", "2.1",
+];
+
+pub fn cache_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-heads");
+    std::fs::create_dir_all(&dir).expect("create target/test-heads");
+    dir
+}
+
+fn id(s: &str) -> FeaturePointId {
+    s.parse().expect("feature point id")
+}
+
+/// MediaPipe's canonical face (npm @mediapipe/face_mesh 0.4.1657299874, Apache-2.0), as OBJ in centimetres.
+pub fn mediapipe_face() -> TestHead {
+    let dir = cache_dir();
+    let obj = dir.join("canonical_face.obj");
+    let pb = dir.join("canonical_face.binarypb");
+    if !pb.exists() {
+        let tgz = dir.join("mediapipe-face_mesh-0.4.1657299874.tgz");
+        if !tgz.exists() {
+            let ok = Command::new("npm")
+                .args(["pack", "@mediapipe/face_mesh@0.4.1657299874", "--pack-destination"])
+                .arg(&dir)
+                .status()
+                .expect("run npm (Node.js is installed by ./run)");
+            assert!(ok.success(), "npm pack @mediapipe/face_mesh failed");
+        }
+        let ok = Command::new("tar")
+            .arg("-xzf")
+            .arg(&tgz)
+            .arg("-C")
+            .arg(&dir)
+            .arg("package/face_mesh_solution_packed_assets.data")
+            .status()
+            .expect("run tar");
+        assert!(ok.success());
+        let data = std::fs::read(dir.join("package/face_mesh_solution_packed_assets.data")).expect("packed assets");
+        // The byte range the package's loader names geometry_pipeline_metadata_landmarks.binarypb.
+        let bytes = &data[3_737_848..3_737_848 + 19_376];
+        std::fs::write(&pb, bytes).expect("write binarypb");
+    }
+    let bytes = std::fs::read(&pb).expect("read binarypb");
+    let sum = Command::new("sha256sum").arg(&pb).output().expect("sha256sum");
+    assert!(
+        String::from_utf8_lossy(&sum.stdout).starts_with("bdbcda96dfcb7da883da124aaa2c55dee49770d934f0fcc71747f8c21bdc75b4"),
+        "canonical_face.binarypb has another checksum than the pinned one"
+    );
+    let (vertices, indices) = decode_canonical_mesh(&bytes);
+    assert_eq!(vertices.len(), 468);
+    assert_eq!(indices.len(), 898 * 3);
+    let mut text = String::from("# MediaPipe canonical face (Apache-2.0), converted by the hypoface tests\no face\n");
+    for v in &vertices {
+        text += &format!("v {} {} {}\n", v.x, v.y, v.z);
+    }
+    for t in indices.chunks(3) {
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    std::fs::write(&obj, text).expect("write obj");
+    // FDP → vertex (../shared spec test-heads.md, from MediaPipe's landmark sets).
+    let table = [
+        ("2.1", 152), ("2.2", 13), ("2.3", 14), ("2.4", 308), ("2.5", 78), ("2.6", 311), ("2.7", 81), ("2.8", 402),
+        ("2.9", 178), ("2.10", 199), ("8.1", 0), ("8.2", 17), ("8.3", 291), ("8.4", 61), ("8.5", 269), ("8.6", 39),
+        ("8.7", 405), ("8.8", 181), ("8.10", 267), ("8.9", 37), ("9.3", 4), ("9.15", 2), ("3.1", 386), ("3.2", 159),
+        ("3.3", 374), ("3.4", 145), ("3.7", 263), ("3.12", 33), ("3.11", 362), ("3.8", 133), ("4.1", 336), ("4.2", 107),
+        ("4.3", 334), ("4.4", 105), ("4.5", 300), ("4.6", 70),
+    ];
+    let truth: BTreeMap<FeaturePointId, Vec3> = table.iter().map(|(k, v)| (id(k), vertices[*v])).collect();
+    // ENS0 from the eye centres (mid eye corners; the mask has no pupils) to the subnasale.
+    let eye_mid = (vertices[263] + vertices[362] + vertices[33] + vertices[133]) * 0.25;
+    let ens0 = (eye_mid.y - vertices[2].y).abs();
+    TestHead {
+        name: "mediapipe canonical face".into(),
+        file: obj,
+        truth,
+        ens0,
+        units: "cm",
+    }
+}
+
+fn varint(b: &[u8], i: &mut usize) -> u64 {
+    let mut v = 0u64;
+    let mut shift = 0;
+    while *i < b.len() {
+        let c = b[*i];
+        *i += 1;
+        v |= ((c & 0x7f) as u64) << shift;
+        if c & 0x80 == 0 {
+            break;
+        }
+        shift += 7;
+    }
+    v
+}
+
+/// Field 1 (the mesh): field 3 packed fixed32 floats (x y z u v), field 4 varint indices.
+fn decode_canonical_mesh(b: &[u8]) -> (Vec<Vec3>, Vec<u32>) {
+    let mut i = 0;
+    let mut mesh: &[u8] = &[];
+    while i < b.len() {
+        let key = varint(b, &mut i);
+        let (field, wire) = (key >> 3, key & 7);
+        match wire {
+            0 => {
+                varint(b, &mut i);
+            }
+            1 => i += 8,
+            5 => i += 4,
+            2 => {
+                let len = varint(b, &mut i) as usize;
+                if field == 1 {
+                    mesh = &b[i..i + len];
+                }
+                i += len;
+            }
+            _ => panic!("wire type {wire}"),
+        }
+    }
+    let (mut floats, mut indices) = (Vec::new(), Vec::new());
+    let mut i = 0;
+    while i < mesh.len() {
+        let key = varint(mesh, &mut i);
+        let (field, wire) = (key >> 3, key & 7);
+        match (field, wire) {
+            (3, 2) => {
+                let len = varint(mesh, &mut i) as usize;
+                for c in mesh[i..i + len].chunks_exact(4) {
+                    floats.push(f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+                }
+                i += len;
+            }
+            (3, 5) => {
+                let c = &mesh[i..i + 4];
+                floats.push(f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+                i += 4;
+            }
+            (4, 2) => {
+                let len = varint(mesh, &mut i) as usize;
+                let end = i + len;
+                while i < end {
+                    indices.push(varint(mesh, &mut i) as u32);
+                }
+            }
+            (4, 0) => indices.push(varint(mesh, &mut i) as u32),
+            (_, 0) => {
+                varint(mesh, &mut i);
+            }
+            (_, 1) => i += 8,
+            (_, 5) => i += 4,
+            (_, 2) => {
+                let len = varint(mesh, &mut i) as usize;
+                i += len;
+            }
+            _ => panic!("wire type {wire}"),
+        }
+    }
+    let vertices = floats.chunks_exact(5).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    (vertices, indices)
+}
+
+/// A variant of the default head: other parameters, the skin (and, if `parts`, the eyes) re-meshed by vertex
+/// clustering at `cell_mm` (no loop, index or vertex of the generated mesh survives), then scaled to `units`, turned
+/// by `turn` and moved by `offset` (file units), written as OBJ with its parts as groups.
+pub struct Variant {
+    pub name: &'static str,
+    pub settings: &'static [&'static str],
+    pub cell_mm: f32,
+    pub units: &'static str,
+    pub turn: Quat,
+    pub offset: Vec3,
+    pub eyes: bool,
+}
+
+pub fn variant_head(v: &Variant) -> TestHead {
+    let params = HeadParams::default().with_settings(v.settings).expect("settings");
+    let head = generate(&params).expect("generate");
+    let mm_per_unit = match v.units {
+        "m" => 1000.0,
+        "dm" => 100.0,
+        "cm" => 10.0,
+        _ => 1.0,
+    };
+    let to_file = Mat4::from_translation(v.offset) * Mat4::from_quat(v.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm_per_unit));
+    let tris = head.mesh.all_triangles();
+    let mut text = format!("# hypoface test head {}: {:?}\n", v.name, v.settings);
+    let mut base = 1usize;
+    let groups: Vec<(&str, Vec<PartLabel>)> = {
+        let mut g = vec![(
+            "body",
+            vec![PartLabel::Skin, PartLabel::UpperLip, PartLabel::LowerLip, PartLabel::UpperEyelid, PartLabel::LowerEyelid],
+        )];
+        if v.eyes {
+            // Named from the viewer's side, as files in the wild often are: the importer must not believe names.
+            g.push(("Eye_R_viewer", vec![PartLabel::LeftEye]));
+            g.push(("Eye_L_viewer", vec![PartLabel::RightEye]));
+        }
+        g
+    };
+    for (name, labels) in &groups {
+        let keep: Vec<[u32; 3]> = tris
+            .iter()
+            .copied()
+            .filter(|t| t.iter().all(|&i| labels.contains(&head.mesh.parts[i as usize])))
+            .collect();
+        let (pos, faces) = cluster(&head.mesh.positions, &keep, v.cell_mm);
+        text += &format!("g {name}\n");
+        for p in &pos {
+            let q = to_file.transform_point3(*p);
+            text += &format!("v {:.6} {:.6} {:.6}\n", q.x, q.y, q.z);
+        }
+        for f in &faces {
+            text += &format!("f {} {} {}\n", f[0] as usize + base, f[1] as usize + base, f[2] as usize + base);
+        }
+        base += pos.len();
+    }
+    let file = cache_dir().join(format!("variant-{}.obj", v.name));
+    std::fs::write(&file, text).expect("write variant");
+    let truth = head
+        .feature_points
+        .iter()
+        .map(|(k, p)| (*k, to_file.transform_point3(p.position)))
+        .collect();
+    let fp = |n: &str| head.feature_points[&id(n)].position;
+    let ens0 = ((fp("3.5") + fp("3.6")) * 0.5 - fp("9.15")).y.abs() / mm_per_unit;
+    TestHead {
+        name: v.name.into(),
+        file,
+        truth,
+        ens0,
+        units: v.units,
+    }
+}
+
+/// Vertex clustering: vertices in one grid cell become their mean; triangles that collapse are dropped.
+fn cluster(positions: &[Vec3], triangles: &[[u32; 3]], cell: f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut cells: BTreeMap<(i32, i32, i32), u32> = BTreeMap::new();
+    let mut sums: Vec<(Vec3, f32)> = Vec::new();
+    let mut map = BTreeMap::new();
+    for t in triangles {
+        for &i in t {
+            map.entry(i).or_insert_with(|| {
+                let p = positions[i as usize];
+                // An offset grid, so that cells do not line up with the head's symmetry plane.
+                let k = ((p.x / cell + 0.37).floor() as i32, (p.y / cell + 0.11).floor() as i32, (p.z / cell + 0.73).floor() as i32);
+                let c = *cells.entry(k).or_insert_with(|| {
+                    sums.push((Vec3::ZERO, 0.0));
+                    (sums.len() - 1) as u32
+                });
+                sums[c as usize].0 += p;
+                sums[c as usize].1 += 1.0;
+                c
+            });
+        }
+    }
+    let pos = sums.iter().map(|(s, n)| *s / *n).collect();
+    let faces = triangles
+        .iter()
+        .map(|t| t.map(|i| map[&i]))
+        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+        .collect();
+    (pos, faces)
+}
+
+/// Errors in ENS0 over [`MEASURED`] (the points the truth has): (median, max, worst point).
+pub fn errors(head: &TestHead, found: &BTreeMap<FeaturePointId, Vec3>) -> (f32, f32, String, Vec<(String, f32)>) {
+    let mut per: Vec<(String, f32)> = MEASURED
+        .iter()
+        .filter_map(|n| {
+            let t = head.truth.get(&id(n))?;
+            let f = found.get(&id(n))?;
+            Some((n.to_string(), (*f - *t).length() / head.ens0))
+        })
+        .collect();
+    let mut e: Vec<f32> = per.iter().map(|p| p.1).collect();
+    e.sort_by(f32::total_cmp);
+    let median = e[e.len() / 2];
+    per.sort_by(|a, b| b.1.total_cmp(&a.1));
+    (median, per[0].1, per[0].0.clone(), per)
+}
