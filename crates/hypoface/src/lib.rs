@@ -51,10 +51,10 @@ mod default_head;
 mod error;
 mod face;
 mod gltf_export;
-#[cfg(feature = "import")]
-mod imported;
 #[cfg(feature = "gpu")]
 mod gpu_face;
+#[cfg(feature = "import")]
+mod imported;
 mod markup;
 mod performance;
 mod pose;
@@ -86,8 +86,8 @@ pub use hypoface_espeak as espeak;
 pub use hypoface_gpu as gpu;
 #[cfg(feature = "default-head")]
 pub use hypoface_head_gen as head_gen;
-pub use hypoface_lipsync as lipsync;
 #[cfg(feature = "import")]
 pub use hypoface_import as import;
+pub use hypoface_lipsync as lipsync;
 #[cfg(feature = "gpu")]
 pub use wgpu;

@@ -23,10 +23,15 @@ impl DistanceField {
     /// The field of a triangle mesh, sampled at its vertices and at points spread over each triangle at about a
     /// voxel's spacing; the grid reaches a quarter of the mesh's size beyond it on every side.
     pub fn new(positions: &[Vec3], triangles: &[[u32; 3]]) -> DistanceField {
-        let (lo, hi) = positions
-            .iter()
-            .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (Vec3::ZERO, Vec3::ONE) };
+        let (lo, hi) = positions.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(a, b), p| (a.min(*p), b.max(*p)),
+        );
+        let (lo, hi) = if lo.is_finite() {
+            (lo, hi)
+        } else {
+            (Vec3::ZERO, Vec3::ONE)
+        };
         let size = (hi - lo).max_element().max(1e-6);
         let margin = size * 0.25;
         let min = lo - Vec3::splat(margin);
@@ -59,7 +64,8 @@ impl DistanceField {
         let field = |p: Vec3| -> Option<usize> {
             let c = (p - min) / cell;
             let (x, y, z) = (c.x as usize, c.y as usize, c.z as usize);
-            (c.min_element() >= 0.0 && x < dims[0] && y < dims[1] && z < dims[2]).then(|| (z * dims[1] + y) * dims[0] + x)
+            (c.min_element() >= 0.0 && x < dims[0] && y < dims[1] && z < dims[2])
+                .then(|| (z * dims[1] + y) * dims[0] + x)
         };
         let center = |i: usize| -> Vec3 {
             let x = i % dims[0];
@@ -89,7 +95,13 @@ impl DistanceField {
                 for dy in -1..=1 {
                     for dx in -1..=1 {
                         let (nx, ny, nz) = (x + dx, y + dy, z + dz);
-                        if nx < 0 || ny < 0 || nz < 0 || nx >= dims[0] as isize || ny >= dims[1] as isize || nz >= dims[2] as isize {
+                        if nx < 0
+                            || ny < 0
+                            || nz < 0
+                            || nx >= dims[0] as isize
+                            || ny >= dims[1] as isize
+                            || nz >= dims[2] as isize
+                        {
                             continue;
                         }
                         let j = (nz as usize * dims[1] + ny as usize) * dims[0] + nx as usize;
@@ -140,7 +152,11 @@ mod tests {
         // A unit square (two triangles) at z = 0.
         let positions = vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y];
         let f = DistanceField::new(&positions, &[[0, 1, 2], [0, 2, 3]]);
-        for p in [Vec3::new(0.3, 0.6, 0.2), Vec3::new(0.9, 0.1, -0.4), Vec3::new(1.2, 0.5, 0.0)] {
+        for p in [
+            Vec3::new(0.3, 0.6, 0.2),
+            Vec3::new(0.9, 0.1, -0.4),
+            Vec3::new(1.2, 0.5, 0.0),
+        ] {
             let truth = Vec3::new(p.x.clamp(0.0, 1.0), p.y.clamp(0.0, 1.0), 0.0);
             let found = f.closest(p);
             assert!((found - truth).length() < 2.0 * f.cell(), "{p}: {found} vs {truth}");

@@ -9,8 +9,8 @@ use std::path::Path;
 use glam::{Mat4, Quat, Vec3};
 use serde_json::Value;
 
-use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 use crate::ImportError;
+use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 
 /// Extensions a file may require that the importer reads (or may ignore without changing the geometry).
 const UNDERSTOOD: &[&str] = &[
@@ -57,7 +57,11 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
     })?;
     let version = json.pointer("/asset/version").and_then(Value::as_str).unwrap_or("");
     if !version.starts_with('2') {
-        return Err(err(file, "asset.version", format!("version {version:?}; glTF 2.0 was expected")));
+        return Err(err(
+            file,
+            "asset.version",
+            format!("version {version:?}; glTF 2.0 was expected"),
+        ));
     }
     for ext in json
         .get("extensionsRequired")
@@ -101,14 +105,21 @@ fn split_glb<'a>(file: &str, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u
     };
     let version = u32_at(4).ok_or_else(|| err(file, "byte 4", "the GLB header is truncated"))?;
     if version != 2 {
-        return Err(err(file, "byte 4", format!("GLB version {version}; version 2 was expected")));
+        return Err(err(
+            file,
+            "byte 4",
+            format!("GLB version {version}; version 2 was expected"),
+        ));
     }
     let length = u32_at(8).ok_or_else(|| err(file, "byte 8", "the GLB header is truncated"))? as usize;
     if length > bytes.len() {
         return Err(err(
             file,
             "byte 8",
-            format!("the header says {length} bytes but the file has {} (truncated?)", bytes.len()),
+            format!(
+                "the header says {length} bytes but the file has {} (truncated?)",
+                bytes.len()
+            ),
         ));
     }
     let mut offset = 12;
@@ -118,10 +129,13 @@ fn split_glb<'a>(file: &str, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u
         let chunk_len = u32_at(offset).unwrap_or(0) as usize;
         let kind = u32_at(offset + 4).unwrap_or(0);
         let start = offset + 8;
-        let end = start
-            .checked_add(chunk_len)
-            .filter(|&e| e <= length)
-            .ok_or_else(|| err(file, format!("byte {offset}"), "a chunk runs past the end of the file (truncated?)"))?;
+        let end = start.checked_add(chunk_len).filter(|&e| e <= length).ok_or_else(|| {
+            err(
+                file,
+                format!("byte {offset}"),
+                "a chunk runs past the end of the file (truncated?)",
+            )
+        })?;
         match kind {
             0x4E4F_534A if json.is_none() => json = Some(&bytes[start..end]),
             0x004E_4942 if bin.is_none() => bin = Some(&bytes[start..end]),
@@ -167,11 +181,7 @@ impl Reader<'_> {
             None => Ok(None),
             Some(v) => match v.as_u64() {
                 Some(i) if (i as usize) < len => Ok(Some(i as usize)),
-                _ => Err(err(
-                    self.file,
-                    at,
-                    format!("{v} is not an index into the {len} {what}"),
-                )),
+                _ => Err(err(self.file, at, format!("{v} is not an index into the {len} {what}"))),
             },
         }
     }
@@ -195,7 +205,11 @@ impl Reader<'_> {
                 }
                 Some(uri) => {
                     let dir = dir.ok_or_else(|| {
-                        err(self.file, &at, format!("refers to the external file {uri:?}, which cannot be read here"))
+                        err(
+                            self.file,
+                            &at,
+                            format!("refers to the external file {uri:?}, which cannot be read here"),
+                        )
                     })?;
                     let path = dir.join(percent_decode(uri));
                     std::fs::read(&path).map_err(|source| ImportError::Io {
@@ -259,7 +273,13 @@ impl Reader<'_> {
             5120 | 5121 => 1,
             5122 | 5123 => 2,
             5125 | 5126 => 4,
-            c => return Err(err(self.file, &at, format!("componentType {c} is not a glTF component type"))),
+            c => {
+                return Err(err(
+                    self.file,
+                    &at,
+                    format!("componentType {c} is not a glTF component type"),
+                ));
+            }
         };
         let decode = |b: &[u8]| -> f32 {
             match (component, normalized) {
@@ -277,7 +297,12 @@ impl Reader<'_> {
             }
         };
         let mut out = vec![0f32; count * width];
-        if let Some(v) = self.index(def.get("bufferView"), &at, "bufferViews", self.array("bufferViews").len())? {
+        if let Some(v) = self.index(
+            def.get("bufferView"),
+            &at,
+            "bufferViews",
+            self.array("bufferViews").len(),
+        )? {
             let (data, stride) = self.view(v)?;
             let offset = def.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
             let element = size * width;
@@ -306,7 +331,10 @@ impl Reader<'_> {
             let vv = self
                 .index(sparse.pointer("/values/bufferView"), &at, "bufferViews", views)?
                 .ok_or_else(|| err(self.file, &at, "sparse values without a bufferView"))?;
-            let ic = sparse.pointer("/indices/componentType").and_then(Value::as_u64).unwrap_or(0);
+            let ic = sparse
+                .pointer("/indices/componentType")
+                .and_then(Value::as_u64)
+                .unwrap_or(0);
             let isize = match ic {
                 5121 => 1,
                 5123 => 2,
@@ -315,8 +343,14 @@ impl Reader<'_> {
             };
             let (idata, _) = self.view(iv)?;
             let (vdata, _) = self.view(vv)?;
-            let ioff = sparse.pointer("/indices/byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
-            let voff = sparse.pointer("/values/byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let ioff = sparse
+                .pointer("/indices/byteOffset")
+                .and_then(Value::as_u64)
+                .unwrap_or(0) as usize;
+            let voff = sparse
+                .pointer("/values/byteOffset")
+                .and_then(Value::as_u64)
+                .unwrap_or(0) as usize;
             for s in 0..n {
                 let ib = idata
                     .get(ioff + s * isize..ioff + (s + 1) * isize)
@@ -327,7 +361,11 @@ impl Reader<'_> {
                     _ => u32::from_le_bytes([ib[0], ib[1], ib[2], ib[3]]) as usize,
                 };
                 if target >= count {
-                    return Err(err(self.file, &at, format!("sparse index {target} past the {count} elements")));
+                    return Err(err(
+                        self.file,
+                        &at,
+                        format!("sparse index {target} past the {count} elements"),
+                    ));
                 }
                 for c in 0..width {
                     let o = voff + (s * width + c) * size;
@@ -339,7 +377,11 @@ impl Reader<'_> {
             }
         }
         if let Some(i) = out.iter().position(|v| !v.is_finite()) {
-            return Err(err(self.file, &at, format!("element {} is not a finite number", i / width)));
+            return Err(err(
+                self.file,
+                &at,
+                format!("element {} is not a finite number", i / width),
+            ));
         }
         Ok(out)
     }
@@ -359,10 +401,21 @@ impl Reader<'_> {
             5121 => 1,
             5123 => 2,
             5125 => 4,
-            c => return Err(err(self.file, &at, format!("componentType {c}; indices are 5121, 5123 or 5125"))),
+            c => {
+                return Err(err(
+                    self.file,
+                    &at,
+                    format!("componentType {c}; indices are 5121, 5123 or 5125"),
+                ));
+            }
         };
         let v = self
-            .index(def.get("bufferView"), &at, "bufferViews", self.array("bufferViews").len())?
+            .index(
+                def.get("bufferView"),
+                &at,
+                "bufferViews",
+                self.array("bufferViews").len(),
+            )?
             .ok_or_else(|| err(self.file, &at, "indices without a bufferView"))?;
         let (data, _) = self.view(v)?;
         let offset = def.get("byteOffset").and_then(Value::as_u64).unwrap_or(0) as usize;
@@ -379,7 +432,11 @@ impl Reader<'_> {
             })
             .collect();
         if let Some(i) = out.iter().find(|&&i| i as usize >= vertices) {
-            return Err(err(self.file, &at, format!("index {i} is past the primitive's {vertices} vertices")));
+            return Err(err(
+                self.file,
+                &at,
+                format!("index {i} is past the primitive's {vertices} vertices"),
+            ));
         }
         Ok(out)
     }
@@ -421,7 +478,11 @@ impl Reader<'_> {
         while let Some((n, parent, depth)) = stack.pop() {
             visits += 1;
             if depth > 256 || visits > 1_000_000 {
-                return Err(err(self.file, format!("nodes[{n}]"), "the node tree has a cycle or is too deep"));
+                return Err(err(
+                    self.file,
+                    format!("nodes[{n}]"),
+                    "the node tree has a cycle or is too deep",
+                ));
             }
             let at = format!("nodes[{n}]");
             let node = &nodes[n];
@@ -454,7 +515,11 @@ impl Reader<'_> {
                 Some(a) => {
                     let v: Vec<f32> = a.iter().filter_map(Value::as_f64).map(|f| f as f32).collect();
                     if v.len() != n || v.iter().any(|f| !f.is_finite()) {
-                        return Err(err(self.file, format!("{at}.{key}"), format!("{n} finite numbers were expected")));
+                        return Err(err(
+                            self.file,
+                            format!("{at}.{key}"),
+                            format!("{n} finite numbers were expected"),
+                        ));
                     }
                     Ok(Some(v))
                 }
@@ -468,10 +533,21 @@ impl Reader<'_> {
         let t = floats("translation", 3)?.map_or(Vec3::ZERO, |v| Vec3::new(v[0], v[1], v[2]));
         let r = floats("rotation", 4)?.map_or(Quat::IDENTITY, |v| Quat::from_xyzw(v[0], v[1], v[2], v[3]).normalize());
         let s = floats("scale", 3)?.map_or(Vec3::ONE, |v| Vec3::new(v[0], v[1], v[2]));
-        Ok(Mat4::from_scale_rotation_translation(s, if r.is_finite() { r } else { Quat::IDENTITY }, t))
+        Ok(Mat4::from_scale_rotation_translation(
+            s,
+            if r.is_finite() { r } else { Quat::IDENTITY },
+            t,
+        ))
     }
 
-    fn mesh(&self, m: usize, name: &str, world: Mat4, skinned: bool, out: &mut Vec<SceneMesh>) -> Result<(), ImportError> {
+    fn mesh(
+        &self,
+        m: usize,
+        name: &str,
+        world: Mat4,
+        skinned: bool,
+        out: &mut Vec<SceneMesh>,
+    ) -> Result<(), ImportError> {
         let mesh = &self.array("meshes")[m];
         let target_names: Vec<String> = mesh
             .pointer("/extras/targetNames")
@@ -481,7 +557,13 @@ impl Reader<'_> {
             .map(|v| v.as_str().unwrap_or("").to_string())
             .collect();
         let accessors = self.array("accessors").len();
-        for (p, prim) in mesh.get("primitives").and_then(Value::as_array).into_iter().flatten().enumerate() {
+        for (p, prim) in mesh
+            .get("primitives")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .enumerate()
+        {
             let at = format!("meshes[{m}].primitives[{p}]");
             let mode = prim.get("mode").and_then(Value::as_u64).unwrap_or(4);
             if !(4..=6).contains(&mode) {
@@ -505,7 +587,11 @@ impl Reader<'_> {
                 .map(|c| world.transform_point3(Vec3::new(c[0], c[1], c[2])))
                 .collect();
             if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
-                return Err(err(self.file, &at, format!("vertex {i} is not finite after the node transforms")));
+                return Err(err(
+                    self.file,
+                    &at,
+                    format!("vertex {i} is not finite after the node transforms"),
+                ));
             }
             let indices = match self.index(prim.get("indices"), &at, "accessors", accessors)? {
                 Some(ia) => self.read_indices(ia, positions.len())?,
@@ -522,7 +608,9 @@ impl Reader<'_> {
                         }
                     })
                     .collect(),
-                _ => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
+                _ => (2..indices.len())
+                    .map(|i| [indices[0], indices[i - 1], indices[i]])
+                    .collect(),
             };
             let triangles: Vec<[u32; 3]> = triangles
                 .into_iter()
@@ -535,11 +623,26 @@ impl Reader<'_> {
                 triangles
             };
             let mut morph_targets = Vec::new();
-            for (t, target) in prim.get("targets").and_then(Value::as_array).into_iter().flatten().enumerate() {
-                if let Some(ta) = self.index(target.get("POSITION"), &format!("{at}.targets[{t}]"), "accessors", accessors)? {
+            for (t, target) in prim
+                .get("targets")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+                .enumerate()
+            {
+                if let Some(ta) = self.index(
+                    target.get("POSITION"),
+                    &format!("{at}.targets[{t}]"),
+                    "accessors",
+                    accessors,
+                )? {
                     let d = self.read_floats(ta, 3)?;
                     if d.len() != raw.len() {
-                        return Err(err(self.file, format!("{at}.targets[{t}]"), "not one offset per vertex"));
+                        return Err(err(
+                            self.file,
+                            format!("{at}.targets[{t}]"),
+                            "not one offset per vertex",
+                        ));
                     }
                     let offsets = d
                         .chunks_exact(3)
@@ -560,7 +663,11 @@ impl Reader<'_> {
                 });
             let primitives = mesh.get("primitives").and_then(Value::as_array).map_or(0, Vec::len);
             out.push(SceneMesh {
-                name: if primitives > 1 { format!("{name}.{p}") } else { name.to_string() },
+                name: if primitives > 1 {
+                    format!("{name}.{p}")
+                } else {
+                    name.to_string()
+                },
                 material: material.and_then(|i| materials[i].get("name").and_then(Value::as_str).map(String::from)),
                 color,
                 positions,

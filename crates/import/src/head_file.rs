@@ -11,7 +11,7 @@ use glam::{Mat4, Vec3};
 use hypoface_core::{FeaturePointId, PartLabel};
 use serde::{Deserialize, Serialize};
 
-use crate::{ImportError, ImportedHead, MeshInfo, MeshRole, Units};
+use crate::{ImportError, ImportedHead, MeshInfo, MeshRole, Mouth, Units};
 
 /// The file name of the head description.
 pub const HEAD_JSON: &str = "head.json";
@@ -31,6 +31,8 @@ struct HeadJson {
     missing: Vec<String>,
     fit_median_mm: f32,
     import_ms: f64,
+    mouth: String,
+    added: Vec<String>,
     mesh: String,
     parts: Vec<u8>,
     rigid_groups: Vec<u32>,
@@ -46,12 +48,20 @@ struct MeshJson {
 
 const FORMAT: &str = "hypoface-head-1";
 
+fn mouth_name(m: Mouth) -> &'static str {
+    match m {
+        Mouth::Open => "open",
+        Mouth::Cut => "cut",
+    }
+}
+
 fn role_name(r: MeshRole) -> &'static str {
     match r {
         MeshRole::Skin => "skin",
         MeshRole::LeftEye => "left_eye",
         MeshRole::RightEye => "right_eye",
         MeshRole::Other => "other",
+        MeshRole::Added => "added",
     }
 }
 
@@ -73,6 +83,8 @@ impl ImportedHead {
             "feature_points": file_points,
             "confidence": self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect::<BTreeMap<_, _>>(),
             "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
+            "mouth": mouth_name(self.mouth),
+            "added": self.added,
             "fit_median_mm": self.fit_median_mm,
             "import_ms": self.import_ms,
         })
@@ -106,11 +118,17 @@ impl ImportedHead {
                 .iter()
                 .map(|(k, p)| (k.to_string(), p.to_array()))
                 .collect(),
-            feature_points_mpeg4: self.feature_points.iter().map(|(k, p)| (k.to_string(), p.to_array())).collect(),
+            feature_points_mpeg4: self
+                .feature_points
+                .iter()
+                .map(|(k, p)| (k.to_string(), p.to_array()))
+                .collect(),
             confidence: self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect(),
             missing: self.missing.iter().map(|k| k.to_string()).collect(),
             fit_median_mm: self.fit_median_mm,
             import_ms: self.import_ms,
+            mouth: mouth_name(self.mouth).into(),
+            added: self.added.clone(),
             mesh: HEAD_OBJ.into(),
             parts: self.parts.iter().map(|p| *p as u8).collect(),
             rigid_groups: self.rigid_groups.clone(),
@@ -159,7 +177,10 @@ impl ImportedHead {
         let json: HeadJson = serde_json::from_str(&text)
             .map_err(|e| bad(format!("line {} column {}", e.line(), e.column()), e.to_string()))?;
         if json.format != FORMAT {
-            return Err(bad("format".into(), format!("{:?}; {FORMAT:?} was expected", json.format)));
+            return Err(bad(
+                "format".into(),
+                format!("{:?}; {FORMAT:?} was expected", json.format),
+            ));
         }
         let mut positions = Vec::new();
         let mut triangles = Vec::new();
@@ -205,7 +226,11 @@ impl ImportedHead {
         if json.parts.len() != n || json.rigid_groups.len() != n {
             return Err(bad(
                 "parts".into(),
-                format!("{} part labels and {} rigid groups for {n} vertices", json.parts.len(), json.rigid_groups.len()),
+                format!(
+                    "{} part labels and {} rigid groups for {n} vertices",
+                    json.parts.len(),
+                    json.rigid_groups.len()
+                ),
             ));
         }
         let parts = json
@@ -220,8 +245,12 @@ impl ImportedHead {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let id = |k: &String| -> Result<FeaturePointId, ImportError> {
-            k.parse()
-                .map_err(|_| bad("feature_points_mpeg4".into(), format!("{k:?} is not a feature point id")))
+            k.parse().map_err(|_| {
+                bad(
+                    "feature_points_mpeg4".into(),
+                    format!("{k:?} is not a feature point id"),
+                )
+            })
         };
         let units = match json.units.as_str() {
             "m" => Units::M,
@@ -234,6 +263,7 @@ impl ImportedHead {
             "skin" => MeshRole::Skin,
             "left_eye" => MeshRole::LeftEye,
             "right_eye" => MeshRole::RightEye,
+            "added" => MeshRole::Added,
             _ => MeshRole::Other,
         };
         Ok(ImportedHead {
@@ -255,7 +285,11 @@ impl ImportedHead {
                 .iter()
                 .map(|(k, p)| Ok((id(k)?, Vec3::from_array(*p))))
                 .collect::<Result<_, ImportError>>()?,
-            confidence: json.confidence.iter().map(|(k, c)| Ok((id(k)?, *c))).collect::<Result<_, ImportError>>()?,
+            confidence: json
+                .confidence
+                .iter()
+                .map(|(k, c)| Ok((id(k)?, *c)))
+                .collect::<Result<_, ImportError>>()?,
             missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
             positions,
             triangles,
@@ -263,6 +297,8 @@ impl ImportedHead {
             parts,
             rigid_groups: json.rigid_groups.clone(),
             colors: vec![[0.80, 0.55, 0.42]; n],
+            mouth: if json.mouth == "cut" { Mouth::Cut } else { Mouth::Open },
+            added: json.added.clone(),
             fit_median_mm: json.fit_median_mm,
             import_ms: json.import_ms,
         })

@@ -10,12 +10,14 @@ use hypoface_core::{FeaturePointId, LEFT_EYE_GROUP, PartLabel, RIGHT_EYE_GROUP, 
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::ImportError;
 use crate::fit::{LANDMARK_STAGES, fit_net, fit_net_from};
+use crate::mouth::{VertexArrays, cut_mouth};
 use crate::orient::place;
+use crate::parts::added_parts;
 use crate::scene::Scene;
 use crate::spatial::TriangleGrid;
 use crate::template::{Sample, Template, deformed};
-use crate::ImportError;
 
 /// The length unit a file was written in, guessed from the head's size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -55,6 +57,18 @@ pub enum MeshRole {
     RightEye,
     /// Anything else (hair, clothes, lashes, helpers): follows the net where it is near the face, else stays.
     Other,
+    /// Parts the import added from the default head.
+    Added,
+}
+
+/// The state of the mouth in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mouth {
+    /// The lips were apart (a slit): nothing to do.
+    Open,
+    /// The lips were joined (filled or welded) and were cut apart along the inner lip line.
+    Cut,
 }
 
 /// One mesh of the file as the import saw it.
@@ -100,6 +114,10 @@ pub struct ImportedHead {
     pub rigid_groups: Vec<u32>,
     /// Display colour per merged vertex (linear RGB).
     pub colors: Vec<[f32; 3]>,
+    /// Whether the lips were apart in the file (`Open`) or had to be cut apart (`Cut`).
+    pub mouth: Mouth,
+    /// Parts taken from the default head because the file has none ("mouth cavity", "teeth", "eyes" …).
+    pub added: Vec<String>,
     /// How well the template's face lies on the mesh after the fit: median distance, millimetres.
     pub fit_median_mm: f32,
     /// How long the import took, milliseconds.
@@ -110,9 +128,19 @@ impl ImportedHead {
     /// The feature points in the input file's own coordinates (glTF scene space, OBJ as written).
     pub fn feature_points_in_file(&self) -> BTreeMap<FeaturePointId, Vec3> {
         let back = self.to_mpeg4.inverse();
-        self.feature_points.iter().map(|(k, p)| (*k, back.transform_point3(*p))).collect()
+        self.feature_points
+            .iter()
+            .map(|(k, p)| (*k, back.transform_point3(*p)))
+            .collect()
     }
 }
+
+/// A face's nose, measured from the inner eye corners, is at least this part as deep as the template's once fitted
+/// (a cube's or a sphere's fit flattens it: 67 % on a cube; MediaPipe's canonical face gives 123 %).
+const NOSE_RATIO_MIN: f32 = 0.8;
+/// The fit may move the template's feature vertices this far (90th percentile, ENS0) on a face (a cube takes 0.19;
+/// MediaPipe's face 0.12, variants of the default head 0.02).
+const BEND_MAX: f32 = 0.16;
 
 /// Options of [`import_head`].
 #[derive(Clone, Debug, Default)]
@@ -145,14 +173,16 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         let base = positions.len() as u32;
         positions.extend_from_slice(&mesh.positions);
         mesh_of_vertex.extend(std::iter::repeat_n(m as u32, mesh.positions.len()));
-        colors.extend(std::iter::repeat_n(mesh.color.unwrap_or([0.80, 0.55, 0.42]), mesh.positions.len()));
+        colors.extend(std::iter::repeat_n(
+            mesh.color.unwrap_or([0.80, 0.55, 0.42]),
+            mesh.positions.len(),
+        ));
         triangles.extend(mesh.triangles.iter().map(|t| t.map(|v| v + base)));
     }
-    let extent = positions
-        .iter()
-        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
+    let extent = positions.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
     let size = (extent.1 - extent.0).max_element();
     if !(size > 0.0) || !size.is_finite() {
         return Err(not_a_head("the mesh has no extent (every vertex at one place)".into()));
@@ -161,36 +191,67 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     let grid = TriangleGrid::new(positions.clone(), triangles.clone());
     let placement = place(&template, &grid).ok_or_else(|| not_a_head("the template could not be placed".into()))?;
     let to_file = placement.template_to_file;
+    let to_template = to_file.inverse();
     let points = fit_net(&template, &grid, &placement);
     // Points the user gave are held in a second fit, so that their neighbours follow them.
     let held: Vec<(Sample, Vec3)> = options
         .points
         .iter()
-        .filter_map(|(id, p)| template.feature_samples.get(id).map(|s| (s.clone(), to_file.inverse().apply(*p))))
+        .filter_map(|(id, p)| {
+            template
+                .feature_samples
+                .get(id)
+                .map(|s| (s.clone(), to_template.apply(*p)))
+        })
         .collect();
     let points = if held.is_empty() {
         points
     } else {
         fit_net_from(&template, &grid, &placement, &points, &LANDMARK_STAGES, &held)
     };
-    let to_template = to_file.inverse();
 
     // How well does the fitted face lie on the mesh? A cube, a sphere or a teapot leaves it far off.
     let mut dist: Vec<f32> = template
         .face
         .par_iter()
-        .filter_map(|s| grid.closest(to_file.apply(deformed(s, &points))).map(|c| c.distance / to_file.scale))
+        .filter_map(|s| {
+            grid.closest(to_file.apply(deformed(s, &points)))
+                .map(|c| c.distance / to_file.scale)
+        })
         .collect();
     dist.sort_by(f32::total_cmp);
     let fit_median_mm = dist.get(dist.len() / 2).copied().unwrap_or(f32::INFINITY);
     let p90 = dist.get(dist.len() * 9 / 10).copied().unwrap_or(f32::INFINITY);
     let ens0 = template.ens0_mm;
-    if !(fit_median_mm < 0.08 * ens0 && p90 < 0.35 * ens0) {
+    // How far the fit had to bend the template's face: a cube or a sphere flattens its nose and brows.
+    let mut bend: Vec<f32> = template
+        .feature_samples
+        .values()
+        .map(|s| (deformed(s, &points) - s.position).length())
+        .collect();
+    bend.sort_by(f32::total_cmp);
+    let bend_p90 = bend.get(bend.len() * 9 / 10).copied().unwrap_or(f32::INFINITY) / ens0;
+    let nose_depth = |pts: &[Vec3]| -> Option<f32> {
+        let get = |n: &str| -> Option<Vec3> {
+            let id: FeaturePointId = n.parse().ok()?;
+            template.feature_samples.get(&id).map(|s| deformed(s, pts))
+        };
+        Some(get("9.3")?.z - (get("3.8")?.z + get("3.11")?.z) * 0.5)
+    };
+    let nose_ratio = match (nose_depth(&points), nose_depth(&template.points)) {
+        (Some(a), Some(b)) if b > 0.0 => a / b,
+        _ => 0.0,
+    };
+    if !(fit_median_mm < 0.08 * ens0 && p90 < 0.35 * ens0 && nose_ratio > NOSE_RATIO_MIN && bend_p90 < BEND_MAX) {
         return Err(not_a_head(format!(
             "no face found: the best fit of a face leaves it {fit_median_mm:.1} mm (median) and {p90:.1} mm (90th \
-             percentile) from the mesh, against at most {:.1} and {:.1} for a face",
+             percentile) from the mesh (a face: at most {:.1} and {:.1}), bends the template by {bend_p90:.2} ENS0 \
+             (a face: under {BEND_MAX}) and leaves its nose {:.0} % as deep as the template's (a face: over {:.0} %); \
+             if this is a face, give its points with --points",
             0.08 * ens0,
-            0.35 * ens0
+            0.35 * ens0,
+            nose_ratio * 100.0,
+            NOSE_RATIO_MIN * 100.0
         )));
     }
 
@@ -206,11 +267,16 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
             // Off the net (pupils, teeth, tongue): moved as the four nearest net points moved.
             (None, None) => *neutral + local_motion(&template.points, &points, *neutral),
         };
-        let on_mesh = grid.closest(to_file.apply(fitted)).map(|c| (to_template.apply(c.point), c.distance / to_file.scale));
+        let on_mesh = grid
+            .closest(to_file.apply(fitted))
+            .map(|c| (to_template.apply(c.point), c.distance / to_file.scale));
         match on_mesh {
             Some((p, d)) if d <= near => {
                 fp_template.insert(*id, p);
-                confidence.insert(*id, (1.0 - d / near).clamp(0.05, 1.0) * (1.0 - fit_median_mm / (0.08 * ens0)).clamp(0.1, 1.0));
+                confidence.insert(
+                    *id,
+                    (1.0 - d / near).clamp(0.05, 1.0) * (1.0 - fit_median_mm / (0.08 * ens0)).clamp(0.1, 1.0),
+                );
             }
             _ => {
                 fp_template.insert(*id, fitted);
@@ -245,8 +311,9 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     let rotation = to_template.rotation;
     let mm = units.mm();
     let mid_pupil_file = to_file.apply(mid_pupil_t);
-    let to_mpeg4 = Mat4::from_scale(Vec3::splat(mm)) * Mat4::from_quat(rotation) * Mat4::from_translation(-mid_pupil_file);
-    let feature_points = fp_template
+    let to_mpeg4 =
+        Mat4::from_scale(Vec3::splat(mm)) * Mat4::from_quat(rotation) * Mat4::from_translation(-mid_pupil_file);
+    let feature_points: BTreeMap<FeaturePointId, Vec3> = fp_template
         .iter()
         .map(|(k, p)| (*k, to_mpeg4.transform_point3(to_file.apply(*p))))
         .collect();
@@ -268,22 +335,30 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         }
     }
     let total_hits: usize = hits.iter().sum();
-    let pupil_file = |id: FeaturePointId| template.feature_points.get(&id).map(|p| {
-        let j = template.net.point_index(id).map_or(*p, |j| points[j]);
-        to_file.apply(j)
-    });
+    let pupil_file = |id: FeaturePointId| {
+        template.feature_points.get(&id).map(|p| {
+            let j = template.net.point_index(id).map_or(*p, |j| points[j]);
+            to_file.apply(j)
+        })
+    };
     let (pupil_l, pupil_r) = (pupil_file(pupil_l_id), pupil_file(pupil_r_id));
     let es0_file = match (pupil_l, pupil_r) {
         (Some(l), Some(r)) => (l - r).length(),
         _ => 0.0,
     };
     let mut meshes = Vec::new();
-    let mut roles = Vec::new();
+    let mut roles: Vec<MeshRole> = Vec::new();
     for (m, mesh) in scene.meshes.iter().enumerate() {
         let center = mesh.positions.iter().copied().sum::<Vec3>() / mesh.positions.len().max(1) as f32;
-        let radius = mesh.positions.iter().map(|p| (*p - center).length()).fold(0.0, f32::max);
+        let radius = mesh
+            .positions
+            .iter()
+            .map(|p| (*p - center).length())
+            .fold(0.0, f32::max);
         let eye_like = |pupil: Option<Vec3>| {
-            pupil.is_some_and(|p| (p - center).length() < 0.3 * es0_file && radius < 0.4 * es0_file && radius > 0.1 * es0_file)
+            pupil.is_some_and(|p| {
+                (p - center).length() < 0.3 * es0_file && radius < 0.4 * es0_file && radius > 0.1 * es0_file
+            })
         };
         let role = if hits[m] * 10 >= total_hits {
             MeshRole::Skin
@@ -308,7 +383,7 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         .map(|(p, m)| match roles[*m as usize] {
             MeshRole::LeftEye => (PartLabel::LeftEye, LEFT_EYE_GROUP),
             MeshRole::RightEye => (PartLabel::RightEye, RIGHT_EYE_GROUP),
-            MeshRole::Skin | MeshRole::Other => {
+            MeshRole::Skin | MeshRole::Other | MeshRole::Added => {
                 let label = label_grid
                     .closest(*p)
                     .map_or(PartLabel::Skin, |c| deformed_template[c.triangle as usize].1);
@@ -316,7 +391,80 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
             }
         })
         .collect();
-    let positions_mpeg4 = positions.iter().map(|p| to_mpeg4.transform_point3(*p)).collect();
+    let mut parts: Vec<PartLabel> = labels.iter().map(|l| l.0).collect();
+    let mut rigid_groups: Vec<u32> = labels.iter().map(|l| l.1).collect();
+    let mut positions_mpeg4: Vec<Vec3> = positions.iter().map(|p| to_mpeg4.transform_point3(*p)).collect();
+    let source_vertices = positions_mpeg4.len();
+
+    // Parts the head lacks come from the template, placed by the fit.
+    let has_eyes = roles.contains(&MeshRole::LeftEye) && roles.contains(&MeshRole::RightEye);
+    let has_inside = match fp_template.get(&FeaturePointId::new(2, 2)?) {
+        // Something 6–25 mm behind the lip line: a mouth cavity, teeth or a tongue.
+        Some(line) => (6..=25).step_by(3).any(|d| {
+            let p = to_file.apply(*line - Vec3::Z * d as f32);
+            grid.closest_within(p, 2.5 * to_file.scale).is_some()
+        }),
+        None => true,
+    };
+    let mut wanted = Vec::new();
+    let mut added = Vec::new();
+    if !has_inside {
+        wanted.extend([
+            PartLabel::MouthCavity,
+            PartLabel::UpperTeeth,
+            PartLabel::LowerTeeth,
+            PartLabel::UpperGums,
+            PartLabel::LowerGums,
+            PartLabel::Tongue,
+        ]);
+        added.extend(["mouth cavity", "teeth", "gums", "tongue"].map(String::from));
+    }
+    if !has_eyes {
+        wanted.extend([PartLabel::LeftEye, PartLabel::RightEye]);
+        added.push("eyes".into());
+    }
+    let mut colors = colors;
+    let mut triangles = triangles;
+    let mut mesh_of_vertex = mesh_of_vertex;
+    if !wanted.is_empty() {
+        let extra = added_parts(&template, &points, &wanted);
+        let base = positions_mpeg4.len() as u32;
+        let mesh = meshes.len() as u32;
+        meshes.push(MeshInfo {
+            name: "added from the default head".into(),
+            vertices: extra.positions.len(),
+            triangles: extra.triangles.len(),
+            role: MeshRole::Added,
+        });
+        roles.push(MeshRole::Added);
+        positions_mpeg4.extend(
+            extra
+                .positions
+                .iter()
+                .map(|p| to_mpeg4.transform_point3(to_file.apply(*p))),
+        );
+        triangles.extend(extra.triangles.iter().map(|t| t.map(|i| i + base)));
+        parts.extend_from_slice(&extra.parts);
+        rigid_groups.extend_from_slice(&extra.rigid_groups);
+        colors.extend_from_slice(&extra.colors);
+        mesh_of_vertex.extend(std::iter::repeat_n(mesh, extra.positions.len()));
+    }
+    let feature_points: BTreeMap<FeaturePointId, Vec3> = feature_points;
+    let skin_vertex = |i: usize| i < source_vertices && roles[mesh_of_vertex[i] as usize] == MeshRole::Skin;
+    let skin_flags: Vec<bool> = (0..positions_mpeg4.len()).map(skin_vertex).collect();
+    let cut = cut_mouth(
+        VertexArrays {
+            positions: &mut positions_mpeg4,
+            parts: &mut parts,
+            rigid_groups: &mut rigid_groups,
+            mesh_of_vertex: &mut mesh_of_vertex,
+            colors: &mut colors,
+        },
+        &mut triangles,
+        &|i| skin_flags.get(i).copied().unwrap_or(false),
+        &feature_points,
+    );
+    let mouth = if cut.was_cut() { Mouth::Cut } else { Mouth::Open };
     Ok(ImportedHead {
         file: scene.file.clone(),
         meshes,
@@ -328,17 +476,23 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         positions: positions_mpeg4,
         triangles,
         mesh_of_vertex,
-        parts: labels.iter().map(|l| l.0).collect(),
-        rigid_groups: labels.iter().map(|l| l.1).collect(),
+        parts,
+        rigid_groups,
         colors,
+        mouth,
+        added,
         fit_median_mm,
         import_ms: start.elapsed().as_secs_f64() * 1e3,
     })
 }
 
 /// The mean motion of the four net points nearest `at` (template frame).
-fn local_motion(neutral: &[Vec3], fitted: &[Vec3], at: Vec3) -> Vec3 {
-    let mut near: Vec<(f32, usize)> = neutral.iter().enumerate().map(|(j, p)| ((*p - at).length(), j)).collect();
+pub(crate) fn local_motion(neutral: &[Vec3], fitted: &[Vec3], at: Vec3) -> Vec3 {
+    let mut near: Vec<(f32, usize)> = neutral
+        .iter()
+        .enumerate()
+        .map(|(j, p)| ((*p - at).length(), j))
+        .collect();
     near.sort_by(|a, b| a.0.total_cmp(&b.0));
     let k = near.len().min(4).max(1);
     near.iter().take(k).map(|(_, j)| fitted[*j] - neutral[*j]).sum::<Vec3>() / k as f32

@@ -5,17 +5,19 @@
 mod error;
 mod field;
 mod fit;
+mod gltf;
+mod head_file;
 mod import;
+mod mouth;
+mod obj;
 mod orient;
+mod parts;
+mod scene;
 mod similarity;
 mod spatial;
 mod template;
-mod gltf;
-mod head_file;
-mod obj;
-mod scene;
 
 pub use error::ImportError;
 pub use head_file::{HEAD_JSON, HEAD_OBJ};
-pub use import::{ImportOptions, ImportedHead, MeshInfo, MeshRole, Units, import_head, import_scene};
+pub use import::{ImportOptions, ImportedHead, MeshInfo, MeshRole, Mouth, Units, import_head, import_scene};
 pub use scene::{MAX_FILE_BYTES, MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh};

@@ -5,8 +5,8 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 use crate::ImportError;
+use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 
 /// Reads OBJ text. `dir` is where `mtllib` files are looked for (none: colours are not read).
 pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<Scene, ImportError> {
@@ -62,9 +62,12 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                 corners.clear();
                 for w in words {
                     let first = w.split('/').next().unwrap_or("");
-                    let k: i64 = first
-                        .parse()
-                        .map_err(|_| parse(line_no, format!("`{w}` is not a vertex reference (`f 1 2 3` or `f 1/1/1 …`)")))?;
+                    let k: i64 = first.parse().map_err(|_| {
+                        parse(
+                            line_no,
+                            format!("`{w}` is not a vertex reference (`f 1 2 3` or `f 1/1/1 …`)"),
+                        )
+                    })?;
                     let n = positions.len() as i64;
                     let index = if k > 0 { k - 1 } else { n + k };
                     if k == 0 || index < 0 || index >= n {
@@ -181,7 +184,10 @@ mod tests {
         assert_eq!(s.meshes.len(), 2);
         assert_eq!(s.meshes[0].name, "a");
         assert_eq!(s.meshes[0].triangles, vec![[0, 1, 2], [0, 2, 3]]);
-        assert_eq!(s.meshes[1].positions, vec![Vec3::new(0., 1., 0.), Vec3::new(1., 1., 0.), Vec3::new(1., 0., 0.)]);
+        assert_eq!(
+            s.meshes[1].positions,
+            vec![Vec3::new(0., 1., 0.), Vec3::new(1., 1., 0.), Vec3::new(1., 0., 0.)]
+        );
         assert_eq!(s.meshes[1].material.as_deref(), Some("red"));
     }
 

@@ -6,8 +6,8 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::similarity::{Similarity, fit_similarity, rotation_from_axes};
 use crate::field::DistanceField;
+use crate::similarity::{Similarity, fit_similarity, rotation_from_axes};
 use crate::spatial::TriangleGrid;
 use crate::template::Template;
 
@@ -102,9 +102,16 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
         .map(|s| s.position.x)
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)));
     let scale0 = (hi - lo) / (template_width.1 - template_width.0).max(1e-6);
-    let face_samples: Vec<Vec3> = spread(template.face.len(), 400).map(|i| template.face[i].position).collect();
+    let face_samples: Vec<Vec3> = spread(template.face.len(), 400)
+        .map(|i| template.face[i].position)
+        .collect();
     let face_centroid = face_samples.iter().copied().sum::<Vec3>() / face_samples.len().max(1) as f32;
-    let all_centroid = template.face.iter().chain(&template.rest).map(|s| s.position).sum::<Vec3>()
+    let all_centroid = template
+        .face
+        .iter()
+        .chain(&template.rest)
+        .map(|s| s.position)
+        .sum::<Vec3>()
         / (template.face.len() + template.rest.len()).max(1) as f32;
     let cap = grid.diagonal() * 0.1;
     let (e1, e2) = normal.any_orthonormal_pair();
@@ -145,7 +152,9 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
         .filter_map(|p| icp(&face_samples, &coarse_closest, p.template_to_file, 10))
         .collect();
     let best = refined.into_iter().min_by(|a, b| a.median_mm.total_cmp(&b.median_mm))?;
-    let full: Vec<Vec3> = spread(template.face.len(), 1500).map(|i| template.face[i].position).collect();
+    let full: Vec<Vec3> = spread(template.face.len(), 1500)
+        .map(|i| template.face[i].position)
+        .collect();
     icp(&full, &exact_closest, best.template_to_file, 15)
 }
 

@@ -285,9 +285,18 @@ mod tests {
     #[test]
     fn closest_on_triangle_matches_the_regions() {
         let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
-        assert_eq!(closest_on_triangle(Vec3::new(0.2, 0.2, 5.0), a, b, c), Vec3::new(0.2, 0.2, 0.0));
+        assert_eq!(
+            closest_on_triangle(Vec3::new(0.2, 0.2, 5.0), a, b, c),
+            Vec3::new(0.2, 0.2, 0.0)
+        );
         assert_eq!(closest_on_triangle(Vec3::new(-1.0, -1.0, 0.0), a, b, c), a);
-        assert_eq!(closest_on_triangle(Vec3::new(0.5, -1.0, 0.0), a, b, c), Vec3::new(0.5, 0.0, 0.0));
-        assert_eq!(closest_on_triangle(Vec3::new(1.0, 1.0, 0.0), a, b, c), Vec3::new(0.5, 0.5, 0.0));
+        assert_eq!(
+            closest_on_triangle(Vec3::new(0.5, -1.0, 0.0), a, b, c),
+            Vec3::new(0.5, 0.0, 0.0)
+        );
+        assert_eq!(
+            closest_on_triangle(Vec3::new(1.0, 1.0, 0.0), a, b, c),
+            Vec3::new(0.5, 0.5, 0.0)
+        );
     }
 }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use glam::Vec3;
-use hypoface_core::{Binding, FaceNet, FeaturePointId, PartLabel, NO_PATCH};
+use hypoface_core::{Binding, FaceNet, FeaturePointId, NO_PATCH, PartLabel};
 use hypoface_head_gen::{HeadParams, generate_with_levels};
 
 use crate::ImportError;
@@ -31,6 +31,13 @@ pub(crate) struct Template {
     pub face: Vec<Sample>,
     /// The rest of the skin (scalp, back of the head, neck).
     pub rest: Vec<Sample>,
+    /// Every template vertex (the donor of parts a head lacks), with its rigid group, material and, where bound,
+    /// its binding.
+    pub positions: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+    pub rigid_groups: Vec<u32>,
+    pub materials: Vec<[f32; 4]>,
+    pub bound: Vec<Option<Sample>>,
     /// The bound template vertices the feature points sit on.
     pub feature_samples: BTreeMap<FeaturePointId, Sample>,
     /// ENS0 (eye–nose separation) of the template, mm.
@@ -57,15 +64,17 @@ impl Template {
             let part = head.mesh.parts[k];
             if !matches!(
                 part,
-                PartLabel::Skin | PartLabel::UpperLip | PartLabel::LowerLip | PartLabel::UpperEyelid | PartLabel::LowerEyelid
+                PartLabel::Skin
+                    | PartLabel::UpperLip
+                    | PartLabel::LowerLip
+                    | PartLabel::UpperEyelid
+                    | PartLabel::LowerEyelid
             ) {
                 continue;
             }
             let Some(s) = sample(&binding, k, *p) else { continue };
-            let front = p.x.abs() < half_width * 1.15
-                && p.y > chin.y - 20.0
-                && p.y < brow.y + 12.0
-                && p.z > eye_l.z - 12.0;
+            let front =
+                p.x.abs() < half_width * 1.15 && p.y > chin.y - 20.0 && p.y < brow.y + 12.0 && p.z > eye_l.z - 12.0;
             if front { face.push(s) } else { rest.push(s) }
         }
         let feature_samples = head
@@ -76,7 +85,19 @@ impl Template {
                 Some((*k, sample(&binding, i, *head.mesh.positions.get(i)?)?))
             })
             .collect();
+        let bound = head
+            .mesh
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(k, p)| sample(&binding, k, *p))
+            .collect();
         Ok(Template {
+            positions: head.mesh.positions.clone(),
+            triangles: head.mesh.all_triangles(),
+            rigid_groups: head.mesh.rigid_groups.clone(),
+            materials: head.materials(),
+            bound,
             feature_samples,
             points,
             feature_points: head.feature_points.iter().map(|(k, v)| (*k, v.position)).collect(),
@@ -111,7 +132,7 @@ fn sample(binding: &Binding, k: usize, position: Vec3) -> Option<Sample> {
 
 /// A deformed sample: Σ wⱼ·Pⱼ + residual.
 pub(crate) fn deformed(s: &Sample, points: &[Vec3]) -> Vec3 {
-    s.weights
-        .iter()
-        .fold(s.residual, |acc, (j, w)| acc + points.get(*j as usize).copied().unwrap_or(Vec3::ZERO) * *w)
+    s.weights.iter().fold(s.residual, |acc, (j, w)| {
+        acc + points.get(*j as usize).copied().unwrap_or(Vec3::ZERO) * *w
+    })
 }

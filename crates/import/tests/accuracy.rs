@@ -41,7 +41,12 @@ const HELD_OUT: &[Variant] = &[
     },
     Variant {
         name: "h2-broad-dm-lying",
-        settings: &["pupil_distance=67", "eye_to_nose_base=52", "cheekbone_width=142", "upper_lip_height=10"],
+        settings: &[
+            "pupil_distance=67",
+            "eye_to_nose_base=52",
+            "cheekbone_width=142",
+            "upper_lip_height=10",
+        ],
         cell_mm: 2.2,
         units: "dm",
         turn: Quat::from_xyzw(0.5, 0.5, 0.5, 0.5), // 120° about (1,1,1): axes permuted
@@ -50,40 +55,106 @@ const HELD_OUT: &[Variant] = &[
     },
     Variant {
         name: "h3-small-nose-cm-yawed",
-        settings: &["nose_protrusion=16", "mouth_width=52", "lower_lip_height=11", "jaw_width=92"],
+        settings: &[
+            "nose_protrusion=16",
+            "mouth_width=52",
+            "lower_lip_height=11",
+            "jaw_width=92",
+        ],
         cell_mm: 1.5,
         units: "cm",
         turn: Quat::from_xyzw(0.0, -0.573_576, 0.0, 0.819_152), // −70° about y
         offset: Vec3::new(-4.0, 0.0, 20.0),
         eyes: false,
     },
+    // Added after h1–h3 had been run once (h1 was looked at while the chin's fit region was widened): never tuned on.
+    Variant {
+        name: "h4-long-nose-thin-lips-cm-tilted",
+        settings: &[
+            "nose_protrusion=25",
+            "upper_lip_height=6.5",
+            "lower_lip_height=8",
+            "mouth_width=53",
+        ],
+        cell_mm: 1.9,
+        units: "cm",
+        turn: Quat::from_xyzw(0.216_439, 0.0, 0.0, 0.976_296), // 25° about x: looking down
+        offset: Vec3::new(0.0, 170.0, 4.0),
+        eyes: true,
+    },
+    Variant {
+        name: "h5-wide-face-mm-rolled",
+        settings: &[
+            "head_breadth=160",
+            "cheekbone_width=145",
+            "jaw_width=110",
+            "pupil_distance=60",
+        ],
+        cell_mm: 1.6,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.173_648, 0.984_808), // 20° about z: head tilted to a shoulder
+        offset: Vec3::new(12.0, -30.0, 0.0),
+        eyes: false,
+    },
 ];
 
-fn measure(head: &TestHead) -> (f32, f32) {
+/// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
+/// (subnasale) to fixed reference coordinates, so on a variant with another chin or nose they do not move with the
+/// parameters (on lips_to_chin = 52 its 2.1 lies on the chin's front). MediaPipe's face measures them.
+const NOT_TRUE_ON_VARIANTS: &[&str] = &["2.1", "9.15"];
+
+fn measure(mut head: TestHead) -> (f32, f32) {
     let imported = import_head(&head.file, &ImportOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", head.name));
     let found = imported.feature_points_in_file();
+    let head = &mut head;
     let (median, max, worst, per) = errors(head, &found);
     println!(
         "{:32} units {:?} (truth {}), fit {:.2} mm, median {:.3} ENS0, max {:.3} ENS0 at {worst}, import {:.0} ms",
         head.name, imported.units, head.units, imported.fit_median_mm, median, max, imported.import_ms
     );
-    println!("    {}", per.iter().map(|(k, e)| format!("{k}:{e:.3}")).collect::<Vec<_>>().join(" "));
-    assert_eq!(format!("{:?}", imported.units).to_lowercase(), head.units, "{}: units", head.name);
+    println!(
+        "    {}",
+        per.iter()
+            .map(|(k, e)| format!("{k}:{e:.3}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    assert_eq!(
+        format!("{:?}", imported.units).to_lowercase(),
+        head.units,
+        "{}: units",
+        head.name
+    );
     (median, max)
+}
+
+fn variant_truth(v: &Variant) -> TestHead {
+    let mut head = variant_head(v);
+    head.truth
+        .retain(|k, _| !NOT_TRUE_ON_VARIANTS.contains(&k.to_string().as_str()));
+    head
 }
 
 #[test]
 fn feature_points_on_re_meshed_variants_of_the_default_head() {
-    for v in TUNING.iter().chain(HELD_OUT) {
-        let head = variant_head(v);
-        let (median, max) = measure(&head);
-        assert!(median <= 0.03 && max <= 0.08, "{}: median {median:.3}, max {max:.3} ENS0", v.name);
+    let mut failed = Vec::new();
+    for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
+        for v in variants {
+            print!("[{set}] ");
+            let (median, max) = measure(variant_truth(v));
+            if !(median <= 0.03 && max <= 0.08) {
+                failed.push(format!("{}: median {median:.3}, max {max:.3} ENS0", v.name));
+            }
+        }
     }
+    assert!(failed.is_empty(), "{failed:?}");
 }
 
+/// MediaPipe's canonical face: a real third-party mask (filled mouth open by 5.5 mm at rest, mouth corners folded
+/// 12 mm deep, no eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
+/// figures measured at the import's first version so that they can only get better.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
-    let head = mediapipe_face();
-    let (median, max) = measure(&head);
-    assert!(median.is_finite() && max.is_finite());
+    let (median, max) = measure(mediapipe_face());
+    assert!(median <= 0.14 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
 }

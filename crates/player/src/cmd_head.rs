@@ -172,16 +172,24 @@ fn read_points(
             anyhow::ensure!(c.len() == 3, "{}: {k}: [x, y, z] was expected", path.display());
             hypoface::Vec3::new(c[0], c[1], c[2])
         } else {
-            let mesh = v["mesh"].as_str().with_context(|| format!("{}: {k}: \"mesh\" was expected", path.display()))?;
-            let vertex = v["vertex"].as_u64().with_context(|| format!("{}: {k}: \"vertex\" was expected", path.display()))?;
+            let mesh = v["mesh"]
+                .as_str()
+                .with_context(|| format!("{}: {k}: \"mesh\" was expected", path.display()))?;
+            let vertex = v["vertex"]
+                .as_u64()
+                .with_context(|| format!("{}: {k}: \"vertex\" was expected", path.display()))?;
             let m = scene
                 .meshes
                 .iter()
                 .find(|m| m.name == mesh)
                 .with_context(|| format!("{}: {k}: the file has no mesh {mesh:?}", path.display()))?;
-            *m.positions
-                .get(vertex as usize)
-                .with_context(|| format!("{}: {k}: mesh {mesh:?} has {} vertices", path.display(), m.positions.len()))?
+            *m.positions.get(vertex as usize).with_context(|| {
+                format!(
+                    "{}: {k}: mesh {mesh:?} has {} vertices",
+                    path.display(),
+                    m.positions.len()
+                )
+            })?
         };
         out.insert(id, p);
     }

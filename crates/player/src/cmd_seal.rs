@@ -42,6 +42,9 @@ pub struct BenchSealArgs {
     /// gum, tongue and mouth-cavity pixels seen between the lips: a sealed bilabial shows none on some frame.
     #[arg(long)]
     pixels: bool,
+    /// Measure this head instead of the default one: a folder `hypoface head import` wrote, or a glTF/OBJ file.
+    #[arg(long, value_name = "DIR|FILE")]
+    head: Option<PathBuf>,
     /// Speak every sentence with this expression (NAME[:INTENSITY], e.g. joy:0.8), to check it keeps the seals.
     #[arg(long, value_name = "NAME:INTENSITY")]
     express: Option<String>,
@@ -150,7 +153,10 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(&a.sentences).with_context(|| a.sentences.display().to_string())?;
     let lines: Vec<&str> = text.lines().map(str::trim).filter(|l| !l.is_empty()).collect();
     anyhow::ensure!(!lines.is_empty(), "{}: no sentences", a.sentences.display());
-    let face = Face::default_head()?;
+    let face = match &a.head {
+        Some(path) => Face::import(path).with_context(|| format!("--head {}", path.display()))?,
+        None => Face::default_head()?,
+    };
     let mns0 = face.geometry.fapu.MNS0;
     let id = |n: &str| -> anyhow::Result<FeaturePointId> { Ok(n.parse()?) };
     let pairs = [

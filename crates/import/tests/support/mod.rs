@@ -70,7 +70,8 @@ pub fn mediapipe_face() -> TestHead {
     let bytes = std::fs::read(&pb).expect("read binarypb");
     let sum = Command::new("sha256sum").arg(&pb).output().expect("sha256sum");
     assert!(
-        String::from_utf8_lossy(&sum.stdout).starts_with("bdbcda96dfcb7da883da124aaa2c55dee49770d934f0fcc71747f8c21bdc75b4"),
+        String::from_utf8_lossy(&sum.stdout)
+            .starts_with("bdbcda96dfcb7da883da124aaa2c55dee49770d934f0fcc71747f8c21bdc75b4"),
         "canonical_face.binarypb has another checksum than the pinned one"
     );
     let (vertices, indices) = decode_canonical_mesh(&bytes);
@@ -86,11 +87,42 @@ pub fn mediapipe_face() -> TestHead {
     std::fs::write(&obj, text).expect("write obj");
     // FDP → vertex (../shared spec test-heads.md, from MediaPipe's landmark sets).
     let table = [
-        ("2.1", 152), ("2.2", 13), ("2.3", 14), ("2.4", 308), ("2.5", 78), ("2.6", 311), ("2.7", 81), ("2.8", 402),
-        ("2.9", 178), ("2.10", 199), ("8.1", 0), ("8.2", 17), ("8.3", 291), ("8.4", 61), ("8.5", 269), ("8.6", 39),
-        ("8.7", 405), ("8.8", 181), ("8.10", 267), ("8.9", 37), ("9.3", 4), ("9.15", 2), ("3.1", 386), ("3.2", 159),
-        ("3.3", 374), ("3.4", 145), ("3.7", 263), ("3.12", 33), ("3.11", 362), ("3.8", 133), ("4.1", 336), ("4.2", 107),
-        ("4.3", 334), ("4.4", 105), ("4.5", 300), ("4.6", 70),
+        ("2.1", 152),
+        ("2.2", 13),
+        ("2.3", 14),
+        ("2.4", 308),
+        ("2.5", 78),
+        ("2.6", 311),
+        ("2.7", 81),
+        ("2.8", 402),
+        ("2.9", 178),
+        ("2.10", 199),
+        ("8.1", 0),
+        ("8.2", 17),
+        ("8.3", 291),
+        ("8.4", 61),
+        ("8.5", 269),
+        ("8.6", 39),
+        ("8.7", 405),
+        ("8.8", 181),
+        ("8.10", 267),
+        ("8.9", 37),
+        ("9.3", 4),
+        ("9.15", 2),
+        ("3.1", 386),
+        ("3.2", 159),
+        ("3.3", 374),
+        ("3.4", 145),
+        ("3.7", 263),
+        ("3.12", 33),
+        ("3.11", 362),
+        ("3.8", 133),
+        ("4.1", 336),
+        ("4.2", 107),
+        ("4.3", 334),
+        ("4.4", 105),
+        ("4.5", 300),
+        ("4.6", 70),
     ];
     let truth: BTreeMap<FeaturePointId, Vec3> = table.iter().map(|(k, v)| (id(k), vertices[*v])).collect();
     // ENS0 from the eye centres (mid eye corners; the mask has no pupils) to the subnasale.
@@ -207,14 +239,21 @@ pub fn variant_head(v: &Variant) -> TestHead {
         "cm" => 10.0,
         _ => 1.0,
     };
-    let to_file = Mat4::from_translation(v.offset) * Mat4::from_quat(v.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm_per_unit));
+    let to_file =
+        Mat4::from_translation(v.offset) * Mat4::from_quat(v.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm_per_unit));
     let tris = head.mesh.all_triangles();
     let mut text = format!("# hypoface test head {}: {:?}\n", v.name, v.settings);
     let mut base = 1usize;
     let groups: Vec<(&str, Vec<PartLabel>)> = {
         let mut g = vec![(
             "body",
-            vec![PartLabel::Skin, PartLabel::UpperLip, PartLabel::LowerLip, PartLabel::UpperEyelid, PartLabel::LowerEyelid],
+            vec![
+                PartLabel::Skin,
+                PartLabel::UpperLip,
+                PartLabel::LowerLip,
+                PartLabel::UpperEyelid,
+                PartLabel::LowerEyelid,
+            ],
         )];
         if v.eyes {
             // Named from the viewer's side, as files in the wild often are: the importer must not believe names.
@@ -236,7 +275,12 @@ pub fn variant_head(v: &Variant) -> TestHead {
             text += &format!("v {:.6} {:.6} {:.6}\n", q.x, q.y, q.z);
         }
         for f in &faces {
-            text += &format!("f {} {} {}\n", f[0] as usize + base, f[1] as usize + base, f[2] as usize + base);
+            text += &format!(
+                "f {} {} {}\n",
+                f[0] as usize + base,
+                f[1] as usize + base,
+                f[2] as usize + base
+            );
         }
         base += pos.len();
     }
@@ -268,7 +312,11 @@ fn cluster(positions: &[Vec3], triangles: &[[u32; 3]], cell: f32) -> (Vec<Vec3>,
             map.entry(i).or_insert_with(|| {
                 let p = positions[i as usize];
                 // An offset grid, so that cells do not line up with the head's symmetry plane.
-                let k = ((p.x / cell + 0.37).floor() as i32, (p.y / cell + 0.11).floor() as i32, (p.z / cell + 0.73).floor() as i32);
+                let k = (
+                    (p.x / cell + 0.37).floor() as i32,
+                    (p.y / cell + 0.11).floor() as i32,
+                    (p.z / cell + 0.73).floor() as i32,
+                );
                 let c = *cells.entry(k).or_insert_with(|| {
                     sums.push((Vec3::ZERO, 0.0));
                     (sums.len() - 1) as u32
@@ -303,4 +351,95 @@ pub fn errors(head: &TestHead, found: &BTreeMap<FeaturePointId, Vec3>) -> (f32, 
     let median = e[e.len() / 2];
     per.sort_by(|a, b| b.1.total_cmp(&a.1));
     (median, per[0].1, per[0].0.clone(), per)
+}
+
+/// A head as a glTF binary with `KHR_mesh_quantization`: positions as normalized u16 in the unit cube, put back to
+/// size by the node's scale and translation under a parent node turned by `turn` (file units: metres).
+pub fn quantized_glb(head: &TestHead, path: &Path, turn: Quat) {
+    let scene = hypoface_import::Scene::read(&head.file).expect("read variant");
+    let mut json_nodes = vec![serde_json::json!({
+        "name": "Armature",
+        "rotation": [turn.x, turn.y, turn.z, turn.w],
+        "children": (1..=scene.meshes.len()).collect::<Vec<_>>()
+    })];
+    let mut bin: Vec<u8> = Vec::new();
+    let (mut views, mut accessors, mut meshes) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, m) in scene.meshes.iter().enumerate() {
+        let lo = m.positions.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
+        let hi = m
+            .positions
+            .iter()
+            .fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
+        let size = (hi - lo).max(Vec3::splat(1e-6));
+        let start = bin.len();
+        for p in &m.positions {
+            let q = (*p - lo) / size;
+            for c in [q.x, q.y, q.z] {
+                bin.extend_from_slice(&((c.clamp(0.0, 1.0) * 65535.0).round() as u16).to_le_bytes());
+            }
+            bin.extend_from_slice(&[0, 0]); // 4-byte aligned elements
+        }
+        views.push(
+            serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start, "byteStride": 8}),
+        );
+        accessors.push(serde_json::json!({
+            "bufferView": views.len() - 1, "componentType": 5123, "normalized": true, "count": m.positions.len(),
+            "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 1.0]
+        }));
+        let start = bin.len();
+        for t in &m.triangles {
+            for v in t {
+                bin.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        views.push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start}));
+        accessors.push(serde_json::json!({
+            "bufferView": views.len() - 1, "componentType": 5125, "count": m.triangles.len() * 3, "type": "SCALAR"
+        }));
+        meshes.push(serde_json::json!({"name": m.name, "primitives": [{
+            "attributes": {"POSITION": accessors.len() - 2}, "indices": accessors.len() - 1
+        }]}));
+        json_nodes.push(serde_json::json!({
+            "name": m.name, "mesh": i, "scale": [size.x, size.y, size.z], "translation": [lo.x, lo.y, lo.z]
+        }));
+    }
+    let json = serde_json::json!({
+        "asset": {"version": "2.0", "generator": "hypoface tests"},
+        "extensionsUsed": ["KHR_mesh_quantization"],
+        "extensionsRequired": ["KHR_mesh_quantization"],
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": json_nodes,
+        "meshes": meshes,
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{"byteLength": bin.len()}],
+    });
+    std::fs::write(path, glb_bytes(&serde_json::to_vec(&json).expect("json"), &bin)).expect("write glb");
+}
+
+/// A GLB container around a JSON chunk and a binary chunk.
+pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    let mut j = json.to_vec();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while b.len() % 4 != 0 {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + if b.is_empty() { 0 } else { 8 + b.len() };
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
+    out.extend_from_slice(&j);
+    if !b.is_empty() {
+        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+        out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+        out.extend_from_slice(&b);
+    }
+    out
 }

@@ -1,0 +1,175 @@
+//! Opening the mouth: a head whose lips are joined (a filled mouth, a welded lip line) is cut along the inner lip
+//! line between the corners. Near the line, each vertex is above it, below it or on it (within a tolerance);
+//! triangles with vertices on both sides fill the mouth and are removed, vertices on the line shared by upper- and
+//! lower-lip triangles are split in two (the lower lip's triangles take the copy), and the vertices near the line
+//! are labelled upper or lower lip so that binding keeps them on their own patches.
+
+use std::collections::{BTreeMap, HashMap};
+
+use glam::Vec3;
+use hypoface_core::{FeaturePointId, PartLabel};
+
+/// What the cut did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct MouthCut {
+    /// Triangles that joined the lips, removed.
+    pub removed_triangles: usize,
+    /// Vertices on the lip line split in two.
+    pub split_vertices: usize,
+}
+
+impl MouthCut {
+    pub fn was_cut(&self) -> bool {
+        self.removed_triangles > 0 || self.split_vertices > 0
+    }
+}
+
+/// The mesh's per-vertex arrays that a split vertex copies.
+pub(crate) struct VertexArrays<'a> {
+    pub positions: &'a mut Vec<Vec3>,
+    pub parts: &'a mut Vec<PartLabel>,
+    pub rigid_groups: &'a mut Vec<u32>,
+    pub mesh_of_vertex: &'a mut Vec<u32>,
+    pub colors: &'a mut Vec<[f32; 3]>,
+}
+
+fn point(fp: &BTreeMap<FeaturePointId, Vec3>, name: &str) -> Option<Vec3> {
+    name.parse::<FeaturePointId>().ok().and_then(|id| fp.get(&id)).copied()
+}
+
+/// Cuts the mouth open where the lips are joined (MPEG-4 frame; `skin` tells which vertices may be cut).
+pub(crate) fn cut_mouth(
+    v: VertexArrays<'_>,
+    triangles: &mut Vec<[u32; 3]>,
+    skin: &dyn Fn(usize) -> bool,
+    fp: &BTreeMap<FeaturePointId, Vec3>,
+) -> MouthCut {
+    let names_upper = ["2.5", "2.7", "2.2", "2.6", "2.4"];
+    let names_lower = ["2.5", "2.9", "2.3", "2.8", "2.4"];
+    let upper: Option<Vec<Vec3>> = names_upper.iter().map(|n| point(fp, n)).collect();
+    let lower: Option<Vec<Vec3>> = names_lower.iter().map(|n| point(fp, n)).collect();
+    let (Some(upper), Some(lower), Some(nose)) = (upper, lower, point(fp, "9.15")) else {
+        return MouthCut::default();
+    };
+    // The line: the middle of the inner contours, as (x, y, z) knots in x order.
+    let knots: Vec<Vec3> = upper.iter().zip(&lower).map(|(a, b)| (*a + *b) * 0.5).collect();
+    let mns0 = (nose.y - knots[2].y).abs().max(1e-3);
+    let (x_lo, x_hi) = (knots[0].x.min(knots[4].x), knots[0].x.max(knots[4].x));
+    let margin = (x_hi - x_lo) * 0.03;
+    let line_at = |x: f32| -> Vec3 {
+        let mut k = knots.clone();
+        k.sort_by(|a, b| a.x.total_cmp(&b.x));
+        for w in k.windows(2) {
+            if x >= w[0].x && x <= w[1].x {
+                let t = (x - w[0].x) / (w[1].x - w[0].x).max(1e-6);
+                return w[0] + (w[1] - w[0]) * t;
+            }
+        }
+        if x < k[0].x { k[0] } else { k[4] }
+    };
+    let eps = 0.03 * mns0;
+    let band = 0.3 * mns0;
+    // Side of each vertex near the line: 1 above, -1 below, 0 on it; None outside the mouth's band.
+    let side: Vec<Option<i8>> = v
+        .positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            if !skin(i) || p.x <= x_lo + margin || p.x >= x_hi - margin {
+                return None;
+            }
+            let l = line_at(p.x);
+            let s = p.y - l.y;
+            if s.abs() > band || p.z < l.z - 0.5 * mns0 {
+                return None;
+            }
+            Some(if s > eps {
+                1
+            } else if s < -eps {
+                -1
+            } else {
+                0
+            })
+        })
+        .collect();
+    let mut cut = MouthCut::default();
+    let mut keep = Vec::with_capacity(triangles.len());
+    let mut tri_side = Vec::with_capacity(triangles.len());
+    for t in triangles.iter() {
+        let s: Option<Vec<i8>> = t.iter().map(|&i| side[i as usize]).collect();
+        match s {
+            Some(s) => {
+                let above = s.contains(&1);
+                let below = s.contains(&-1);
+                if above && below || (!above && !below) {
+                    cut.removed_triangles += 1;
+                    continue;
+                }
+                keep.push(*t);
+                tri_side.push(if above { 1 } else { -1 });
+            }
+            None => {
+                keep.push(*t);
+                tri_side.push(0);
+            }
+        }
+    }
+    // Vertices on the line used from both sides are split: the lower lip's triangles take a copy.
+    let mut used: HashMap<u32, (bool, bool)> = HashMap::new();
+    for (t, s) in keep.iter().zip(&tri_side) {
+        for &i in t {
+            if side[i as usize] == Some(0) {
+                let e = used.entry(i).or_default();
+                if *s > 0 {
+                    e.0 = true;
+                } else if *s < 0 {
+                    e.1 = true;
+                }
+            }
+        }
+    }
+    let mut copy: HashMap<u32, u32> = HashMap::new();
+    let mut shared: Vec<u32> = used.iter().filter(|(_, (a, b))| *a && *b).map(|(i, _)| *i).collect();
+    shared.sort_unstable();
+    for i in shared {
+        let n = v.positions.len() as u32;
+        let k = i as usize;
+        v.positions.push(v.positions[k]);
+        v.parts.push(PartLabel::LowerLip);
+        v.rigid_groups.push(v.rigid_groups[k]);
+        v.mesh_of_vertex.push(v.mesh_of_vertex[k]);
+        v.colors.push(v.colors[k]);
+        v.parts[k] = PartLabel::UpperLip;
+        copy.insert(i, n);
+        cut.split_vertices += 1;
+    }
+    for (t, s) in keep.iter_mut().zip(&tri_side) {
+        if *s < 0 {
+            for i in t.iter_mut() {
+                if let Some(c) = copy.get(i) {
+                    *i = *c;
+                }
+            }
+        }
+    }
+    // Labels near the line follow the side.
+    for (i, s) in side.iter().enumerate() {
+        match s {
+            Some(1) => v.parts[i] = PartLabel::UpperLip,
+            Some(-1) => v.parts[i] = PartLabel::LowerLip,
+            _ => {}
+        }
+    }
+    for (i, (up, down)) in &used {
+        if copy.contains_key(i) {
+            continue;
+        }
+        if *up && !*down {
+            v.parts[*i as usize] = PartLabel::UpperLip;
+        } else if *down && !*up {
+            v.parts[*i as usize] = PartLabel::LowerLip;
+        }
+    }
+    *triangles = keep;
+    cut
+}
