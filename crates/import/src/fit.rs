@@ -32,7 +32,7 @@ pub(crate) fn fit_net_from(
     placement: &Placement,
     start: &[Vec3],
     stages: &[f32],
-    landmarks: &[(Sample, Vec3)],
+    landmarks: &[Landmark],
 ) -> Vec<Vec3> {
     let n = template.points.len();
     let to_file = placement.template_to_file;
@@ -82,17 +82,6 @@ pub(crate) fn fit_net_from(
                     }
                 }
             }
-            let lw = LANDMARK_WEIGHT * per_point;
-            for (s, target) in landmarks {
-                let goal = (*target - s.residual).as_dvec3();
-                for &(i, wi) in &s.weights {
-                    let (i, wi) = (i as usize, wi as f64);
-                    rhs[i] += goal * wi * lw;
-                    for &(j, wj) in &s.weights {
-                        m[i * n + j as usize] += wi * wj as f64 * lw;
-                    }
-                }
-            }
             for &(i, j) in &edges {
                 m[i * n + i] += lambda;
                 m[j * n + j] += lambda;
@@ -106,13 +95,50 @@ pub(crate) fn fit_net_from(
                 m[i * n + i] += mu;
                 rhs[i] += q[i] * mu;
             }
-            let Some(solved) = solve_cholesky(&mut m, n, &rhs) else {
-                return points;
-            };
+            // Landmarks may hold some axes only (a mouth corner's height and width, not its depth): one system per
+            // axis.
+            let lw = LANDMARK_WEIGHT * per_point;
+            let mut solved = vec![DVec3::ZERO; n];
+            for axis in 0..3 {
+                let mut ma = m.clone();
+                let mut ra = rhs.clone();
+                for l in landmarks {
+                    let w = lw * l.axes.to_array()[axis] as f64;
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let goal = (l.target - l.sample.residual).as_dvec3();
+                    for &(i, wi) in &l.sample.weights {
+                        let (i, wi) = (i as usize, wi as f64);
+                        ra[i] += goal * wi * w;
+                        for &(j, wj) in &l.sample.weights {
+                            ma[i * n + j as usize] += wi * wj as f64 * w;
+                        }
+                    }
+                }
+                let Some(x) = solve_cholesky(&mut ma, n, &ra) else {
+                    return points;
+                };
+                for (o, v) in solved.iter_mut().zip(&x) {
+                    match axis {
+                        0 => o.x = v.x,
+                        1 => o.y = v.y,
+                        _ => o.z = v.z,
+                    }
+                }
+            }
             points = solved.iter().map(|p| p.as_vec3()).collect();
         }
     }
     points
+}
+
+/// A template sample that should land on a point (template frame), on the axes whose weight is 1.
+#[derive(Clone, Debug)]
+pub(crate) struct Landmark {
+    pub sample: Sample,
+    pub target: Vec3,
+    pub axes: Vec3,
 }
 
 /// Solves M·X = B for a symmetric positive definite M (n×n, row-major, overwritten) and three right-hand sides.

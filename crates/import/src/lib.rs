@@ -8,6 +8,7 @@ mod fit;
 mod gltf;
 mod head_file;
 mod import;
+mod loops;
 mod mouth;
 mod obj;
 mod orient;
@@ -16,8 +17,11 @@ mod scene;
 mod similarity;
 mod spatial;
 mod template;
+pub mod test_heads;
 
 pub use error::ImportError;
 pub use head_file::{HEAD_JSON, HEAD_OBJ};
 pub use import::{ImportOptions, ImportedHead, MeshInfo, MeshRole, Mouth, Units, import_head, import_scene};
+#[doc(hidden)]
+pub use loops::boundary_loops;
 pub use scene::{MAX_FILE_BYTES, MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh};

@@ -13,6 +13,11 @@ use crate::template::Template;
 
 /// Up to this many points of the target (spread over its vertices) test a symmetry plane.
 const SYMMETRY_SAMPLES: usize = 1500;
+/// ICP pairs a template point only with mesh points this close (template millimetres): far pairs cannot be right
+/// and are slow to find.
+const ICP_CAP_MM: f32 = 20.0;
+/// Scoring a seed counts a template point farther than this (template millimetres) as this far.
+const SCORE_CAP_MM: f32 = 8.0;
 /// Front directions tried in the symmetry plane (each with both senses of up).
 const FRONT_STEPS: usize = 24;
 
@@ -113,9 +118,26 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
         .map(|s| s.position)
         .sum::<Vec3>()
         / (template.face.len() + template.rest.len()).max(1) as f32;
-    let cap = grid.diagonal() * 0.1;
+    let template_top = template
+        .face
+        .iter()
+        .chain(&template.rest)
+        .map(|s| s.position.y)
+        .fold(f32::NEG_INFINITY, f32::max);
+    let template_bottom = template
+        .face
+        .iter()
+        .chain(&template.rest)
+        .map(|s| s.position.y)
+        .fold(f32::INFINITY, f32::min);
+    let template_front = template
+        .face
+        .iter()
+        .map(|s| s.position.z)
+        .fold(f32::NEG_INFINITY, f32::max);
     let (e1, e2) = normal.any_orthonormal_pair();
     let mut seeds = Vec::new();
+    let mut crown_seeds = Vec::new();
     for k in 0..FRONT_STEPS {
         let a = std::f32::consts::TAU * k as f32 / FRONT_STEPS as f32;
         let z = e1 * a.cos() + e2 * a.sin();
@@ -133,44 +155,95 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
                 let translation = centroid - s.apply(anchor);
                 seeds.push(Similarity { translation, ..s });
             }
+            // A head on a body: the template's crown at the mesh's top along this up, at smaller scales too (the
+            // mesh's width across the symmetry plane is then the shoulders' or the arms').
+            let mesh_top = pos
+                .iter()
+                .map(|p| (*p - centroid).dot(y))
+                .fold(f32::NEG_INFINITY, f32::max);
+            for fraction in [1.0, 0.5, 0.33, 0.22] {
+                let s = Similarity {
+                    scale: scale0 * fraction,
+                    rotation,
+                    translation: Vec3::ZERO,
+                };
+                let crown = s.apply(Vec3::new(all_centroid.x, template_top, all_centroid.z));
+                let goal = centroid + y * mesh_top;
+                let mut translation = goal - crown;
+                // Across: the head's centre on the symmetry plane. In depth: the template's nose tip at the front
+                // of the mesh within the head's height under the top.
+                let off = centroid - s.apply(all_centroid) - translation;
+                translation += x * off.dot(x);
+                let band = (template_top - template_bottom) * s.scale;
+                let front = pos
+                    .iter()
+                    .filter(|p| (**p - centroid).dot(y) > mesh_top - band)
+                    .map(|p| p.dot(z))
+                    .fold(f32::NEG_INFINITY, f32::max);
+                if front.is_finite() {
+                    let tip = (s.apply(Vec3::new(0.0, 0.0, template_front)) + translation).dot(z);
+                    translation += z * (front - tip);
+                }
+                crown_seeds.push(Similarity { translation, ..s });
+            }
         }
     }
-    let coarse_closest = |p: Vec3| {
+    let coarse_closest = |p: Vec3, _cap: f32| {
         let c = field.closest(p);
         Some((c, (c - p).length()))
     };
-    let exact_closest = |p: Vec3| grid.closest_within(p, cap).map(|c| (c.point, c.distance));
+    let exact_closest = |p: Vec3, cap: f32| grid.closest_within(p, cap).map(|c| (c.point, c.distance));
     let coarse: Vec<Vec3> = spread(face_samples.len(), 150).map(|i| face_samples[i]).collect();
-    let mut fitted: Vec<Placement> = seeds
+    let fitted: Vec<Placement> = seeds
         .par_iter()
-        .filter_map(|seed| icp(&coarse, &coarse_closest, *seed, 8))
+        .filter_map(|seed| icp(&coarse, &coarse_closest, *seed, 8, ICP_CAP_MM))
+        .collect();
+    // The field's voxels are coarse beside a head on a whole body: rescore each seed with exact distances, and
+    // fit the crown seeds (a head on top of the mesh, at head scales) with exact distances from the start.
+    let sparse: Vec<Vec3> = spread(coarse.len(), 60).map(|i| coarse[i]).collect();
+    // Crown seeds: two exact rounds each; the sixteen best go on.
+    let mut crown_best: Vec<Placement> = crown_seeds
+        .par_iter()
+        .filter_map(|seed| icp(&sparse, &exact_closest, *seed, 2, ICP_CAP_MM))
+        .collect();
+    crown_best.sort_by(|a, b| a.median_mm.total_cmp(&b.median_mm));
+    crown_best.truncate(16);
+    let mut fitted: Vec<Placement> = fitted
+        .par_iter()
+        .filter_map(|p| icp(&coarse, &exact_closest, p.template_to_file, 0, SCORE_CAP_MM))
+        .chain(
+            crown_best
+                .par_iter()
+                .filter_map(|p| icp(&sparse, &exact_closest, p.template_to_file, 6, ICP_CAP_MM)),
+        )
         .collect();
     fitted.sort_by(|a, b| a.median_mm.total_cmp(&b.median_mm));
     fitted.truncate(4);
     let refined: Vec<Placement> = fitted
         .par_iter()
-        .filter_map(|p| icp(&face_samples, &coarse_closest, p.template_to_file, 10))
+        .filter_map(|p| icp(&face_samples, &exact_closest, p.template_to_file, 10, ICP_CAP_MM))
         .collect();
     let best = refined.into_iter().min_by(|a, b| a.median_mm.total_cmp(&b.median_mm))?;
     let full: Vec<Vec3> = spread(template.face.len(), 1500)
         .map(|i| template.face[i].position)
         .collect();
-    icp(&full, &exact_closest, best.template_to_file, 15)
+    icp(&full, &exact_closest, best.template_to_file, 15, ICP_CAP_MM)
 }
 
 /// Similarity ICP of template points onto the mesh (the 80 % closest pairs each round); `closest` gives a point
 /// of the mesh near its argument and the distance.
 pub(crate) fn icp(
     samples: &[Vec3],
-    closest: &(dyn Fn(Vec3) -> Option<(Vec3, f32)> + Sync),
+    closest: &(dyn Fn(Vec3, f32) -> Option<(Vec3, f32)> + Sync),
     mut t: Similarity,
     rounds: usize,
+    cap_mm: f32,
 ) -> Option<Placement> {
     let mut median_mm = f32::INFINITY;
     for round in 0..=rounds {
         let pairs: Vec<(Vec3, Vec3, f32)> = samples
             .iter()
-            .filter_map(|p| closest(t.apply(*p)).map(|(c, d)| (*p, c, d)))
+            .filter_map(|p| closest(t.apply(*p), cap_mm * t.scale).map(|(c, d)| (*p, c, d)))
             .collect();
         if pairs.len() < 3 {
             return None;

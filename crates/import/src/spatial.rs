@@ -39,14 +39,19 @@ impl TriangleGrid {
             max = Vec3::ONE;
         }
         let size = (max - min).max(Vec3::splat(1e-6));
-        // About two triangles per cell on a surface, at most 96 cells a side.
+        // About two triangles per cell on a surface, and at most about four million cells.
         let area_cells = (triangles.len().max(1) as f32 / 2.0).max(1.0);
         let surface = 2.0 * (size.x * size.y + size.y * size.z + size.z * size.x);
-        let cell = (surface / area_cells).sqrt().max(size.max_element() / 96.0).max(1e-6);
+        let volume_cell = (size.x * size.y * size.z / 4.0e6).cbrt();
+        let cell = (surface / area_cells)
+            .sqrt()
+            .max(volume_cell)
+            .max(size.max_element() / 1024.0)
+            .max(1e-6);
         let dims = [
-            ((size.x / cell) as usize + 1).min(97),
-            ((size.y / cell) as usize + 1).min(97),
-            ((size.z / cell) as usize + 1).min(97),
+            ((size.x / cell) as usize + 1).min(1025),
+            ((size.y / cell) as usize + 1).min(1025),
+            ((size.z / cell) as usize + 1).min(1025),
         ];
         let count = dims[0] * dims[1] * dims[2];
         let cell_of = |p: Vec3| -> [usize; 3] {
@@ -149,42 +154,56 @@ impl TriangleGrid {
             if best.is_some_and(|b| b.distance <= bound) || bound > max_distance {
                 break;
             }
-            for dz in -ring..=ring {
+            let mut visit = |dx: isize, dy: isize, dz: isize| {
+                let (x, y, z) = (home[0] + dx, home[1] + dy, home[2] + dz);
+                if x < 0
+                    || y < 0
+                    || z < 0
+                    || x >= self.dims[0] as isize
+                    || y >= self.dims[1] as isize
+                    || z >= self.dims[2] as isize
+                {
+                    return;
+                }
+                let cell = ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
+                let (s, e) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
+                for &t in &self.items[s..e] {
+                    let [a, b, c] = self.triangles[t as usize];
+                    let q = closest_on_triangle(
+                        p,
+                        self.positions[a as usize],
+                        self.positions[b as usize],
+                        self.positions[c as usize],
+                    );
+                    let d = (q - p).length();
+                    if best.is_none_or(|b| d < b.distance) {
+                        best = Some(Closest {
+                            point: q,
+                            triangle: t,
+                            distance: d,
+                        });
+                    }
+                }
+            };
+            // Only the shell of Chebyshev radius `ring`: its two square faces in z, then the rims between them.
+            for dz in [-ring, ring] {
                 for dy in -ring..=ring {
                     for dx in -ring..=ring {
-                        if dx.abs().max(dy.abs()).max(dz.abs()) != ring {
-                            continue;
-                        }
-                        let (x, y, z) = (home[0] + dx, home[1] + dy, home[2] + dz);
-                        if x < 0
-                            || y < 0
-                            || z < 0
-                            || x >= self.dims[0] as isize
-                            || y >= self.dims[1] as isize
-                            || z >= self.dims[2] as isize
-                        {
-                            continue;
-                        }
-                        let cell = ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
-                        let (s, e) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
-                        for &t in &self.items[s..e] {
-                            let [a, b, c] = self.triangles[t as usize];
-                            let q = closest_on_triangle(
-                                p,
-                                self.positions[a as usize],
-                                self.positions[b as usize],
-                                self.positions[c as usize],
-                            );
-                            let d = (q - p).length();
-                            if best.is_none_or(|b| d < b.distance) {
-                                best = Some(Closest {
-                                    point: q,
-                                    triangle: t,
-                                    distance: d,
-                                });
-                            }
-                        }
+                        visit(dx, dy, dz);
                     }
+                }
+                if ring == 0 {
+                    break;
+                }
+            }
+            for dz in -ring + 1..ring {
+                for dx in -ring..=ring {
+                    visit(dx, -ring, dz);
+                    visit(dx, ring, dz);
+                }
+                for dy in -ring + 1..ring {
+                    visit(-ring, dy, dz);
+                    visit(ring, dy, dz);
                 }
             }
         }
@@ -285,18 +304,10 @@ mod tests {
     #[test]
     fn closest_on_triangle_matches_the_regions() {
         let (a, b, c) = (Vec3::ZERO, Vec3::X, Vec3::Y);
-        assert_eq!(
-            closest_on_triangle(Vec3::new(0.2, 0.2, 5.0), a, b, c),
-            Vec3::new(0.2, 0.2, 0.0)
-        );
-        assert_eq!(closest_on_triangle(Vec3::new(-1.0, -1.0, 0.0), a, b, c), a);
-        assert_eq!(
-            closest_on_triangle(Vec3::new(0.5, -1.0, 0.0), a, b, c),
-            Vec3::new(0.5, 0.0, 0.0)
-        );
-        assert_eq!(
-            closest_on_triangle(Vec3::new(1.0, 1.0, 0.0), a, b, c),
-            Vec3::new(0.5, 0.5, 0.0)
-        );
+        let near = |p: Vec3, q: Vec3| assert!((closest_on_triangle(p, a, b, c) - q).length() < 1e-6, "{p} -> {q}");
+        near(Vec3::new(0.2, 0.2, 5.0), Vec3::new(0.2, 0.2, 0.0)); // over the face
+        near(Vec3::new(-1.0, -1.0, 0.0), a); // past a vertex
+        near(Vec3::new(0.5, -1.0, 0.0), Vec3::new(0.5, 0.0, 0.0)); // past an edge
+        near(Vec3::new(1.0, 1.0, 0.0), Vec3::new(0.5, 0.5, 0.0)); // past the long edge
     }
 }

@@ -1,6 +1,8 @@
 //! glTF input (float and `KHR_mesh_quantization`, node transforms) and bad input: each refused with a typed error
 //! that says what is wrong, and nothing written.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
+
 mod support;
 
 use glam::{Quat, Vec3};
@@ -15,6 +17,7 @@ const QUANTIZED: Variant = Variant {
     turn: Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
     offset: Vec3::new(0.0, 1.55, 0.0),
     eyes: true,
+    body_vertices: 0,
 };
 
 #[test]

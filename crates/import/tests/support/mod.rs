@@ -2,14 +2,14 @@
 //! variants of the default head re-meshed by vertex clustering, turned, rescaled and moved, each with its truth.
 
 #![allow(dead_code, reason = "each test file uses part of the support module")]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use glam::{Mat4, Quat, Vec3};
-use hypoface_core::{FeaturePointId, PartLabel};
-use hypoface_head_gen::{HeadParams, generate};
+use glam::{Quat, Vec3};
+use hypoface_core::FeaturePointId;
 
 /// A test head: an OBJ file and the true feature points in the file's coordinates.
 pub struct TestHead {
@@ -228,112 +228,36 @@ pub struct Variant {
     pub turn: Quat,
     pub offset: Vec3,
     pub eyes: bool,
+    /// Vertices of a simple body under the head (0: none).
+    pub body_vertices: usize,
 }
 
 pub fn variant_head(v: &Variant) -> TestHead {
-    let params = HeadParams::default().with_settings(v.settings).expect("settings");
-    let head = generate(&params).expect("generate");
-    let mm_per_unit = match v.units {
-        "m" => 1000.0,
-        "dm" => 100.0,
-        "cm" => 10.0,
-        _ => 1.0,
+    let units = match v.units {
+        "m" => hypoface_import::Units::M,
+        "dm" => hypoface_import::Units::Dm,
+        "cm" => hypoface_import::Units::Cm,
+        _ => hypoface_import::Units::Mm,
     };
-    let to_file =
-        Mat4::from_translation(v.offset) * Mat4::from_quat(v.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm_per_unit));
-    let tris = head.mesh.all_triangles();
-    let mut text = format!("# hypoface test head {}: {:?}\n", v.name, v.settings);
-    let mut base = 1usize;
-    let groups: Vec<(&str, Vec<PartLabel>)> = {
-        let mut g = vec![(
-            "body",
-            vec![
-                PartLabel::Skin,
-                PartLabel::UpperLip,
-                PartLabel::LowerLip,
-                PartLabel::UpperEyelid,
-                PartLabel::LowerEyelid,
-            ],
-        )];
-        if v.eyes {
-            // Named from the viewer's side, as files in the wild often are: the importer must not believe names.
-            g.push(("Eye_R_viewer", vec![PartLabel::LeftEye]));
-            g.push(("Eye_L_viewer", vec![PartLabel::RightEye]));
-        }
-        g
-    };
-    for (name, labels) in &groups {
-        let keep: Vec<[u32; 3]> = tris
-            .iter()
-            .copied()
-            .filter(|t| t.iter().all(|&i| labels.contains(&head.mesh.parts[i as usize])))
-            .collect();
-        let (pos, faces) = cluster(&head.mesh.positions, &keep, v.cell_mm);
-        text += &format!("g {name}\n");
-        for p in &pos {
-            let q = to_file.transform_point3(*p);
-            text += &format!("v {:.6} {:.6} {:.6}\n", q.x, q.y, q.z);
-        }
-        for f in &faces {
-            text += &format!(
-                "f {} {} {}\n",
-                f[0] as usize + base,
-                f[1] as usize + base,
-                f[2] as usize + base
-            );
-        }
-        base += pos.len();
-    }
+    let built = hypoface_import::test_heads::variant_head(&hypoface_import::test_heads::VariantSpec {
+        settings: v.settings.iter().map(|s| s.to_string()).collect(),
+        cell_mm: v.cell_mm,
+        units,
+        turn: v.turn,
+        offset: v.offset,
+        eyes: v.eyes,
+        body_vertices: v.body_vertices,
+    })
+    .expect("variant head");
     let file = cache_dir().join(format!("variant-{}.obj", v.name));
-    std::fs::write(&file, text).expect("write variant");
-    let truth = head
-        .feature_points
-        .iter()
-        .map(|(k, p)| (*k, to_file.transform_point3(p.position)))
-        .collect();
-    let fp = |n: &str| head.feature_points[&id(n)].position;
-    let ens0 = ((fp("3.5") + fp("3.6")) * 0.5 - fp("9.15")).y.abs() / mm_per_unit;
+    std::fs::write(&file, built.obj).expect("write variant");
     TestHead {
         name: v.name.into(),
         file,
-        truth,
-        ens0,
+        truth: built.truth,
+        ens0: built.ens0,
         units: v.units,
     }
-}
-
-/// Vertex clustering: vertices in one grid cell become their mean; triangles that collapse are dropped.
-fn cluster(positions: &[Vec3], triangles: &[[u32; 3]], cell: f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let mut cells: BTreeMap<(i32, i32, i32), u32> = BTreeMap::new();
-    let mut sums: Vec<(Vec3, f32)> = Vec::new();
-    let mut map = BTreeMap::new();
-    for t in triangles {
-        for &i in t {
-            map.entry(i).or_insert_with(|| {
-                let p = positions[i as usize];
-                // An offset grid, so that cells do not line up with the head's symmetry plane.
-                let k = (
-                    (p.x / cell + 0.37).floor() as i32,
-                    (p.y / cell + 0.11).floor() as i32,
-                    (p.z / cell + 0.73).floor() as i32,
-                );
-                let c = *cells.entry(k).or_insert_with(|| {
-                    sums.push((Vec3::ZERO, 0.0));
-                    (sums.len() - 1) as u32
-                });
-                sums[c as usize].0 += p;
-                sums[c as usize].1 += 1.0;
-                c
-            });
-        }
-    }
-    let pos = sums.iter().map(|(s, n)| *s / *n).collect();
-    let faces = triangles
-        .iter()
-        .map(|t| t.map(|i| map[&i]))
-        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
-        .collect();
-    (pos, faces)
 }
 
 /// Errors in ENS0 over [`MEASURED`] (the points the truth has): (median, max, worst point).
@@ -421,11 +345,11 @@ pub fn quantized_glb(head: &TestHead, path: &Path, turn: Quat) {
 /// A GLB container around a JSON chunk and a binary chunk.
 pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
     let mut j = json.to_vec();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let mut b = bin.to_vec();
-    while b.len() % 4 != 0 {
+    while !b.len().is_multiple_of(4) {
         b.push(0);
     }
     let total = 12 + 8 + j.len() + if b.is_empty() { 0 } else { 8 + b.len() };

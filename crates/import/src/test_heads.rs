@@ -1,0 +1,223 @@
+//! Test heads built from the default head, for the importer's own measurements (tests, `hypoface bench import`):
+//! a variant of the default head (other parameters), re-meshed by vertex clustering so that no loop, index or vertex
+//! of the generated mesh survives, turned, rescaled and moved, optionally with separate eyes and a simple body under
+//! it, written as OBJ; with the true feature points in the file's coordinates.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use glam::{Mat4, Quat, Vec3};
+use hypoface_core::{FeaturePointId, PartLabel};
+use hypoface_head_gen::{HeadParams, generate};
+
+use crate::{ImportError, Units};
+
+/// How to build a test head.
+#[derive(Clone, Debug)]
+pub struct VariantSpec {
+    /// `NAME=MM` settings of [`HeadParams`].
+    pub settings: Vec<String>,
+    /// The clustering cell (mm): about the new mesh's edge length.
+    pub cell_mm: f32,
+    /// The unit the file is written in.
+    pub units: Units,
+    /// Turn applied to the head (about its origin, between the pupils).
+    pub turn: Quat,
+    /// Offset after the turn (file units).
+    pub offset: Vec3,
+    /// Separate eye meshes (named from the viewer's side, as files in the wild often are).
+    pub eyes: bool,
+    /// A simple body under the head (torso, arms, legs; about `body_vertices` vertices).
+    pub body_vertices: usize,
+}
+
+/// A test head: OBJ text, the true feature points (file coordinates) and ENS0 (file units).
+#[derive(Clone, Debug)]
+pub struct VariantHead {
+    /// The OBJ file's text.
+    pub obj: String,
+    /// Every feature point of the generated head, in the file's coordinates.
+    pub truth: BTreeMap<FeaturePointId, Vec3>,
+    /// ENS0 in file units.
+    pub ens0: f32,
+    /// Vertices written.
+    pub vertices: usize,
+}
+
+/// Builds a test head.
+pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
+    let params = HeadParams::default().with_settings(&spec.settings)?;
+    let head = generate(&params)?;
+    let mm = spec.units.mm();
+    let to_file =
+        Mat4::from_translation(spec.offset) * Mat4::from_quat(spec.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm));
+    let tris = head.mesh.all_triangles();
+    let mut text = format!("# hypoface test head: {:?}\n", spec.settings);
+    let mut base = 1usize;
+    let mut groups: Vec<(&str, Vec<PartLabel>)> = vec![(
+        "body",
+        vec![
+            PartLabel::Skin,
+            PartLabel::UpperLip,
+            PartLabel::LowerLip,
+            PartLabel::UpperEyelid,
+            PartLabel::LowerEyelid,
+        ],
+    )];
+    if spec.eyes {
+        groups.push(("Eye_R_viewer", vec![PartLabel::LeftEye]));
+        groups.push(("Eye_L_viewer", vec![PartLabel::RightEye]));
+    }
+    for (name, labels) in &groups {
+        let keep: Vec<[u32; 3]> = tris
+            .iter()
+            .copied()
+            .filter(|t| t.iter().all(|&i| labels.contains(&head.mesh.parts[i as usize])))
+            .collect();
+        let (pos, faces) = cluster(&head.mesh.positions, &keep, spec.cell_mm);
+        base += write_group(&mut text, name, &pos, &faces, &to_file, base);
+    }
+    if spec.body_vertices > 0 {
+        let neck_y = head.mesh.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+        let (pos, faces) = simple_body(neck_y, spec.body_vertices);
+        base += write_group(&mut text, "torso_and_limbs", &pos, &faces, &to_file, base);
+    }
+    let truth = head
+        .feature_points
+        .iter()
+        .map(|(k, p)| (*k, to_file.transform_point3(p.position)))
+        .collect();
+    let fp = |n: &str| -> Vec3 {
+        n.parse::<FeaturePointId>()
+            .ok()
+            .and_then(|id| head.feature_points.get(&id))
+            .map_or(Vec3::ZERO, |p| p.position)
+    };
+    let ens0 = ((fp("3.5") + fp("3.6")) * 0.5 - fp("9.15")).y.abs() / mm;
+    Ok(VariantHead {
+        obj: text,
+        truth,
+        ens0,
+        vertices: base - 1,
+    })
+}
+
+fn write_group(text: &mut String, name: &str, pos: &[Vec3], faces: &[[u32; 3]], to_file: &Mat4, base: usize) -> usize {
+    let _ = writeln!(text, "g {name}");
+    for p in pos {
+        let q = to_file.transform_point3(*p);
+        let _ = writeln!(text, "v {:.6} {:.6} {:.6}", q.x, q.y, q.z);
+    }
+    for f in faces {
+        let _ = writeln!(
+            text,
+            "f {} {} {}",
+            f[0] as usize + base,
+            f[1] as usize + base,
+            f[2] as usize + base
+        );
+    }
+    pos.len()
+}
+
+/// A torso (an elliptic tube from the neck down), two arms hanging at its sides and two legs (mm, MPEG-4 axes).
+fn simple_body(neck_y: f32, vertices: usize) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut pos = Vec::new();
+    let mut faces = Vec::new();
+    // Tubes: (centre top, centre bottom, radius x, radius z, share of the vertices).
+    let top = neck_y - 10.0;
+    let tubes = [
+        (
+            Vec3::new(0.0, top, 0.0),
+            Vec3::new(0.0, top - 650.0, 0.0),
+            170.0,
+            110.0,
+            0.4,
+        ),
+        (
+            Vec3::new(215.0, top - 40.0, 0.0),
+            Vec3::new(235.0, top - 700.0, 0.0),
+            45.0,
+            45.0,
+            0.1,
+        ),
+        (
+            Vec3::new(-215.0, top - 40.0, 0.0),
+            Vec3::new(-235.0, top - 700.0, 0.0),
+            45.0,
+            45.0,
+            0.1,
+        ),
+        (
+            Vec3::new(90.0, top - 650.0, 0.0),
+            Vec3::new(100.0, top - 1500.0, 0.0),
+            70.0,
+            70.0,
+            0.2,
+        ),
+        (
+            Vec3::new(-90.0, top - 650.0, 0.0),
+            Vec3::new(-100.0, top - 1500.0, 0.0),
+            70.0,
+            70.0,
+            0.2,
+        ),
+    ];
+    for (a, b, rx, rz, share) in tubes {
+        let n = (vertices as f32 * share) as usize;
+        let around = ((n as f32).sqrt() * 0.8).max(8.0) as usize;
+        let rows = (n / around).max(2);
+        let first = pos.len() as u32;
+        for r in 0..rows {
+            let t = r as f32 / (rows - 1) as f32;
+            let c = a + (b - a) * t;
+            for k in 0..around {
+                let ang = std::f32::consts::TAU * k as f32 / around as f32;
+                pos.push(c + Vec3::new(rx * ang.cos(), 0.0, rz * ang.sin()));
+            }
+        }
+        for r in 0..rows as u32 - 1 {
+            for k in 0..around as u32 {
+                let i = first + r * around as u32 + k;
+                let j = first + r * around as u32 + (k + 1) % around as u32;
+                faces.push([i, j, j + around as u32]);
+                faces.push([i, j + around as u32, i + around as u32]);
+            }
+        }
+    }
+    (pos, faces)
+}
+
+/// Vertex clustering: vertices in one grid cell become their mean; triangles that collapse are dropped.
+fn cluster(positions: &[Vec3], triangles: &[[u32; 3]], cell: f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let mut cells: BTreeMap<(i32, i32, i32), u32> = BTreeMap::new();
+    let mut sums: Vec<(Vec3, f32)> = Vec::new();
+    let mut map = BTreeMap::new();
+    for t in triangles {
+        for &i in t {
+            map.entry(i).or_insert_with(|| {
+                let p = positions[i as usize];
+                // An offset grid, so that cells do not line up with the head's symmetry plane.
+                let k = (
+                    (p.x / cell + 0.37).floor() as i32,
+                    (p.y / cell + 0.11).floor() as i32,
+                    (p.z / cell + 0.73).floor() as i32,
+                );
+                let c = *cells.entry(k).or_insert_with(|| {
+                    sums.push((Vec3::ZERO, 0.0));
+                    (sums.len() - 1) as u32
+                });
+                sums[c as usize].0 += p;
+                sums[c as usize].1 += 1.0;
+                c
+            });
+        }
+    }
+    let pos = sums.iter().map(|(s, n)| *s / *n).collect();
+    let faces = triangles
+        .iter()
+        .map(|t| t.map(|i| map[&i]))
+        .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+        .collect();
+    (pos, faces)
+}
