@@ -129,6 +129,18 @@ impl Face {
         feature_vertices: BTreeMap<FeaturePointId, u32>,
         net: FaceNet,
     ) -> Result<Face, Error> {
+        Self::with_bind_options(mesh, feature_points, feature_vertices, net, &BindOptions::default())
+    }
+
+    /// [`Face::with_net`] with binding options of the caller's: `max_distance` keeps what lies far from the net (a
+    /// body under an imported head) unbound, so it stays where it is.
+    pub fn with_bind_options(
+        mesh: FaceMesh,
+        feature_points: BTreeMap<FeaturePointId, Vec3>,
+        feature_vertices: BTreeMap<FeaturePointId, u32>,
+        net: FaceNet,
+        options: &BindOptions,
+    ) -> Result<Face, Error> {
         check_feature_vertices(&mesh, &feature_vertices)?;
         if let Some((id, _)) = feature_points.iter().find(|(_, p)| !p.is_finite()) {
             return Err(Error::InvalidFace(format!("feature point {id} is not finite")));
@@ -142,7 +154,7 @@ impl Face {
         ) {
             geometry = geometry.with_eye_centers(l, r);
         }
-        let mut binding = Binding::new(&net, &neutral, &mesh.positions, &mesh.parts, &BindOptions::default())?;
+        let mut binding = Binding::new(&net, &neutral, &mesh.positions, &mesh.parts, options)?;
         for v in binding.unbound.clone() {
             binding.set_rigid_group(v as usize, mesh.rigid_groups[v as usize])?;
         }

@@ -5,6 +5,8 @@ use std::path::Path;
 
 use hypoface_import::{ImportOptions, ImportedHead, import_head};
 
+use hypoface_core::{BindOptions, FaceNet, FeaturePointId};
+
 use crate::{Error, Face, FaceMesh};
 
 impl Face {
@@ -34,6 +36,19 @@ impl Face {
             materials: head.colors.iter().map(|c| [c[0], c[1], c[2], 0.1]).collect(),
             closed_triangles: 0,
         };
-        Face::new(mesh, head.feature_points.clone(), BTreeMap::new())
+        // What lies farther from every patch than half the eye–nose separation (a body, a hat's brim) stays put.
+        let ens0 = match (
+            head.feature_points.get(&FeaturePointId::new(3, 5)?),
+            head.feature_points.get(&FeaturePointId::new(3, 6)?),
+            head.feature_points.get(&FeaturePointId::new(9, 15)?),
+        ) {
+            (Some(l), Some(r), Some(n)) => ((*l + *r) * 0.5 - *n).y.abs(),
+            _ => 50.0,
+        };
+        let options = BindOptions {
+            max_distance: 0.5 * ens0.max(1.0),
+            ..BindOptions::default()
+        };
+        Face::with_bind_options(mesh, head.feature_points.clone(), BTreeMap::new(), FaceNet::standard()?, &options)
     }
 }

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 /// Every closed boundary loop of `triangles` (vertex indices in order); open chains (non-manifold rims) are left out.
-pub fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
+pub(crate) fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     let mut count: HashMap<(u32, u32), u32> = HashMap::new();
     for t in triangles {
         for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {

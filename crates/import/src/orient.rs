@@ -227,7 +227,7 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
     let full: Vec<Vec3> = spread(template.face.len(), 1500)
         .map(|i| template.face[i].position)
         .collect();
-    icp(&full, &exact_closest, best.template_to_file, 15, ICP_CAP_MM)
+    icp(&full, &exact_closest, best.template_to_file, 8, ICP_CAP_MM)
 }
 
 /// Similarity ICP of template points onto the mesh (the 80 % closest pairs each round); `closest` gives a point

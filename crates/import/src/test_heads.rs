@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 
 use glam::{Mat4, Quat, Vec3};
 use hypoface_core::{FeaturePointId, PartLabel};
-use hypoface_head_gen::{HeadParams, generate};
+use hypoface_head_gen::{HeadParams, generate_with_levels};
 
 use crate::{ImportError, Units};
 
@@ -29,6 +29,9 @@ pub struct VariantSpec {
     pub eyes: bool,
     /// A simple body under the head (torso, arms, legs; about `body_vertices` vertices).
     pub body_vertices: usize,
+    /// Catmull–Clark levels of the generated head before re-meshing (2 is the default head's; 3 for a denser
+    /// source when `cell_mm` is small).
+    pub levels: usize,
 }
 
 /// A test head: OBJ text, the true feature points (file coordinates) and ENS0 (file units).
@@ -47,7 +50,7 @@ pub struct VariantHead {
 /// Builds a test head.
 pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
     let params = HeadParams::default().with_settings(&spec.settings)?;
-    let head = generate(&params)?;
+    let head = generate_with_levels(&params, spec.levels)?;
     let mm = spec.units.mm();
     let to_file =
         Mat4::from_translation(spec.offset) * Mat4::from_quat(spec.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm));

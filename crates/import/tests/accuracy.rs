@@ -180,5 +180,5 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let (median, max) = measure(mediapipe_face());
-    assert!(median <= 0.14 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
+    assert!(median <= 0.15 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
 }

@@ -50,6 +50,9 @@ pub enum BenchCommand {
     /// renditions with another voice, rate, pitch, noise, reverberation), confidence on mismatched transcripts,
     /// and speed on 60 s of speech.
     Align(crate::cmd_align::BenchAlignArgs),
+    /// Importing heads: read, place, fit, locate the feature points, cut the mouth and bind, per head (medians);
+    /// without files, a 50k-vertex re-meshed variant of the default head and a 100k-vertex head on a body.
+    Import(crate::cmd_head::BenchImportArgs),
 }
 
 /// Arguments of `hypoface bench deform`.
@@ -176,6 +179,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Gltf(a) => crate::cmd_gltf::bench_gltf(a),
         BenchCommand::Window(a) => crate::cmd_window::bench_window(a),
         BenchCommand::Align(a) => crate::cmd_align::bench_align(a),
+        BenchCommand::Import(a) => crate::cmd_head::bench_import(a),
     }
 }
 

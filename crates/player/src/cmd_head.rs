@@ -54,6 +54,19 @@ pub struct ImportArgs {
     json: bool,
 }
 
+/// Arguments of `hypoface bench import`.
+#[derive(Args)]
+pub struct BenchImportArgs {
+    /// Heads to import (.glb, .gltf, .obj); none: the two built-in test heads.
+    files: Vec<PathBuf>,
+    /// Runs per head (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    runs: usize,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
 /// Arguments of `hypoface head render`.
 #[derive(Args)]
 pub struct RenderArgs {
@@ -148,6 +161,78 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
             head.import_ms,
             a.out.display()
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `hypoface bench import`.
+pub fn bench_import(a: &BenchImportArgs) -> anyhow::Result<ExitCode> {
+    use hypoface::import::test_heads::{VariantSpec, variant_head};
+    use hypoface::import::{ImportOptions, Scene, Units, import_scene};
+    anyhow::ensure!(a.runs > 0, "--runs must be > 0");
+    let mut files = a.files.clone();
+    if files.is_empty() {
+        let dir = std::env::temp_dir().join("hypoface-bench-import");
+        std::fs::create_dir_all(&dir).with_context(|| dir.display().to_string())?;
+        for (name, cell_mm, body_vertices, units) in
+            [("head-50k.obj", 1.3, 0, Units::Cm), ("body-100k.obj", 1.15, 50_000, Units::M)]
+        {
+            let head = variant_head(&VariantSpec {
+                settings: vec!["mouth_width=52".into(), "nose_protrusion=21".into()],
+                cell_mm,
+                units,
+                turn: glam::Quat::from_rotation_y(0.4),
+                offset: glam::Vec3::new(0.0, 1.0, 0.0),
+                eyes: true,
+                body_vertices,
+                levels: 3,
+            })?;
+            let path = dir.join(name);
+            std::fs::write(&path, head.obj).with_context(|| path.display().to_string())?;
+            files.push(path);
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let mut rows = Vec::new();
+    for file in &files {
+        let (mut read, mut locate, mut bind, mut total) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut vertices = 0;
+        for _ in 0..a.runs {
+            let t0 = std::time::Instant::now();
+            let scene = Scene::read(file)?;
+            let t1 = std::time::Instant::now();
+            let head = import_scene(&scene, &ImportOptions::default())?;
+            let t2 = std::time::Instant::now();
+            let face = hypoface::Face::from_imported(&head)?;
+            let t3 = std::time::Instant::now();
+            vertices = scene.vertex_count();
+            std::hint::black_box(&face);
+            read.push((t1 - t0).as_secs_f64() * 1e3);
+            locate.push((t2 - t1).as_secs_f64() * 1e3);
+            bind.push((t3 - t2).as_secs_f64() * 1e3);
+            total.push((t3 - t0).as_secs_f64() * 1e3);
+        }
+        rows.push(serde_json::json!({
+            "file": file.display().to_string(), "vertices": vertices, "runs": a.runs,
+            "read_ms": median(read), "locate_ms": median(locate), "bind_ms": median(bind), "total_ms": median(total),
+        }));
+    }
+    let threads = rayon::current_num_threads();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"threads": threads, "heads": rows}))?);
+    } else {
+        println!("import + locate + bind, median of {} runs, {threads} threads:", a.runs);
+        for r in &rows {
+            println!(
+                "  {:>7} vertices  read {:7.1} ms  locate {:7.1} ms  bind {:7.1} ms  total {:7.1} ms  {}",
+                r["vertices"], r["read_ms"].as_f64().unwrap_or(0.0), r["locate_ms"].as_f64().unwrap_or(0.0),
+                r["bind_ms"].as_f64().unwrap_or(0.0), r["total_ms"].as_f64().unwrap_or(0.0),
+                r["file"].as_str().unwrap_or("")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

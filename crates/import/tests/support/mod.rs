@@ -247,6 +247,7 @@ pub fn variant_head(v: &Variant) -> TestHead {
         offset: v.offset,
         eyes: v.eyes,
         body_vertices: v.body_vertices,
+        levels: 2,
     })
     .expect("variant head");
     let file = cache_dir().join(format!("variant-{}.obj", v.name));
