@@ -49,6 +49,12 @@ impl Face {
             max_distance: 0.5 * ens0.max(1.0),
             ..BindOptions::default()
         };
-        Face::with_bind_options(mesh, head.feature_points.clone(), BTreeMap::new(), FaceNet::standard()?, &options)
+        Face::with_bind_options(
+            mesh,
+            head.feature_points.clone(),
+            BTreeMap::new(),
+            FaceNet::standard()?,
+            &options,
+        )
     }
 }

@@ -376,6 +376,14 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
             role,
         });
     }
+    // Eyes the file gives no colour: white of the eye (the default head's).
+    for (i, m) in mesh_of_vertex.iter().enumerate() {
+        if matches!(roles[*m as usize], MeshRole::LeftEye | MeshRole::RightEye)
+            && scene.meshes[*m as usize].color.is_none()
+        {
+            colors[i] = [0.85, 0.84, 0.80];
+        }
+    }
     let labels: Vec<(PartLabel, u32)> = positions
         .par_iter()
         .zip(&mesh_of_vertex)

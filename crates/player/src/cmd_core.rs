@@ -16,7 +16,8 @@ use serde::Serialize;
 /// Arguments of `hypoface bind`.
 #[derive(Args)]
 pub struct BindArgs {
-    /// A head file (JSON: net, feature points, vertices, parts). Default: the default head.
+    /// A head: a folder `hypoface head import` wrote, a glTF/OBJ file (imported), or a head file (JSON: net, feature
+    /// points, vertices, parts). Default: the default head.
     #[arg(long)]
     head: Option<PathBuf>,
     /// Bind the synthetic test head (a patch grid over an ellipsoid) with this many vertices instead.
@@ -74,6 +75,25 @@ pub struct BenchDeformArgs {
 
 fn load_head(path: Option<&PathBuf>, synthetic: Option<usize>) -> anyhow::Result<(SyntheticHead, &'static str)> {
     Ok(match (path, synthetic) {
+        (Some(p), _) if p.is_dir() || is_mesh_file(p) => {
+            let head = if p.is_dir() {
+                hypoface::import::ImportedHead::read_dir(p)?
+            } else {
+                hypoface::import::import_head(p, &Default::default())?
+            };
+            let net = hypoface::core::FaceNet::standard()?;
+            let map: std::collections::HashMap<_, _> = head.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
+            (
+                SyntheticHead {
+                    neutral_points: net.positions_from_map(&map)?,
+                    positions: head.positions.clone(),
+                    parts: head.parts.clone(),
+                    triangles: head.triangles.clone(),
+                    net,
+                },
+                "imported",
+            )
+        }
         (Some(p), _) => (HeadFile::load(p)?, "file"),
         (None, Some(vertices)) => (
             synthetic_head(&SyntheticHeadOptions {
@@ -84,6 +104,13 @@ fn load_head(path: Option<&PathBuf>, synthetic: Option<usize>) -> anyhow::Result
         ),
         (None, None) => (default_head()?, "default"),
     })
+}
+
+/// Whether a path names a mesh the importer reads.
+fn is_mesh_file(p: &std::path::Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["obj", "glb", "gltf"].contains(&e.to_ascii_lowercase().as_str()))
 }
 
 /// The default head as a bindable head.

@@ -11,6 +11,9 @@ use serde::Serialize;
 /// Arguments of `hypoface gpu-check`.
 #[derive(Args)]
 pub struct GpuCheckArgs {
+    /// Check this head instead of the default one: a folder `hypoface head import` wrote, or a glTF/OBJ file.
+    #[arg(long, value_name = "DIR|FILE")]
+    head: Option<std::path::PathBuf>,
     /// Deform a large mesh of at least this many vertices (the default head's binding tiled) instead of the head.
     #[arg(long)]
     vertices: Option<usize>,
@@ -84,41 +87,47 @@ pub fn gpu_check(a: &GpuCheckArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(3));
         }
     };
-    let rig = hypoface::head_gen::HeadRig::default_head()?;
-    let n = rig.head.mesh.positions.len();
+    let (face, head_kind) = match &a.head {
+        Some(path) => (
+            hypoface::Face::import(path).map_err(|e| anyhow::anyhow!("--head {}: {e}", path.display()))?,
+            "imported",
+        ),
+        None => (hypoface::Face::default_head()?, "default"),
+    };
+    let n = face.mesh.positions.len();
     let copies = a.vertices.unwrap_or(0).div_ceil(n).max(1);
     let binding = if copies > 1 {
-        rig.binding.tiled(copies, Vec3::new(0.0, 0.0, 0.01))?
+        face.binding.tiled(copies, Vec3::new(0.0, 0.0, 0.01))?
     } else {
-        rig.binding.clone()
+        face.binding.clone()
     };
-    let tris = rig.head.mesh.all_triangles();
+    let tris = &face.mesh.triangles;
     let all: Vec<[u32; 3]> = (0..copies as u32)
         .flat_map(|k| tris.iter().map(move |t| t.map(|v| v + k * n as u32)))
         .collect();
     let rings = VertexRings::from_triangles(binding.records.len(), &all)?;
-    let neutral = rig.head.neutral_points()?;
-    let (lo, hi) = rig
-        .head
+    let neutral = face.neutral_pose()?.points;
+    let (lo, hi) = face
         .mesh
         .positions
         .iter()
         .fold((Vec3::MAX, Vec3::MIN), |(l, h), p| (l.min(*p), h.max(*p)));
     let mut s = Scene {
-        deformer: Deformer::new(rig.head.net.clone(), binding),
+        deformer: Deformer::new(face.net.clone(), binding),
         rings,
         points: neutral,
         size: (hi - lo).max_element(),
     };
     let r = compare_with(&mut s, &gpu, a.frames, |f| {
-        rig.pose(&fap_stream_frame(f))
+        face.pose(&fap_stream_frame(f))
+            .map(|p| (p.points, p.rigid.to_vec()))
             .map_err(|e| GpuError::TooLarge(e.to_string()))
     })?;
     let j = Json {
         adapter: r.adapter,
         backend: r.backend,
         device_type: r.device_type,
-        head: "default",
+        head: head_kind,
         vertices: r.vertices,
         frames: r.frames,
         chunks: r.chunks,

@@ -76,6 +76,9 @@ pub struct RenderArgs {
     /// Draw the feature points and the hypothetical-face net over the views.
     #[arg(long)]
     overlay: bool,
+    /// Render this head instead of the default one: a folder `hypoface head import` wrote, or a glTF/OBJ file.
+    #[arg(long, value_name = "DIR|FILE")]
+    head: Option<PathBuf>,
     /// A variant head: set one of the head's anthropometric parameters, `NAME=MM` (e.g. `mouth_width=56`);
     /// repeatable.
     #[arg(long = "set", value_name = "NAME=MM")]
@@ -88,6 +91,7 @@ pub struct RenderArgs {
 /// Runs a `head` subcommand.
 pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
     match cmd {
+        HeadCommand::Render(a) if a.head.is_some() => render_imported(a),
         HeadCommand::Render(a) => {
             let params = hypoface::head_gen::HeadParams::default().with_settings(&a.settings)?;
             let rig = hypoface::head_gen::HeadRig::new(hypoface::head_gen::generate(&params)?)?;
@@ -121,6 +125,29 @@ pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
         HeadCommand::Expressions(a) => expressions(a),
         HeadCommand::Blendshapes(a) => crate::cmd_gltf::blendshapes(a),
     }
+}
+
+/// `hypoface head render --head`: an imported head's three views (with `--overlay`, its points and net).
+fn render_imported(a: &RenderArgs) -> anyhow::Result<ExitCode> {
+    let path = a.head.as_ref().context("--head")?;
+    let face = hypoface::Face::import(path).with_context(|| format!("--head {}", path.display()))?;
+    let normals = face.normals(&face.mesh.positions)?;
+    let colors = face.mesh.vertex_colors();
+    let neutral = face.neutral_pose()?.points;
+    let points: Vec<glam::Vec3> = face.feature_points.values().copied().collect();
+    let views = hypoface_render::MeshViews {
+        positions: &face.mesh.positions,
+        normals: &normals,
+        colors: &colors,
+        triangles: &face.mesh.triangles,
+        net: &face.net,
+        net_points: &neutral,
+        feature_points: &points,
+    };
+    for p in hypoface_render::render_mesh_views(&views, &a.out, a.overlay)? {
+        println!("{}", p.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// `hypoface head import`: import, bind (to check that the head animates) and save.
@@ -174,9 +201,10 @@ pub fn bench_import(a: &BenchImportArgs) -> anyhow::Result<ExitCode> {
     if files.is_empty() {
         let dir = std::env::temp_dir().join("hypoface-bench-import");
         std::fs::create_dir_all(&dir).with_context(|| dir.display().to_string())?;
-        for (name, cell_mm, body_vertices, units) in
-            [("head-50k.obj", 1.3, 0, Units::Cm), ("body-100k.obj", 1.15, 50_000, Units::M)]
-        {
+        for (name, cell_mm, body_vertices, units) in [
+            ("head-50k.obj", 1.3, 0, Units::Cm),
+            ("body-100k.obj", 1.15, 50_000, Units::M),
+        ] {
             let head = variant_head(&VariantSpec {
                 settings: vec!["mouth_width=52".into(), "nose_protrusion=21".into()],
                 cell_mm,
@@ -222,14 +250,20 @@ pub fn bench_import(a: &BenchImportArgs) -> anyhow::Result<ExitCode> {
     }
     let threads = rayon::current_num_threads();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"threads": threads, "heads": rows}))?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({"threads": threads, "heads": rows}))?
+        );
     } else {
         println!("import + locate + bind, median of {} runs, {threads} threads:", a.runs);
         for r in &rows {
             println!(
                 "  {:>7} vertices  read {:7.1} ms  locate {:7.1} ms  bind {:7.1} ms  total {:7.1} ms  {}",
-                r["vertices"], r["read_ms"].as_f64().unwrap_or(0.0), r["locate_ms"].as_f64().unwrap_or(0.0),
-                r["bind_ms"].as_f64().unwrap_or(0.0), r["total_ms"].as_f64().unwrap_or(0.0),
+                r["vertices"],
+                r["read_ms"].as_f64().unwrap_or(0.0),
+                r["locate_ms"].as_f64().unwrap_or(0.0),
+                r["bind_ms"].as_f64().unwrap_or(0.0),
+                r["total_ms"].as_f64().unwrap_or(0.0),
                 r["file"].as_str().unwrap_or("")
             );
         }

@@ -70,6 +70,8 @@ struct RateReport {
     /// Open vowels measured for symmetry (their widest frame), and the lips' left-right asymmetry there in the
     /// head's own frame (mm).
     open_vowels: usize,
+    /// The inner lips' middle gap on each open vowel's widest frame (MNS0): the mouth opens.
+    median_open_gap_mns0: f32,
     median_open_asymmetry_mm: f32,
     worst_open_asymmetry_mm: f32,
     /// With `--pixels`: bilabials with a frame that shows no inner-mouth pixel between the lips, in either view.
@@ -200,6 +202,7 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
         let (mut teeth_mm, mut widths, mut pushed) = (Vec::new(), Vec::new(), 0usize);
         let (mut bilabial_pixels, mut open_pixels) = (Vec::new(), Vec::new());
         let mut asymmetry_mm = Vec::new();
+        let mut open_gap = Vec::new();
         for line in &lines {
             let p = Performance::speak(line, &settings, &face.geometry)?;
             // Per frame: the middle gap and the worse midpoint gap (MNS0), the lower lip to the upper teeth (mm), the
@@ -265,6 +268,7 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             for s in p.timeline.phonemes.iter().filter(|s| s.viseme == 10) {
                 if let Some(g) = frames_between(s.start_ms, s.end_ms).max_by(|a, b| a.0.total_cmp(&b.0)) {
                     asymmetry_mm.push(g.5);
+                    open_gap.push(g.0);
                 }
             }
             for s in p.timeline.phonemes.iter().filter(|s| matches!(s.viseme, 13 | 14)) {
@@ -339,6 +343,7 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
             median_rounded_width_mw0: median(&widths),
             rounded_pushed_forward: pushed,
             open_vowels: asymmetry_mm.len(),
+            median_open_gap_mns0: median(&open_gap),
             median_open_asymmetry_mm: median(&asymmetry_mm),
             worst_open_asymmetry_mm: asymmetry_mm.iter().copied().fold(0.0, f32::max),
             pixel_sealed: a.pixels.then(|| bilabial_pixels.iter().filter(|n| **n == 0).count()),
@@ -373,8 +378,8 @@ pub fn bench_seal(a: &BenchSealArgs) -> anyhow::Result<ExitCode> {
                 r.rounded_pushed_forward
             );
             println!(
-                "           {} open vowels: the lips' left-right asymmetry median {:.3} mm, worst {:.3} mm (head frame)",
-                r.open_vowels, r.median_open_asymmetry_mm, r.worst_open_asymmetry_mm
+                "           {} open vowels: open {:.2} MNS0 (median); the lips' left-right asymmetry median {:.3} mm, worst {:.3} mm (head frame)",
+                r.open_vowels, r.median_open_gap_mns0, r.median_open_asymmetry_mm, r.worst_open_asymmetry_mm
             );
             if let (Some(sealed), Some(worst), Some(neutral), Some(open)) = (
                 r.pixel_sealed,

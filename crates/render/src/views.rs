@@ -3,24 +3,61 @@
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
+use hypoface_core::FaceNet;
 use hypoface_head_gen::Head;
 
 use crate::raster::{View, dot, polyline, render};
 use crate::{RenderError, image_error, io_error};
 
+/// A mesh to draw in the three views, with its net and feature points (model units: millimetres, MPEG-4 frame).
+pub struct MeshViews<'a> {
+    /// Vertex positions.
+    pub positions: &'a [Vec3],
+    /// Vertex normals.
+    pub normals: &'a [Vec3],
+    /// Vertex colours (linear RGB).
+    pub colors: &'a [Vec3],
+    /// Triangles.
+    pub triangles: &'a [[u32; 3]],
+    /// The hypothetical-face net and its neutral points (for the overlay).
+    pub net: &'a FaceNet,
+    /// The net's points in its order.
+    pub net_points: &'a [Vec3],
+    /// Feature points to mark (for the overlay).
+    pub feature_points: &'a [Vec3],
+}
+
 /// Renders the head from the front, three-quarter and side into PNG files in `dir`; with `overlay`, the feature points
 /// (red) and the hypothetical-face net (yellow, occluded parts hidden) are drawn over it (the paper's Fig. 2a/2d).
 pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBuf>, RenderError> {
-    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
     let normals = head.normals()?;
     let colors = head.colors();
     let tris = head.mesh.all_triangles();
     let neutral = head.neutral_points()?;
-    let frame = head.net.frame(&neutral)?;
+    let points: Vec<Vec3> = head.feature_points.values().map(|fp| fp.position).collect();
+    render_mesh_views(
+        &MeshViews {
+            positions: &head.mesh.positions,
+            normals: &normals,
+            colors: &colors,
+            triangles: &tris,
+            net: &head.net,
+            net_points: &neutral,
+            feature_points: &points,
+        },
+        dir,
+        overlay,
+    )
+}
+
+/// [`render_views`] for any mesh with a net (an imported head).
+pub fn render_mesh_views(m: &MeshViews<'_>, dir: &Path, overlay: bool) -> Result<Vec<PathBuf>, RenderError> {
+    std::fs::create_dir_all(dir).map_err(|e| io_error(dir, e))?;
+    let frame = m.net.frame(m.net_points)?;
     let mut out = Vec::new();
     for (name, yaw) in [("front", 0.0), ("three_quarter", 35.0), ("side", 90.0)] {
         let view = View::head(yaw, (640, 720));
-        let (mut img, depth) = render(&view, &head.mesh.positions, &normals, &colors, &tris);
+        let (mut img, depth) = render(&view, m.positions, m.normals, m.colors, m.triangles);
         if overlay {
             let visible = |p: Vec3| -> Option<(f32, f32)> {
                 let (x, y, z) = view.project(p)?;
@@ -31,11 +68,11 @@ pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBu
                 let d = depth[(yi as u32 * view.size.0 + xi as u32) as usize];
                 (z <= d + 2e-4).then_some((x, y))
             };
-            for patch in 0..head.net.patches.len() {
+            for patch in 0..m.net.patches.len() {
                 for side in 0..4 {
                     let pts: Vec<Option<(f32, f32)>> = (0..=24)
                         .map(|k| {
-                            let p = frame.side_point(&head.net, patch, side, k as f32 / 24.0);
+                            let p = frame.side_point(m.net, patch, side, k as f32 / 24.0);
                             // Lift the curve a hair off the skin so the depth test keeps it.
                             visible(p + (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero() * 0.8)
                         })
@@ -46,8 +83,7 @@ pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBu
                     }
                 }
             }
-            for fp in head.feature_points.values() {
-                let p = fp.position;
+            for &p in m.feature_points {
                 if let Some((x, y)) = visible(p + (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero() * 1.0) {
                     dot(&mut img, x, y, 2.5, [230, 40, 40]);
                 }

@@ -9,6 +9,9 @@ use super::*;
 /// Arguments of `hypoface play`.
 #[derive(Args, Clone, Debug, Default)]
 pub struct PlayArgs {
+    /// Play with this head instead of the default one: a folder `hypoface head import` wrote, or a glTF/OBJ file.
+    #[arg(long, value_name = "DIR|FILE")]
+    pub head: Option<PathBuf>,
     /// Speak this text as soon as the window opens.
     #[arg(long)]
     pub say: Option<String>,
@@ -105,7 +108,14 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
         "no display to open a window on (DISPLAY and WAYLAND_DISPLAY are unset); `hypoface say TEXT --out DIR` \
          renders to files, `xvfb-run hypoface` opens the window on a virtual display"
     );
-    let full = Face::default_head()?;
+    let imported = match &args.head {
+        Some(path) => Some(Face::import(path).with_context(|| format!("--head {}", path.display()))?),
+        None => None,
+    };
+    let full = match &imported {
+        Some(face) => face.clone(),
+        None => Face::default_head()?,
+    };
     // The head's own device, for the glow window (and to see what adapter there is, for `auto`).
     let own = match args.renderer.as_str() {
         "wgpu" => None,
@@ -123,7 +133,12 @@ pub fn play(args: &PlayArgs) -> anyhow::Result<std::process::ExitCode> {
         "full" => false,
         _ => software,
     };
-    let face = Arc::new(if light { Face::default_head_light(&full)? } else { full });
+    // An imported head has one mesh: the one the user gave.
+    let face = Arc::new(if light && imported.is_none() {
+        Face::default_head_light(&full)?
+    } else {
+        full
+    });
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size(size)
