@@ -49,7 +49,7 @@ fn copyleft(rows: &[(String, String)]) -> Vec<&(String, String)> {
 
 #[test]
 fn without_espeak_everything_is_permissive() {
-    let rows = packages(&["--no-default-features", "--features", "gpu,default-head"]);
+    let rows = packages(&["--no-default-features", "--features", "gpu,default-head,import"]);
     assert!(
         rows.iter().any(|(p, _)| p.starts_with("wgpu ")),
         "the gpu feature pulls in wgpu"
