@@ -192,7 +192,7 @@ impl ImportedHead {
         })?;
         let mut group = 0u32;
         let names: Vec<&str> = json.meshes.iter().map(|m| m.name.as_str()).collect();
-        for line in obj.lines() {
+        for (line_no, line) in obj.lines().enumerate() {
             let mut w = line.split_ascii_whitespace();
             match w.next() {
                 Some("v") => {
@@ -207,16 +207,25 @@ impl ImportedHead {
                 }
                 Some("f") => {
                     let c: Vec<u32> = w.filter_map(|x| x.parse::<u32>().ok()).collect();
-                    if c.len() == 3 && c.iter().all(|&i| i >= 1) {
-                        let t = [c[0] - 1, c[1] - 1, c[2] - 1];
-                        for &i in &t {
-                            if mesh_of_vertex.len() <= i as usize {
-                                mesh_of_vertex.resize(i as usize + 1, 0);
-                            }
-                            mesh_of_vertex[i as usize] = group;
-                        }
-                        triangles.push(t);
+                    // head.obj lists its vertices before its faces; a face past them is a damaged file.
+                    if c.len() != 3 || c.iter().any(|&i| i == 0 || i as usize > positions.len()) {
+                        return Err(ImportError::Parse {
+                            file: dir.join(&json.mesh).display().to_string(),
+                            at: format!("line {}", line_no + 1),
+                            message: format!(
+                                "a triangle of three of the {} vertices above it was expected",
+                                positions.len()
+                            ),
+                        });
                     }
+                    let t = [c[0] - 1, c[1] - 1, c[2] - 1];
+                    if mesh_of_vertex.len() < positions.len() {
+                        mesh_of_vertex.resize(positions.len(), 0);
+                    }
+                    for &i in &t {
+                        mesh_of_vertex[i as usize] = group;
+                    }
+                    triangles.push(t);
                 }
                 _ => {}
             }
