@@ -61,6 +61,8 @@ fn role_name(r: MeshRole) -> &'static str {
         MeshRole::LeftEye => "left_eye",
         MeshRole::RightEye => "right_eye",
         MeshRole::Other => "other",
+        MeshRole::Mouth => "mouth",
+        MeshRole::Eyes => "eyes",
         MeshRole::Added => "added",
     }
 }
@@ -273,6 +275,8 @@ impl ImportedHead {
             "left_eye" => MeshRole::LeftEye,
             "right_eye" => MeshRole::RightEye,
             "added" => MeshRole::Added,
+            "mouth" => MeshRole::Mouth,
+            "eyes" => MeshRole::Eyes,
             _ => MeshRole::Other,
         };
         Ok(ImportedHead {

@@ -6,7 +6,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::{Mat4, Vec3};
-use hypoface_core::{FeaturePointId, LEFT_EYE_GROUP, PartLabel, RIGHT_EYE_GROUP, STATIC_GROUP};
+use hypoface_core::{FeaturePointId, JAW_GROUP, LEFT_EYE_GROUP, PartLabel, RIGHT_EYE_GROUP, SKULL_GROUP, STATIC_GROUP};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -57,6 +57,10 @@ pub enum MeshRole {
     RightEye,
     /// Anything else (hair, clothes, lashes, helpers): follows the net where it is near the face, else stays.
     Other,
+    /// Both eyeballs in one mesh.
+    Eyes,
+    /// Teeth, tongue or a mouth bag behind the lips.
+    Mouth,
     /// Parts the import added from the default head.
     Added,
 }
@@ -334,39 +338,39 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         }
     }
     let total_hits: usize = hits.iter().sum();
-    let pupil_file = |id: FeaturePointId| {
-        template.feature_points.get(&id).map(|p| {
-            let j = template.net.point_index(id).map_or(*p, |j| points[j]);
-            to_file.apply(j)
-        })
-    };
-    let (pupil_l, pupil_r) = (pupil_file(pupil_l_id), pupil_file(pupil_r_id));
-    let es0_file = match (pupil_l, pupil_r) {
-        (Some(l), Some(r)) => (l - r).length(),
-        _ => 0.0,
-    };
+    // Parts by connected component of the meshes that are not skin: eyeballs at the fitted pupils, teeth and
+    // tongue behind the lips (above the lip line: the skull's; below: the jaw's), a mouth bag across it.
+    let skin_mesh: Vec<bool> = hits.iter().map(|h| h * 10 >= total_hits).collect();
+    let pieces = component_parts(
+        &fp_template,
+        &positions,
+        &triangles,
+        &mesh_of_vertex,
+        &skin_mesh,
+        &to_template,
+    );
     let mut meshes = Vec::new();
     let mut roles: Vec<MeshRole> = Vec::new();
     for (m, mesh) in scene.meshes.iter().enumerate() {
-        let center = mesh.positions.iter().copied().sum::<Vec3>() / mesh.positions.len().max(1) as f32;
-        let radius = mesh
-            .positions
-            .iter()
-            .map(|p| (*p - center).length())
-            .fold(0.0, f32::max);
-        let eye_like = |pupil: Option<Vec3>| {
-            pupil.is_some_and(|p| {
-                (p - center).length() < 0.3 * es0_file && radius < 0.4 * es0_file && radius > 0.1 * es0_file
-            })
-        };
-        let role = if hits[m] * 10 >= total_hits {
+        let role = if skin_mesh[m] {
             MeshRole::Skin
-        } else if eye_like(pupil_l) {
-            MeshRole::LeftEye
-        } else if eye_like(pupil_r) {
-            MeshRole::RightEye
         } else {
-            MeshRole::Other
+            // The part most of its vertices are.
+            let mut count = [0usize; 4];
+            for (v, _) in mesh_of_vertex.iter().enumerate().filter(|(_, k)| **k as usize == m) {
+                count[match pieces[v] {
+                    Some((PartLabel::LeftEye, _)) => 0,
+                    Some((PartLabel::RightEye, _)) => 1,
+                    Some(_) => 2,
+                    None => 3,
+                }] += 1;
+            }
+            let best = (0..4).max_by_key(|&k| count[k]).unwrap_or(3);
+            if count[0] > 0 && count[1] > 0 && count[0] + count[1] >= count[2] + count[3] {
+                MeshRole::Eyes
+            } else {
+                [MeshRole::LeftEye, MeshRole::RightEye, MeshRole::Mouth, MeshRole::Other][best]
+            }
         };
         roles.push(role);
         meshes.push(MeshInfo {
@@ -378,7 +382,7 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     }
     // Eyes the file gives no colour: white of the eye (the default head's).
     for (i, m) in mesh_of_vertex.iter().enumerate() {
-        if matches!(roles[*m as usize], MeshRole::LeftEye | MeshRole::RightEye)
+        if matches!(pieces[i], Some((PartLabel::LeftEye | PartLabel::RightEye, _)))
             && scene.meshes[*m as usize].color.is_none()
         {
             colors[i] = [0.85, 0.84, 0.80];
@@ -387,10 +391,10 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     let labels: Vec<(PartLabel, u32)> = positions
         .par_iter()
         .zip(&mesh_of_vertex)
-        .map(|(p, m)| match roles[*m as usize] {
-            MeshRole::LeftEye => (PartLabel::LeftEye, LEFT_EYE_GROUP),
-            MeshRole::RightEye => (PartLabel::RightEye, RIGHT_EYE_GROUP),
-            MeshRole::Skin | MeshRole::Other | MeshRole::Added => {
+        .zip(&pieces)
+        .map(|((p, m), piece)| match (roles[*m as usize], piece) {
+            (_, Some(part)) => *part,
+            _ => {
                 let label = label_grid
                     .closest_within(*p, 0.25 * ens0 * to_file.scale)
                     .map_or(PartLabel::Skin, |c| deformed_template[c.triangle as usize].1);
@@ -404,7 +408,7 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     let source_vertices = positions_mpeg4.len();
 
     // Parts the head lacks come from the template, placed by the fit.
-    let has_eyes = roles.contains(&MeshRole::LeftEye) && roles.contains(&MeshRole::RightEye);
+    let has_eyes = parts.contains(&PartLabel::LeftEye) && parts.contains(&PartLabel::RightEye);
     let has_inside = match fp_template.get(&FeaturePointId::new(2, 2)?) {
         // Something 6–25 mm behind the lip line: a mouth cavity, teeth or a tongue.
         Some(line) => (6..=25).step_by(3).any(|d| {
@@ -556,4 +560,113 @@ fn mouth_slit_corners(
             axes,
         },
     ]
+}
+
+/// Per vertex, the part its connected component is, for the meshes that are not skin (None: not a part; it follows
+/// the fitted template's labels). Template frame for the tests: eyeballs within 0.3 ES0 of a fitted pupil and smaller
+/// than 0.45 ES0; behind the lip line (within the mouth's width and 1.2 MNS0 of its height): a piece across the line
+/// is the mouth bag, one above it the upper teeth (the skull's), one below the lower teeth or tongue (the jaw's).
+fn component_parts(
+    fp: &BTreeMap<FeaturePointId, Vec3>,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    mesh_of_vertex: &[u32],
+    skin_mesh: &[bool],
+    to_template: &crate::similarity::Similarity,
+) -> Vec<Option<(PartLabel, u32)>> {
+    let n = positions.len();
+    let mut out = vec![None; n];
+    let get = |a: u8, b: u8| FeaturePointId::new(a, b).ok().and_then(|id| fp.get(&id)).copied();
+    let (Some(pl), Some(pr), Some(line), Some(cl), Some(cr), Some(nose)) =
+        (get(3, 5), get(3, 6), get(2, 2), get(2, 4), get(2, 5), get(9, 15))
+    else {
+        return out;
+    };
+    let es0 = (pl - pr).length().max(1e-3);
+    let mns0 = (nose.y - line.y).abs().max(1e-3);
+    let half_width = (cl.x - cr.x).abs() * 0.5;
+    // Union–find over the triangles of non-skin meshes.
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            parent[v as usize] = parent[parent[v as usize] as usize];
+            v = parent[v as usize];
+        }
+        v
+    }
+    for t in triangles {
+        if skin_mesh
+            .get(mesh_of_vertex[t[0] as usize] as usize)
+            .copied()
+            .unwrap_or(true)
+        {
+            continue;
+        }
+        let a = find(&mut parent, t[0]);
+        for &v in &t[1..] {
+            let b = find(&mut parent, v);
+            if a != b {
+                parent[b as usize] = a;
+            }
+        }
+    }
+    let mut groups: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+    for v in 0..n as u32 {
+        if !skin_mesh
+            .get(mesh_of_vertex[v as usize] as usize)
+            .copied()
+            .unwrap_or(true)
+        {
+            let r = find(&mut parent, v);
+            groups.entry(r).or_default().push(v);
+        }
+    }
+    // Each component's triangles, for its boundary: an eyeball is closed or a cap (one rim at most); a lid's tuck
+    // behind it is a band (two rims).
+    let mut tris_of: BTreeMap<u32, Vec<[u32; 3]>> = BTreeMap::new();
+    for t in triangles {
+        if !skin_mesh
+            .get(mesh_of_vertex[t[0] as usize] as usize)
+            .copied()
+            .unwrap_or(true)
+        {
+            let r = find(&mut parent, t[0]);
+            tris_of.entry(r).or_default().push(*t);
+        }
+    }
+    for (root, members) in &groups {
+        let rims = tris_of.get(root).map_or(0, |t| crate::loops::boundary_loops(t).len());
+        let pts: Vec<Vec3> = members
+            .iter()
+            .map(|&v| to_template.apply(positions[v as usize]))
+            .collect();
+        let c = pts.iter().copied().sum::<Vec3>() / pts.len().max(1) as f32;
+        let r = pts.iter().map(|p| (*p - c).length()).fold(0.0, f32::max);
+        let (lo, hi) = pts.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(p.y), hi.max(p.y))
+        });
+        let part = if (c - pl).length() < 0.3 * es0 && r < 0.45 * es0 && rims <= 1 {
+            Some((PartLabel::LeftEye, LEFT_EYE_GROUP))
+        } else if (c - pr).length() < 0.3 * es0 && r < 0.45 * es0 && rims <= 1 {
+            Some((PartLabel::RightEye, RIGHT_EYE_GROUP))
+        } else if c.x.abs() < half_width * 1.4
+            && c.z < line.z - 0.1 * mns0
+            && (c.y - line.y).abs() < 1.2 * mns0
+            && r < 1.5 * half_width * 2.0
+        {
+            if lo < line.y - 0.2 * mns0 && hi > line.y + 0.2 * mns0 {
+                Some((PartLabel::MouthCavity, STATIC_GROUP))
+            } else if c.y > line.y {
+                Some((PartLabel::UpperTeeth, SKULL_GROUP))
+            } else {
+                Some((PartLabel::LowerTeeth, JAW_GROUP))
+            }
+        } else {
+            None
+        };
+        for &v in members {
+            out[v as usize] = part;
+        }
+    }
+    out
 }

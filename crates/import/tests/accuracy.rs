@@ -182,3 +182,57 @@ fn feature_points_on_mediapipes_canonical_face() {
     let (median, max) = measure(mediapipe_face());
     assert!(median <= 0.15 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
 }
+
+/// The default head as hypoface itself exports it (`assets/head.glb`: glTF, metres, ten primitives — skin, lid tucks,
+/// mouth bag, teeth, tongue, both eyes in one mesh): its own parts are recognised and its points found again against
+/// `assets/head.json`.
+#[test]
+fn the_default_heads_own_glb_imports_with_its_parts() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("assets/head.json")).unwrap()).unwrap();
+    let truth: std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3> = json["feature_points"]
+        .as_object()
+        .unwrap()
+        .iter()
+        .map(|(k, v)| {
+            let p = &v["position"];
+            let f = |i: usize| p[i].as_f64().unwrap() as f32 / 1000.0;
+            (k.parse().unwrap(), Vec3::new(f(0), f(1), f(2)))
+        })
+        .collect();
+    let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
+    let ens0 = ((truth[&id("3.5")] + truth[&id("3.6")]) * 0.5 - truth[&id("9.15")])
+        .y
+        .abs();
+    let imported = import_head(&root.join("assets/head.glb"), &ImportOptions::default()).unwrap();
+    assert_eq!(format!("{:?}", imported.units), "M");
+    assert!(imported.added.is_empty(), "{:?}", imported.added);
+    let roles: Vec<String> = imported
+        .meshes
+        .iter()
+        .map(|m| format!("{}:{:?}", m.name, m.role))
+        .collect();
+    for want in [
+        "tongue:Mouth",
+        "teeth.0:Mouth",
+        "teeth.1:Mouth",
+        "eyes.0:Eyes",
+        "skin.2:Skin",
+    ] {
+        assert!(roles.contains(&want.to_string()), "{want} in {roles:?}");
+    }
+    let head = TestHead {
+        name: "assets/head.glb".into(),
+        file: root.join("assets/head.glb"),
+        truth,
+        ens0,
+        units: "m",
+    };
+    let (median, max, worst, _) = errors(&head, &imported.feature_points_in_file());
+    println!("assets/head.glb: median {median:.3} ENS0, max {max:.3} at {worst}");
+    assert!(
+        median <= 0.03 && max <= 0.08,
+        "median {median:.3}, max {max:.3} at {worst}"
+    );
+}
