@@ -279,6 +279,7 @@ impl ImportedHead {
             "eyes" => MeshRole::Eyes,
             _ => MeshRole::Other,
         };
+        let to_mpeg4 = Mat4::from_cols_array(&json.to_mpeg4);
         Ok(ImportedHead {
             file: json.file.clone(),
             meshes: json
@@ -292,11 +293,16 @@ impl ImportedHead {
                 })
                 .collect(),
             units,
-            to_mpeg4: Mat4::from_cols_array(&json.to_mpeg4),
+            to_mpeg4,
             feature_points: json
                 .feature_points_mpeg4
                 .iter()
                 .map(|(k, p)| Ok((id(k)?, Vec3::from_array(*p))))
+                .collect::<Result<_, ImportError>>()?,
+            found_points: json
+                .feature_points
+                .iter()
+                .map(|(k, p)| Ok((id(k)?, to_mpeg4.transform_point3(Vec3::from_array(*p)))))
                 .collect::<Result<_, ImportError>>()?,
             confidence: json
                 .confidence

@@ -104,6 +104,8 @@ pub struct ImportedHead {
     pub feature_points: BTreeMap<FeaturePointId, Vec3>,
     /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
     pub confidence: BTreeMap<FeaturePointId, f32>,
+    /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
+    pub found_points: BTreeMap<FeaturePointId, Vec3>,
     /// Points the mesh does not have (no surface there): they come from the template's fit alone.
     pub missing: Vec<FeaturePointId>,
     /// All meshes merged, MPEG-4 frame.
@@ -130,9 +132,10 @@ pub struct ImportedHead {
 
 impl ImportedHead {
     /// The feature points in the input file's own coordinates (glTF scene space, OBJ as written).
+    /// The points as found on the mesh, before the lips were closed at rest (where they were apart).
     pub fn feature_points_in_file(&self) -> BTreeMap<FeaturePointId, Vec3> {
         let back = self.to_mpeg4.inverse();
-        self.feature_points
+        self.found_points
             .iter()
             .map(|(k, p)| (*k, back.transform_point3(*p)))
             .collect()
@@ -409,16 +412,35 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
 
     // Parts the head lacks come from the template, placed by the fit.
     let has_eyes = parts.contains(&PartLabel::LeftEye) && parts.contains(&PartLabel::RightEye);
-    let has_inside = match fp_template.get(&FeaturePointId::new(2, 2)?) {
-        // Something 6–25 mm behind the lip line: a mouth cavity, teeth or a tongue.
-        Some(line) => (6..=25).step_by(3).any(|d| {
-            let p = to_file.apply(*line - Vec3::Z * d as f32);
-            grid.closest_within(p, 2.5 * to_file.scale).is_some()
-        }),
-        None => true,
+    // A mouth inside: at least a few dozen vertices in the box behind the lips (the middle 60 % of the mouth's width,
+    // within 0.8 MNS0 of the lip line's height, 12–35 mm behind it, template frame, deeper than the lips' own inner
+    // surface reaches): a cavity, teeth or a tongue.
+    let has_inside = match (
+        fp_template.get(&FeaturePointId::new(2, 2)?),
+        fp_template.get(&FeaturePointId::new(2, 4)?),
+        fp_template.get(&FeaturePointId::new(2, 5)?),
+        fp_template.get(&FeaturePointId::new(9, 15)?),
+    ) {
+        (Some(line), Some(left), Some(right), Some(nose)) => {
+            let half = (left.x - right.x).abs() * 0.5 * 0.6;
+            let mns0 = (nose.y - line.y).abs();
+            positions
+                .iter()
+                .map(|p| to_template.apply(*p))
+                .filter(|p| {
+                    (p.x - line.x).abs() < half
+                        && (p.y - line.y).abs() < 0.8 * mns0
+                        && p.z < line.z - 12.0
+                        && p.z > line.z - 35.0
+                })
+                .take(24)
+                .count()
+                >= 24
+        }
+        _ => true,
     };
     let mut wanted = Vec::new();
-    let mut added = Vec::new();
+    let mut added: Vec<String> = Vec::new();
     if !has_inside {
         wanted.extend([
             PartLabel::MouthCavity,
@@ -473,12 +495,20 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         &feature_points,
     );
     let mouth = if cut.was_cut() { Mouth::Cut } else { Mouth::Open };
+    // MPEG-4's neutral face has its lips closed: lips apart at rest are brought together through the net.
+    let found_points = feature_points.clone();
+    let mut feature_points = feature_points;
+    let closed_mm = close_lips(&template.net, &mut positions_mpeg4, &parts, &mut feature_points)?;
+    if closed_mm > 0.0 {
+        added.push(format!("lips closed at rest ({closed_mm:.1} mm apart in the file)"));
+    }
     Ok(ImportedHead {
         file: scene.file.clone(),
         meshes,
         units,
         to_mpeg4,
         feature_points,
+        found_points,
         confidence,
         missing,
         positions: positions_mpeg4,
@@ -669,4 +699,76 @@ fn component_parts(
         }
     }
     out
+}
+
+/// Lips apart at rest (the inner lips' middles more than 0.05 MNS0 apart) are closed: the inner contour's upper and
+/// lower points meet at their midpoints, the outer contour follows by 70 % of its inner partner's move, and the mesh
+/// follows through the net (bound in the linear form at the found points, deformed to the moved ones). Returns the
+/// gap closed (mm; 0 when the lips were closed already).
+fn close_lips(
+    net: &hypoface_core::FaceNet,
+    positions: &mut [Vec3],
+    parts: &[PartLabel],
+    fp: &mut BTreeMap<FeaturePointId, Vec3>,
+) -> Result<f32, ImportError> {
+    let id = |s: &str| {
+        s.parse::<FeaturePointId>()
+            .map_err(|_| ImportError::Core(hypoface_core::CoreError::InvalidNet { what: s.into() }))
+    };
+    let (Some(up), Some(down), Some(nose)) = (
+        fp.get(&id("2.2")?).copied(),
+        fp.get(&id("2.3")?).copied(),
+        fp.get(&id("9.15")?).copied(),
+    ) else {
+        return Ok(0.0);
+    };
+    let mns0 = (nose.y - up.y).abs().max(1e-3);
+    let gap = (up - down).length();
+    if gap <= 0.05 * mns0 {
+        return Ok(0.0);
+    }
+    let map: std::collections::HashMap<FeaturePointId, Vec3> = fp.iter().map(|(k, v)| (*k, *v)).collect();
+    let neutral = net.positions_from_map(&map)?;
+    let binding = hypoface_core::Binding::new(net, &neutral, positions, parts, &hypoface_core::BindOptions::default())?;
+    let mut moved = fp.clone();
+    for (u, l, outer_u, outer_l) in [
+        ("2.2", "2.3", &["8.1"][..], &["8.2"][..]),
+        ("2.6", "2.8", &["8.5", "8.10"][..], &["8.7"][..]),
+        ("2.7", "2.9", &["8.6", "8.9"][..], &["8.8"][..]),
+    ] {
+        let (Some(a), Some(b)) = (fp.get(&id(u)?).copied(), fp.get(&id(l)?).copied()) else {
+            continue;
+        };
+        let mid = (a + b) * 0.5;
+        moved.insert(id(u)?, mid);
+        moved.insert(id(l)?, mid);
+        for (names, d) in [(outer_u, mid - a), (outer_l, mid - b)] {
+            for n in names {
+                if let Some(p) = fp.get(&id(n)?) {
+                    moved.insert(id(n)?, *p + d * 0.7);
+                }
+            }
+        }
+    }
+    let moved_map: std::collections::HashMap<FeaturePointId, Vec3> = moved.iter().map(|(k, v)| (*k, *v)).collect();
+    let points = net.positions_from_map(&moved_map)?;
+    let frame = net.frame(&points)?;
+    let mut out = vec![Vec3::ZERO; positions.len()];
+    hypoface_core::deform_vertices(
+        net,
+        &binding,
+        &frame,
+        &points,
+        &[],
+        hypoface_core::DeformForm::Linear,
+        hypoface_core::Execution::Parallel,
+        &mut out,
+    )?;
+    for (p, (o, r)) in positions.iter_mut().zip(out.iter().zip(&binding.records)) {
+        if r.patch != hypoface_core::NO_PATCH {
+            *p = *o;
+        }
+    }
+    *fp = moved;
+    Ok(gap)
 }

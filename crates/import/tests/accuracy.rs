@@ -179,8 +179,16 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
 /// figures measured at the import's first version so that they can only get better.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
-    let (median, max) = measure(mediapipe_face());
+    let head = mediapipe_face();
+    let file = head.file.clone();
+    let (median, max) = measure(head);
     assert!(median <= 0.15 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
+    // Its filled mouth is cut open, the lips apart at rest are closed, and the parts it lacks are added.
+    let imported = import_head(&file, &ImportOptions::default()).unwrap();
+    assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
+    for want in ["teeth", "eyes", "lips closed at rest"] {
+        assert!(imported.added.iter().any(|a| a.starts_with(want)), "{want} in {:?}", imported.added);
+    }
 }
 
 /// The default head as hypoface itself exports it (`assets/head.glb`: glTF, metres, ten primitives — skin, lid tucks,
