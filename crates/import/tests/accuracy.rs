@@ -187,7 +187,11 @@ fn feature_points_on_mediapipes_canonical_face() {
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
     assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
     for want in ["teeth", "eyes", "lips closed at rest"] {
-        assert!(imported.added.iter().any(|a| a.starts_with(want)), "{want} in {:?}", imported.added);
+        assert!(
+            imported.added.iter().any(|a| a.starts_with(want)),
+            "{want} in {:?}",
+            imported.added
+        );
     }
 }
 
