@@ -95,11 +95,13 @@ pub(crate) fn fit_net_from(
                 m[i * n + i] += mu;
                 rhs[i] += q[i] * mu;
             }
-            // Landmarks may hold some axes only (a mouth corner's height and width, not its depth): one system per
-            // axis.
+            // Landmarks may hold some axes only (a mouth corner's height and width, not its depth): then one system
+            // per axis; when every landmark holds all three (or there are none), the three axes share one system.
             let lw = LANDMARK_WEIGHT * per_point;
+            let uniform = landmarks.iter().all(|l| l.axes == Vec3::ONE);
+            let systems: &[usize] = if uniform { &[0] } else { &[0, 1, 2] };
             let mut solved = vec![DVec3::ZERO; n];
-            for axis in 0..3 {
+            for &axis in systems {
                 let mut ma = m.clone();
                 let mut ra = rhs.clone();
                 for l in landmarks {
@@ -119,6 +121,10 @@ pub(crate) fn fit_net_from(
                 let Some(x) = solve_cholesky(&mut ma, n, &ra) else {
                     return points;
                 };
+                if uniform {
+                    solved = x;
+                    break;
+                }
                 for (o, v) in solved.iter_mut().zip(&x) {
                     match axis {
                         0 => o.x = v.x,

@@ -56,9 +56,9 @@ pub(crate) fn cut_mouth(
     let mns0 = (nose.y - knots[2].y).abs().max(1e-3);
     let (x_lo, x_hi) = (knots[0].x.min(knots[4].x), knots[0].x.max(knots[4].x));
     let margin = (x_hi - x_lo) * 0.03;
+    let mut k = knots.clone();
+    k.sort_by(|a, b| a.x.total_cmp(&b.x));
     let line_at = |x: f32| -> Vec3 {
-        let mut k = knots.clone();
-        k.sort_by(|a, b| a.x.total_cmp(&b.x));
         for w in k.windows(2) {
             if x >= w[0].x && x <= w[1].x {
                 let t = (x - w[0].x) / (w[1].x - w[0].x).max(1e-6);

@@ -100,13 +100,13 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
         .iter()
         .map(|p| (*p - centroid).dot(normal))
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), d| (lo.min(d), hi.max(d)));
-    let template_width = template
-        .face
-        .iter()
-        .chain(&template.rest)
-        .map(|s| s.position.x)
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)));
-    let scale0 = (hi - lo) / (template_width.1 - template_width.0).max(1e-6);
+    // The template head's extent (face and the rest of the skin) and its front.
+    let (t_lo, t_hi) = template.face.iter().chain(&template.rest).fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), s| (lo.min(s.position), hi.max(s.position)),
+    );
+    let (template_bottom, template_top) = (t_lo.y, t_hi.y);
+    let scale0 = (hi - lo) / (t_hi.x - t_lo.x).max(1e-6);
     let face_samples: Vec<Vec3> = spread(template.face.len(), 400)
         .map(|i| template.face[i].position)
         .collect();
@@ -118,18 +118,6 @@ pub(crate) fn place(template: &Template, grid: &TriangleGrid) -> Option<Placemen
         .map(|s| s.position)
         .sum::<Vec3>()
         / (template.face.len() + template.rest.len()).max(1) as f32;
-    let template_top = template
-        .face
-        .iter()
-        .chain(&template.rest)
-        .map(|s| s.position.y)
-        .fold(f32::NEG_INFINITY, f32::max);
-    let template_bottom = template
-        .face
-        .iter()
-        .chain(&template.rest)
-        .map(|s| s.position.y)
-        .fold(f32::INFINITY, f32::min);
     let template_front = template
         .face
         .iter()
