@@ -217,14 +217,13 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     };
 
     // How well does the fitted face lie on the mesh? A cube, a sphere or a teapot leaves it far off.
-    let mut dist: Vec<f32> = template
+    // Where each fitted face sample lands on the mesh: the fit's distance here, which meshes are skin below.
+    let landings: Vec<crate::spatial::Closest> = template
         .face
         .par_iter()
-        .filter_map(|s| {
-            grid.closest(to_file.apply(deformed(s, &points)))
-                .map(|c| c.distance / to_file.scale)
-        })
+        .filter_map(|s| grid.closest(to_file.apply(deformed(s, &points))))
         .collect();
+    let mut dist: Vec<f32> = landings.iter().map(|c| c.distance / to_file.scale).collect();
     dist.sort_by(f32::total_cmp);
     let fit_median_mm = dist.get(dist.len() / 2).copied().unwrap_or(f32::INFINITY);
     let p90 = dist.get(dist.len() * 9 / 10).copied().unwrap_or(f32::INFINITY);
@@ -334,11 +333,9 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
     let label_grid = TriangleGrid::points(deformed_template.iter().map(|d| d.0).collect());
     // Which meshes are skin: the ones the fitted face lies on.
     let mut hits = vec![0usize; scene.meshes.len()];
-    for s in &template.face {
-        if let Some(c) = grid.closest(to_file.apply(deformed(s, &points))) {
-            let v = triangles[c.triangle as usize][0] as usize;
-            hits[mesh_of_vertex[v] as usize] += 1;
-        }
+    for c in &landings {
+        let v = triangles[c.triangle as usize][0] as usize;
+        hits[mesh_of_vertex[v] as usize] += 1;
     }
     let total_hits: usize = hits.iter().sum();
     // Parts by connected component of the meshes that are not skin: eyeballs at the fitted pupils, teeth and
