@@ -129,6 +129,137 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     let said = dir.join("said");
     let (code, _, err) = hypoface(&["say", "Bob met Pam.", "--head", out_s, "--out", said.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
+
+    the_window_edits_a_point_and_saves_it(&dir, &out);
+}
+
+/// `play --head DIR --edit-points` under Xvfb, scripted with real pointer events: the nose tip is dragged up its
+/// bridge, slides on the surface, the head is bound again, Save is clicked; head.json then holds the point moved
+/// (and only it), on the mesh, marked as the user's.
+fn the_window_edits_a_point_and_saves_it(dir: &Path, head: &Path) {
+    let has_xvfb = Command::new("sh")
+        .args(["-c", "command -v xvfb-run && command -v xauth"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !has_xvfb {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "CI=true and no xvfb-run/xauth: the editor test cannot run"
+        );
+        eprintln!("skipping the editor: xvfb-run or xauth missing (./run test installs them)");
+        return;
+    }
+    let read = |p: &Path| -> serde_json::Value { serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap() };
+    let before = read(&head.join("head.json"));
+    let home = dir.join("home");
+    std::fs::create_dir_all(&home).unwrap();
+    std::fs::write(home.join(".asoundrc"), "pcm.!default { type null }\n").unwrap();
+    let shots = dir.join("edit-shots");
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1400x900x24"])
+        .arg(env!("CARGO_BIN_EXE_hypoface"))
+        .args(["play", "--mute", "--edit-points", "--head"])
+        .arg(head)
+        .arg("--shots")
+        .arg(&shots)
+        .env("HOME", &home)
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .expect("runs xvfb-run");
+    assert!(
+        out.status.success(),
+        "the editor failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = read(&shots.join("report.json"));
+    let edit = &report["edit"];
+    assert_eq!(edit["point"], "9.3", "{report}");
+    assert!(edit["rebinds"].as_u64().unwrap() >= 1, "{edit}");
+    assert_eq!(edit["unsaved"], false, "{edit}");
+    let after = read(&head.join("head.json"));
+    let point = |v: &serde_json::Value, id: &str| {
+        let p = &v["feature_points_mpeg4"][id];
+        glam::Vec3::new(
+            p[0].as_f64().unwrap() as f32,
+            p[1].as_f64().unwrap() as f32,
+            p[2].as_f64().unwrap() as f32,
+        )
+    };
+    let (was, now) = (point(&before, "9.3"), point(&after, "9.3"));
+    // Dragged 8 mm up the screen: it went up the bridge, on the surface (so back into the face a little).
+    assert!((now.y - was.y - 8.0).abs() < 1.0, "{was} → {now}");
+    assert!(now.z < was.z && (now.x - was.x).abs() < 1.0, "{was} → {now}");
+    assert_eq!(after["edited"], serde_json::json!(["9.3"]));
+    assert_eq!(after["confidence"]["9.3"], 1.0);
+    for (id, _) in before["feature_points_mpeg4"].as_object().unwrap() {
+        if id != "9.3" {
+            assert_eq!(
+                before["feature_points_mpeg4"][id], after["feature_points_mpeg4"][id],
+                "{id} moved"
+            );
+        }
+    }
+    // On the mesh: within a hair of one of head.obj's triangles.
+    let obj = std::fs::read_to_string(head.join("head.obj")).unwrap();
+    let mut v = Vec::new();
+    let mut nearest = f32::INFINITY;
+    for line in obj.lines() {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        match w.first() {
+            Some(&"v") => v.push(glam::Vec3::new(
+                w[1].parse().unwrap(),
+                w[2].parse().unwrap(),
+                w[3].parse().unwrap(),
+            )),
+            Some(&"f") => {
+                let t: Vec<glam::Vec3> = w[1..4].iter().map(|i| v[i.parse::<usize>().unwrap() - 1]).collect();
+                nearest = nearest.min(point_triangle_distance(now, t[0], t[1], t[2]));
+            }
+            _ => {}
+        }
+    }
+    assert!(nearest < 0.01, "the edited point is {nearest} mm off the mesh");
+    // The saved head still binds and talks; the pictures differ where the point moved.
+    let (code, stdout, err) = hypoface(&["bind", "--head", head.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("\"head\":\"imported\""), "{stdout}");
+    let a = image::open(shots.join("neutral.png")).unwrap().to_rgba8();
+    let b = image::open(shots.join("edited.png")).unwrap().to_rgba8();
+    let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(differing > 20, "the edit changed {differing} pixels");
+}
+
+/// The distance from `p` to triangle `abc` (Ericson's closest point on a triangle).
+fn point_triangle_distance(p: glam::Vec3, a: glam::Vec3, b: glam::Vec3, c: glam::Vec3) -> f32 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return (p - (a + ab * (d1 / (d1 - d3)))).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return (p - (a + ac * (d2 / (d2 - d6)))).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).length();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    (p - (a + ab * (vb * denom) + ac * (vc * denom))).length()
 }
 
 #[test]

@@ -50,6 +50,35 @@ pub enum ImportError {
         /// Why.
         message: String,
     },
+    /// The scene holds more than one head (or head-sized object that passes as a face): which one is meant is the
+    /// user's choice (`--node NAME`, [`crate::ImportOptions::node`]).
+    #[error("{file}: {count} heads in one scene ({}); pick one with --node NAME", candidates.join("; "))]
+    SeveralHeads {
+        /// The file.
+        file: String,
+        /// How many heads were found.
+        count: usize,
+        /// Each head's meshes (node or group names), to pass to `--node`.
+        candidates: Vec<String>,
+    },
+    /// `--node NAME` names nothing in the file.
+    #[error("{file}: no node, mesh or group is named {node:?}; the file has: {}", names.join(", "))]
+    NoSuchNode {
+        /// The file.
+        file: String,
+        /// The name asked for.
+        node: String,
+        /// The names the file has.
+        names: Vec<String>,
+    },
+    /// A point given by hand (`--points`, the editor) cannot be used.
+    #[error("feature point {id}: {message}")]
+    InvalidPoint {
+        /// The point's FDP id.
+        id: String,
+        /// Why.
+        message: String,
+    },
     /// Binding or FAPU measurement failed on the located points.
     #[error(transparent)]
     Core(#[from] hypoface_core::CoreError),

@@ -29,6 +29,9 @@ struct HeadJson {
     feature_points_mpeg4: BTreeMap<String, [f32; 3]>,
     confidence: BTreeMap<String, f32>,
     missing: Vec<String>,
+    /// Points placed by hand (`--points`, the editor); absent in heads saved before the editor existed.
+    #[serde(default)]
+    edited: Vec<String>,
     fit_median_mm: f32,
     import_ms: f64,
     mouth: String,
@@ -85,6 +88,7 @@ impl ImportedHead {
             "feature_points": file_points,
             "confidence": self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect::<BTreeMap<_, _>>(),
             "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
+            "edited": self.edited.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "mouth": mouth_name(self.mouth),
             "added": self.added,
             "fit_median_mm": self.fit_median_mm,
@@ -127,6 +131,7 @@ impl ImportedHead {
                 .collect(),
             confidence: self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect(),
             missing: self.missing.iter().map(|k| k.to_string()).collect(),
+            edited: self.edited.iter().map(|k| k.to_string()).collect(),
             fit_median_mm: self.fit_median_mm,
             import_ms: self.import_ms,
             mouth: mouth_name(self.mouth).into(),
@@ -310,6 +315,7 @@ impl ImportedHead {
                 .map(|(k, c)| Ok((id(k)?, *c)))
                 .collect::<Result<_, ImportError>>()?,
             missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
+            edited: json.edited.iter().map(id).collect::<Result<_, _>>()?,
             positions,
             triangles,
             mesh_of_vertex,

@@ -124,6 +124,8 @@ pub struct ImportedHead {
     pub mouth: Mouth,
     /// Parts taken from the default head because the file has none ("mouth cavity", "teeth", "eyes" …).
     pub added: Vec<String>,
+    /// Points moved by hand ([`ImportedHead::set_point`]): the user's, not the import's.
+    pub edited: Vec<FeaturePointId>,
     /// How well the template's face lies on the mesh after the fit: median distance, millimetres.
     pub fit_median_mm: f32,
     /// How long the import took, milliseconds.
@@ -516,6 +518,7 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         colors,
         mouth,
         added,
+        edited: options.points.keys().copied().collect(),
         fit_median_mm,
         import_ms: start.elapsed().as_secs_f64() * 1e3,
     })

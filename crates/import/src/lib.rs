@@ -39,6 +39,7 @@
 //! # Ok::<(), hypoface_import::ImportError>(())
 //! ```
 
+mod edit;
 mod error;
 mod field;
 mod fit;

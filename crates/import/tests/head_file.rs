@@ -38,6 +38,40 @@ fn a_saved_head_reads_back_the_same_and_a_damaged_one_is_refused() {
     for (a, b) in back.positions.iter().zip(&imported.positions) {
         assert!((*a - *b).length() < 1e-3);
     }
+    assert!(back.edited.is_empty());
+
+    // A point corrected by hand: a ray from in front of the nose tip finds the surface; the point moved there is the
+    // user's (confidence 1, listed as edited) and survives the save.
+    let mut edited = back.clone();
+    let tip: hypoface_core::FeaturePointId = "9.3".parse().unwrap();
+    let above = edited.feature_points[&tip] + Vec3::new(0.0, 5.0, 0.0);
+    let hit = edited.ray_hit(above + Vec3::Z * 200.0, Vec3::NEG_Z).unwrap();
+    assert!((hit.x - above.x).abs() < 1e-3 && (hit.y - above.y).abs() < 1e-3);
+    assert!(
+        hit.z < edited.feature_points[&tip].z + 1.0,
+        "the bridge above the tip is not in front of it: {hit}"
+    );
+    assert!(
+        edited.ray_hit(above + Vec3::Z * 200.0, Vec3::Z).is_none(),
+        "looking away from the head"
+    );
+    edited.set_point(tip, hit).unwrap();
+    assert!(edited.set_point(tip, Vec3::NAN).is_err());
+    let absent = (2..=11u8)
+        .flat_map(|g| (1..=15u8).filter_map(move |i| hypoface_core::FeaturePointId::new(g, i).ok()))
+        .find(|id| !edited.feature_points.contains_key(id))
+        .unwrap();
+    assert!(
+        edited.set_point(absent, hit).is_err(),
+        "{absent}: a point the head does not have"
+    );
+    edited.write_dir(&dir).unwrap();
+    let again = ImportedHead::read_dir(&dir).unwrap();
+    assert_eq!(again.edited, vec![tip]);
+    assert_eq!(again.confidence[&tip], 1.0);
+    assert!((again.feature_points[&tip] - hit).length() < 1e-3);
+    assert!((again.found_points[&tip] - hit).length() < 1e-2);
+    imported.write_dir(&dir).unwrap();
     // A face that points past the vertices.
     let obj = dir.join("head.obj");
     let text = std::fs::read_to_string(&obj).unwrap();

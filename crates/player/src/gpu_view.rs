@@ -210,6 +210,19 @@ impl View {
         ))
     }
 
+    /// The ray (origin, direction; model space) under a point of this view's image of `rect` (points).
+    pub fn ray(&self, at: egui::Pos2, rect: egui::Rect) -> Option<(Vec3, Vec3)> {
+        let aspect = rect.width() / rect.height().max(1.0);
+        let m = glam::Mat4::from_cols_array_2d(&self.camera.uniform(aspect).clip_from_model).inverse();
+        let x = (at.x - rect.left()) / rect.width().max(1.0) * 2.0 - 1.0;
+        let y = 1.0 - (at.y - rect.top()) / rect.height().max(1.0) * 2.0;
+        // Two depths inside the clip volume: the line through them is the pixel's ray.
+        let near = m.project_point3(Vec3::new(x, y, 0.25));
+        let far = m.project_point3(Vec3::new(x, y, 0.75));
+        let direction = (far - near).normalize_or_zero();
+        (near.is_finite() && far.is_finite() && direction != Vec3::ZERO).then_some((near, direction))
+    }
+
     /// Where the camera is, model space.
     pub fn eye(&self) -> Vec3 {
         let yaw = self.camera.yaw_deg.to_radians();
@@ -296,6 +309,18 @@ impl GpuView {
             device,
             pixels: Vec::new(),
         })
+    }
+
+    /// Takes a face bound anew over the same mesh (the point editor): its binding goes to the deformers.
+    pub fn rebind(&mut self, face: &std::sync::Arc<Face>) -> anyhow::Result<()> {
+        self.deformer = face.gpu_deformer(self.device.device())?;
+        if let Some(c) = &mut self.cpu {
+            c.face = face.clone();
+            if let Some((d, def)) = &mut c.side {
+                *def = face.gpu_deformer(d.device())?;
+            }
+        }
+        Ok(())
     }
 
     /// Resizes the main view and the side view (physical pixels).

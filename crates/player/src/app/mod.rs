@@ -4,6 +4,7 @@
 //! FAP curves under a playhead, overlays of the feature points and the hypothetical-face net, and a side view of the
 //! lips. `--shots DIR` runs a scripted session for tests (screenshots, latency, then close).
 
+mod editor;
 mod overlays;
 mod panels;
 mod script;
@@ -18,7 +19,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::Args;
 use eframe::egui;
-use hypoface::core::Vec3;
+use hypoface::core::{FeaturePointId, Vec3};
 use hypoface::espeak::SynthOptions;
 use hypoface::fap::{LipEncoder, LipMapping, MuscleModel};
 use hypoface::gpu::{HeadlessGpu, RenderCamera};
@@ -117,6 +118,12 @@ pub struct PlayerApp {
     curve_peaks: Option<(Arc<Performance>, [f32; timeline::CURVES.len()])>,
     /// Whether the font atlas holds the glyphs the timeline needs (`timeline::warm_fonts`).
     fonts_warm: bool,
+    /// `--edit-points`: the point editor.
+    editor: Option<editor::PointEditor>,
+    /// The scripted editing session's point and where it was, for the report.
+    edit_report: Option<(FeaturePointId, Vec3)>,
+    /// Pointer events the scripted session feeds to egui (as a person's hand would), one batch per frame.
+    injected: std::collections::VecDeque<Vec<egui::Event>>,
     /// Per frame (the last 120): the UI's own time before the head is drawn, and the head's draw (deform, raster,
     /// read back, upload), ms.
     stage_ms: Vec<[f64; 2]>,
@@ -167,8 +174,16 @@ impl PlayerApp {
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .filter(|(_, w)| *w > 0.0);
         let encoder = LipEncoder::new(face.geometry.clone(), LipMapping::default(), MuscleModel::default())?;
+        let editor = match (&args.head, args.edit_points) {
+            (Some(dir), true) => Some(editor::PointEditor::open(dir)?),
+            (None, true) => anyhow::bail!("--edit-points needs --head DIR (a folder `hypoface head import` wrote)"),
+            _ => None,
+        };
         let mut app = PlayerApp {
             ctx: ctx.clone(),
+            editor,
+            edit_report: None,
+            injected: Default::default(),
             expression: strongest.map(|(i, _)| ExpressionKind::ALL[i]),
             expression_intensity: strongest.map_or(0.7, |(_, w)| w),
             expression_shown: start_expression,
@@ -467,6 +482,13 @@ impl eframe::App for PlayerApp {
         visuals.panel_fill.to_normalized_gamma_f32()
     }
 
+    /// The scripted session's pointer events go in as the window system's would.
+    fn raw_input_hook(&mut self, _ctx: &egui::Context, raw_input: &mut egui::RawInput) {
+        if let Some(events) = self.injected.pop_front() {
+            raw_input.events.extend(events);
+        }
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         if !self.fonts_warm {
             timeline::warm_fonts(ui.ctx());
@@ -489,6 +511,7 @@ impl eframe::App for PlayerApp {
             self.latency.drawn = false;
         }
         self.poll_job(std::time::Duration::ZERO);
+        self.poll_editor(&ui.ctx().clone());
         // The scripted session acts where a click would: before this frame is drawn.
         self.run_script(&ui.ctx().clone(), self.viewport);
         for f in ui.input(|i| i.raw.dropped_files.clone()) {
@@ -550,6 +573,7 @@ impl eframe::App for PlayerApp {
                         }
                     });
                     ui.label("Drag: orbit and raise; scroll: zoom; Space: play/pause.");
+                    self.editor_panel(ui);
                     if let Some(p) = &self.performance {
                         ui.separator();
                         ui.label(format!("{} FAP frames at {} fps", p.stream.frames.len(), p.stream.fps));
@@ -565,7 +589,12 @@ impl eframe::App for PlayerApp {
         if let Some(job) = &self.job {
             job.pacer.set_position_ms(t_ms);
         }
-        let fap_frame = self.current_frame(t_ms);
+        // The editor shows the face at rest: the points are placed on the neutral face.
+        let fap_frame = if self.editor.as_ref().is_some_and(|e| e.active) {
+            FapFrame::new()
+        } else {
+            self.current_frame(t_ms)
+        };
         let pose = self.face.pose(&fap_frame);
         let mut viewport = egui::Rect::NOTHING;
         // No fill: the head's image covers the whole panel (on a software rasterizer every pixel drawn twice costs).
@@ -580,7 +609,9 @@ impl eframe::App for PlayerApp {
                 self.error = Some(format!("{e:#}"));
             }
             let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
-            self.camera_input(&response, ui);
+            if !self.edit_input(ui, rect) {
+                self.camera_input(&response, ui);
+            }
             let cam = self.gpu.main.camera;
             self.gpu.set_cameras(cam, side_camera());
             ui.painter().image(
@@ -625,7 +656,10 @@ impl eframe::App for PlayerApp {
         self.last_drawn = fap_frame;
         // Animate while something plays or is being made; otherwise repaint on input only.
         let waiting_for_speech = self.job.as_ref().is_some_and(|j| j.received == 0);
-        let animating = self.clock.is_playing() || self.script.is_some() || self.latency.pressed.is_some();
+        let animating = self.clock.is_playing()
+            || self.script.is_some()
+            || self.latency.pressed.is_some()
+            || self.editor.as_ref().is_some_and(|e| e.binding());
         if !waiting_for_speech && (animating || expression_moving) {
             ui.ctx().request_repaint();
         }

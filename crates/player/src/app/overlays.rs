@@ -12,12 +12,12 @@ impl PlayerApp {
     pub(super) fn overlays(&self, painter: &egui::Painter, rect: egui::Rect, pose: &Pose) {
         let view = &self.gpu.main;
         let eye = view.eye();
-        let facing = |p: Vec3| {
-            let outward = (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero();
-            outward.dot((eye - p).normalize_or_zero()) > 0.05
-        };
-        if self.show_net {
-            let (frame, net) = (pose.surfaces(), &self.face.net);
+        let facing = |p: Vec3| editor::facing(p, eye);
+        let editing = self.editor.as_ref().filter(|e| e.active);
+        if self.show_net || editing.is_some() {
+            // While a point is dragged the net follows the points as edited; the binding catches up on release.
+            let frame = editing.and_then(|e| e.net_frame.as_ref()).unwrap_or(pose.surfaces());
+            let net = &self.face.net;
             for patch in 0..net.patches.len() {
                 for side in 0..4 {
                     let mut run: Vec<egui::Pos2> = Vec::new();
@@ -45,7 +45,9 @@ impl PlayerApp {
                 }
             }
         }
-        if self.show_points {
+        if editing.is_some() {
+            self.editor_overlay(painter, rect);
+        } else if self.show_points {
             for p in self
                 .face
                 .posed_feature_points(pose)

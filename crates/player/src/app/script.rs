@@ -20,7 +20,19 @@ pub(super) enum Shot {
     Speech,
     /// Done.
     Done,
+    /// `--edit-points`: the drag is being fed in (the point, where it was).
+    EditDrag(FeaturePointId, Vec3),
+    /// Waiting for the binding after the drag, then a few frames to settle.
+    EditBind(FeaturePointId, Vec3, u32),
+    /// The edited screenshot requested; then Save is clicked.
+    EditPicture(FeaturePointId, Vec3),
+    /// Save clicked; waiting for the write.
+    EditSave(FeaturePointId, Vec3),
 }
+
+/// The point the scripted editing session drags, and how far up (mm): the nose tip, slid up the bridge.
+const EDIT_POINT: (u8, u8) = (9, 3);
+const EDIT_RAISE_MM: f32 = 8.0;
 
 /// Screenshots delivered by egui's callbacks, by name.
 pub(super) type Screenshots = Arc<std::sync::Mutex<Vec<(String, Arc<egui::ColorImage>)>>>;
@@ -61,6 +73,55 @@ impl PlayerApp {
             Shot::Warmup(_) => {
                 request("neutral");
                 script.state = Shot::Neutral;
+            }
+            Shot::Neutral if self.editor.is_some() => {
+                if have(1) {
+                    let next = self.start_edit_drag(viewport);
+                    if let Some(s) = self.script.as_mut() {
+                        s.state = next;
+                    }
+                }
+            }
+            Shot::EditDrag(id, before) => {
+                if self.injected.is_empty() {
+                    script.state = Shot::EditBind(id, before, 0);
+                }
+            }
+            Shot::EditBind(id, before, n) => {
+                let settled = self
+                    .editor
+                    .as_ref()
+                    .is_some_and(|e| e.rebinds > 0 && !e.binding() && !e.stale);
+                script.state = match (settled, n) {
+                    (false, _) => Shot::EditBind(id, before, 0),
+                    (true, n) if n < 4 => Shot::EditBind(id, before, n + 1),
+                    (true, _) => {
+                        request("edited");
+                        Shot::EditPicture(id, before)
+                    }
+                };
+            }
+            Shot::EditPicture(id, before) => {
+                if have(2) {
+                    // Click Save where it is drawn, as a hand would.
+                    let at = self.editor.as_ref().map_or(egui::Pos2::ZERO, |e| e.save_rect.center());
+                    self.injected.extend(click_at(at));
+                    if let Some(s) = self.script.as_mut() {
+                        s.state = Shot::EditSave(id, before);
+                    }
+                }
+            }
+            Shot::EditSave(id, before) => {
+                if self.injected.is_empty() && self.editor.as_ref().is_some_and(|e| !e.unsaved) {
+                    if let Some(s) = self.script.as_mut() {
+                        s.state = Shot::Done;
+                    }
+                    self.edit_report = Some((id, before));
+                    if let Err(e) = self.write_report(ctx, viewport) {
+                        eprintln!("hypoface: writing the report: {e:#}");
+                    }
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                }
             }
             Shot::Neutral => {
                 if have(1) {
@@ -119,6 +180,42 @@ impl PlayerApp {
         }
     }
 
+    /// Feeds a drag of the edited point from its dot to a spot `EDIT_RAISE_MM` above it on the screen, in pointer
+    /// events over the next frames.
+    fn start_edit_drag(&mut self, viewport: egui::Rect) -> Shot {
+        let Ok(id) = FeaturePointId::new(EDIT_POINT.0, EDIT_POINT.1) else {
+            return Shot::Done;
+        };
+        let Some(before) = self
+            .editor
+            .as_ref()
+            .and_then(|e| e.head.feature_points.get(&id).copied())
+        else {
+            return Shot::Done;
+        };
+        let view = &self.gpu.main;
+        let (Some(from), Some(to)) = (
+            view.project(before, viewport),
+            view.project(before + Vec3::new(0.0, EDIT_RAISE_MM, 0.0), viewport),
+        ) else {
+            return Shot::Done;
+        };
+        let button = |pos, pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        };
+        self.injected.push_back(vec![egui::Event::PointerMoved(from)]);
+        self.injected.push_back(vec![button(from, true)]);
+        for k in 1..=8 {
+            self.injected
+                .push_back(vec![egui::Event::PointerMoved(from.lerp(to, k as f32 / 8.0))]);
+        }
+        self.injected.push_back(vec![button(to, false)]);
+        Shot::EditDrag(id, before)
+    }
+
     pub(super) fn write_report(&self, ctx: &egui::Context, viewport: egui::Rect) -> anyhow::Result<()> {
         let Some(s) = &self.script else { return Ok(()) };
         std::fs::create_dir_all(&s.dir).with_context(|| s.dir.display().to_string())?;
@@ -159,10 +256,39 @@ impl PlayerApp {
                 p.samples.len() as f64 * 1000.0 / p.sample_rate as f64
             }),
         });
+        let mut report = report;
+        if let (Some((id, before)), Some(e)) = (self.edit_report, &self.editor) {
+            report["edit"] = serde_json::json!({
+                "point": id.to_string(),
+                "before": before.to_array(),
+                "after": e.head.feature_points.get(&id).map(|p| p.to_array()),
+                "edited": e.head.edited.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
+                "rebinds": e.rebinds,
+                "bind_ms": e.last_bind_ms,
+                "bound": self.face.binding.report.bound,
+                "unsaved": e.unsaved,
+                "status": e.status,
+            });
+        }
         let path = s.dir.join("report.json");
         std::fs::write(&path, serde_json::to_string_pretty(&report)?).with_context(|| path.display().to_string())?;
         Ok(())
     }
+}
+
+/// A click (move, press, release over three frames) at `at` (points).
+fn click_at(at: egui::Pos2) -> [Vec<egui::Event>; 3] {
+    let button = |pressed| egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    [
+        vec![egui::Event::PointerMoved(at)],
+        vec![button(true)],
+        vec![button(false)],
+    ]
 }
 
 /// The time of the widest-open mouth (largest FAP 3, open_jaw, plus lip parting) in the first 80 % of `p`, and

@@ -60,6 +60,10 @@ pub struct PlayArgs {
     /// `--fap` file), screenshot the widest-open mouth, write `DIR/report.json`, close.
     #[arg(long)]
     pub shots: Option<PathBuf>,
+    /// Correct the feature points of the `--head DIR` by hand: drag a point and it slides on the surface, the net and
+    /// the binding follow; Save writes DIR/head.json.
+    #[arg(long, requires = "head")]
+    pub edit_points: bool,
     /// Start with an expression on (the row of expression buttons): NAME[:INTENSITY 0-1], e.g. joy:0.7.
     #[arg(long, value_name = "NAME:INTENSITY")]
     pub express: Option<String>,

@@ -1,0 +1,105 @@
+//! Correcting the points by hand (the window's `play --edit-points`, or an app's own editor): a ray from the viewer
+//! finds the surface under the pointer, and a point moved there is the user's — confidence 1, no longer missing,
+//! listed in [`ImportedHead::edited`] and saved as such in `head.json`.
+
+use glam::Vec3;
+use hypoface_core::FeaturePointId;
+
+use crate::{ImportError, ImportedHead};
+
+impl ImportedHead {
+    /// Where a ray (MPEG-4 frame: `origin`, and `direction`, any length) first meets the head's mesh, every part of
+    /// it (skin, eyeballs, teeth): the nearest hit in front of `origin`, or `None` when the ray misses.
+    pub fn ray_hit(&self, origin: Vec3, direction: Vec3) -> Option<Vec3> {
+        let d = direction.normalize_or_zero();
+        if d == Vec3::ZERO || !origin.is_finite() {
+            return None;
+        }
+        let mut best = f32::INFINITY;
+        for t in &self.triangles {
+            let [Some(a), Some(b), Some(c)] = t.map(|v| self.positions.get(v as usize)) else {
+                continue;
+            };
+            if let Some(s) = ray_triangle(origin, d, *a, *b, *c)
+                && s < best
+            {
+                best = s;
+            }
+        }
+        best.is_finite().then(|| origin + d * best)
+    }
+
+    /// Moves feature point `id` to `position` (MPEG-4 frame, millimetres; put it on the surface with
+    /// [`ImportedHead::ray_hit`]): the point as found and as bound both become `position`, its confidence 1, it is no
+    /// longer missing and is listed as edited. Re-bind (`Face::from_imported`) to see the face follow.
+    pub fn set_point(&mut self, id: FeaturePointId, position: Vec3) -> Result<(), ImportError> {
+        if !position.is_finite() {
+            return Err(ImportError::InvalidPoint {
+                id: id.to_string(),
+                message: format!("{position} is not a finite position"),
+            });
+        }
+        if !self.feature_points.contains_key(&id) {
+            return Err(ImportError::InvalidPoint {
+                id: id.to_string(),
+                message: "the head's net has no such point".into(),
+            });
+        }
+        self.feature_points.insert(id, position);
+        self.found_points.insert(id, position);
+        self.confidence.insert(id, 1.0);
+        self.missing.retain(|m| *m != id);
+        if !self.edited.contains(&id) {
+            self.edited.push(id);
+            self.edited.sort();
+        }
+        Ok(())
+    }
+}
+
+/// Möller–Trumbore: the distance along the unit ray `d` from `o` to triangle `abc`, if it is hit in front of `o`.
+fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<f32> {
+    let (e1, e2) = (b - a, c - a);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-12 {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = o - a;
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = d.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    (t > 0.0).then_some(t)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used, reason = "test code")]
+    use super::*;
+
+    #[test]
+    fn a_ray_hits_the_nearest_triangle_in_front_and_misses_beside() {
+        // Two unit squares' halves at z = 0 and z = 5, seen from z = 10 along −z.
+        let tri = [
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let t = ray_triangle(Vec3::new(0.0, 0.0, 10.0), Vec3::NEG_Z, tri[0], tri[1], tri[2]).unwrap();
+        assert!((t - 10.0).abs() < 1e-5);
+        // Behind the origin: no hit.
+        assert!(ray_triangle(Vec3::new(0.0, 0.0, -1.0), Vec3::NEG_Z, tri[0], tri[1], tri[2]).is_none());
+        // Beside the triangle: no hit.
+        assert!(ray_triangle(Vec3::new(2.0, 0.0, 10.0), Vec3::NEG_Z, tri[0], tri[1], tri[2]).is_none());
+        // Grazing (parallel): no hit.
+        assert!(ray_triangle(Vec3::new(0.0, 0.0, 10.0), Vec3::X, tri[0], tri[1], tri[2]).is_none());
+    }
+}
