@@ -282,6 +282,18 @@ fn a_file_that_is_no_head_is_refused_and_nothing_is_written() {
     let (code, _, err) = hypoface(&[
         "head",
         "import",
+        cube.to_str().unwrap(),
+        "--node",
+        "Head",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("no node, mesh or group is named \"Head\""), "{err}");
+    assert!(!out.exists());
+    let (code, _, err) = hypoface(&[
+        "head",
+        "import",
         dir.join("missing.glb").to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),

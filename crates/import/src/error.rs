@@ -52,7 +52,7 @@ pub enum ImportError {
     },
     /// The scene holds more than one head (or head-sized object that passes as a face): which one is meant is the
     /// user's choice (`--node NAME`, [`crate::ImportOptions::node`]).
-    #[error("{file}: {count} heads in one scene ({}); pick one with --node NAME", candidates.join("; "))]
+    #[error("{file}: {count} heads in one scene ({}); pick one with `hypoface head import FILE --node NAME`", candidates.join("; "))]
     SeveralHeads {
         /// The file.
         file: String,

@@ -473,9 +473,11 @@ impl Reader<'_> {
             }
         };
         let mut meshes = Vec::new();
-        let mut stack: Vec<(usize, Mat4, usize)> = roots.into_iter().map(|r| (r, Mat4::IDENTITY, 0)).collect();
+        // Each node with its world transform, depth and the names of its ancestors and itself (root first).
+        let mut stack: Vec<(usize, Mat4, usize, Vec<String>)> =
+            roots.into_iter().map(|r| (r, Mat4::IDENTITY, 0, Vec::new())).collect();
         let mut visits = 0usize;
-        while let Some((n, parent, depth)) = stack.pop() {
+        while let Some((n, parent, depth, mut path)) = stack.pop() {
             visits += 1;
             if depth > 256 || visits > 1_000_000 {
                 return Err(err(
@@ -487,17 +489,23 @@ impl Reader<'_> {
             let at = format!("nodes[{n}]");
             let node = &nodes[n];
             let world = parent * self.local_transform(node, &at)?;
+            if let Some(name) = node.get("name").and_then(Value::as_str) {
+                path.push(name.to_string());
+            }
             if let Some(m) = self.index(node.get("mesh"), &at, "meshes", self.array("meshes").len())? {
-                let name = node
-                    .get("name")
-                    .and_then(Value::as_str)
-                    .or_else(|| self.array("meshes")[m].get("name").and_then(Value::as_str))
-                    .unwrap_or("mesh");
+                let mesh_name = self.array("meshes")[m].get("name").and_then(Value::as_str);
+                let name = node.get("name").and_then(Value::as_str).or(mesh_name).unwrap_or("mesh");
+                let first = meshes.len();
                 self.mesh(m, name, world, node.get("skin").is_some(), &mut meshes)?;
+                let mut full = path.clone();
+                full.extend(mesh_name.map(String::from));
+                for added in &mut meshes[first..] {
+                    added.path = full.clone();
+                }
             }
             for c in node.get("children").and_then(Value::as_array).into_iter().flatten() {
                 if let Some(c) = self.index(Some(c), &at, "nodes", nodes.len())? {
-                    stack.push((c, world, depth + 1));
+                    stack.push((c, world, depth + 1, path.clone()));
                 }
             }
         }
@@ -663,6 +671,7 @@ impl Reader<'_> {
                 });
             let primitives = mesh.get("primitives").and_then(Value::as_array).map_or(0, Vec::len);
             out.push(SceneMesh {
+                path: Vec::new(),
                 name: if primitives > 1 {
                     format!("{name}.{p}")
                 } else {

@@ -32,6 +32,9 @@ struct HeadJson {
     /// Points placed by hand (`--points`, the editor); absent in heads saved before the editor existed.
     #[serde(default)]
     edited: Vec<String>,
+    /// Meshes of the file beside the head, not imported.
+    #[serde(default)]
+    left_out: Vec<String>,
     fit_median_mm: f32,
     import_ms: f64,
     mouth: String,
@@ -89,6 +92,7 @@ impl ImportedHead {
             "confidence": self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect::<BTreeMap<_, _>>(),
             "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "edited": self.edited.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
+            "left_out": self.left_out,
             "mouth": mouth_name(self.mouth),
             "added": self.added,
             "fit_median_mm": self.fit_median_mm,
@@ -132,6 +136,7 @@ impl ImportedHead {
             confidence: self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect(),
             missing: self.missing.iter().map(|k| k.to_string()).collect(),
             edited: self.edited.iter().map(|k| k.to_string()).collect(),
+            left_out: self.left_out.clone(),
             fit_median_mm: self.fit_median_mm,
             import_ms: self.import_ms,
             mouth: mouth_name(self.mouth).into(),
@@ -316,6 +321,7 @@ impl ImportedHead {
                 .collect::<Result<_, ImportError>>()?,
             missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
             edited: json.edited.iter().map(id).collect::<Result<_, _>>()?,
+            left_out: json.left_out.clone(),
             positions,
             triangles,
             mesh_of_vertex,

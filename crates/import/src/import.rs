@@ -124,6 +124,8 @@ pub struct ImportedHead {
     pub mouth: Mouth,
     /// Parts taken from the default head because the file has none ("mouth cavity", "teeth", "eyes" …).
     pub added: Vec<String>,
+    /// Meshes of the file that are not part of the head: separate objects beside it in the scene.
+    pub left_out: Vec<String>,
     /// Points moved by hand ([`ImportedHead::set_point`]): the user's, not the import's.
     pub edited: Vec<FeaturePointId>,
     /// How well the template's face lies on the mesh after the fit: median distance, millimetres.
@@ -156,6 +158,9 @@ const BEND_MAX: f32 = 0.16;
 pub struct ImportOptions {
     /// Points given by the user (file coordinates), replacing what the import finds.
     pub points: BTreeMap<FeaturePointId, Vec3>,
+    /// Import only what sits under this node, object, group or mesh name (`--node NAME`): picks one of several heads
+    /// in a scene ([`ImportError::SeveralHeads`] lists them).
+    pub node: Option<String>,
 }
 
 /// Reads `path` and finds its head ([`import_scene`] on the file's scene).
@@ -168,7 +173,91 @@ pub fn import_head(path: &Path, options: &ImportOptions) -> Result<ImportedHead,
 }
 
 /// Finds the head in a scene that is already read.
+///
+/// A scene of several separate objects (meshes whose bounds do not touch) has each object big enough to be a head
+/// tried on its own: one face among them is the head, and the other objects are left out (listed in
+/// [`ImportedHead::left_out`]); two or more faces are [`ImportError::SeveralHeads`], and
+/// [`ImportOptions::node`] picks one.
 pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, ImportError> {
+    let picked;
+    let scene = match &options.node {
+        Some(name) => {
+            let keep = scene.meshes_named(name);
+            if keep.is_empty() {
+                let mut names = scene.node_names();
+                names.truncate(40);
+                return Err(ImportError::NoSuchNode {
+                    file: scene.file.clone(),
+                    node: name.clone(),
+                    names,
+                });
+            }
+            picked = scene.subset(&keep);
+            &picked
+        }
+        None => scene,
+    };
+    let objects = crate::objects::separate_objects(scene);
+    if objects.len() <= 1 {
+        return import_one(scene, options);
+    }
+    let mut heads = Vec::new();
+    let mut refusal = None;
+    for object in &objects {
+        match import_one(&scene.subset(object), options) {
+            Ok(head) => heads.push((object, head)),
+            Err(e @ ImportError::NotAHead { .. }) => refusal = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    // Each head by the outermost node (object, group) that holds all of its meshes and no other head's, else by its
+    // meshes' names.
+    let prefix = |object: &[usize]| -> Vec<String> {
+        let mut p = scene.meshes[object[0]].path.clone();
+        for &i in object {
+            let q = &scene.meshes[i].path;
+            let common = p.iter().zip(q).take_while(|(a, b)| a == b).count();
+            p.truncate(common);
+        }
+        p
+    };
+    let prefixes: Vec<Vec<String>> = heads.iter().map(|(o, _)| prefix(o)).collect();
+    let label = |k: usize, object: &[usize]| {
+        let own = prefixes[k]
+            .iter()
+            .find(|name| prefixes.iter().enumerate().all(|(j, p)| j == k || !p.contains(name)));
+        match own {
+            Some(name) => name.clone(),
+            None => {
+                let mut n: Vec<&str> = object.iter().map(|&i| scene.meshes[i].name.as_str()).collect();
+                n.truncate(6);
+                format!("meshes {}", n.join(", "))
+            }
+        }
+    };
+    match heads.len() {
+        0 => Err(refusal.unwrap_or_else(|| ImportError::NotAHead {
+            file: scene.file.clone(),
+            message: "no face found in any of the scene's objects".into(),
+        })),
+        1 => {
+            let (object, mut head) = heads.remove(0);
+            head.left_out = (0..scene.meshes.len())
+                .filter(|i| !object.contains(i))
+                .map(|i| scene.meshes[i].name.clone())
+                .collect();
+            Ok(head)
+        }
+        count => Err(ImportError::SeveralHeads {
+            file: scene.file.clone(),
+            count,
+            candidates: heads.iter().enumerate().map(|(k, (o, _))| label(k, o)).collect(),
+        }),
+    }
+}
+
+/// Finds the head in a scene that holds one object (or that the caller has narrowed to one).
+fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, ImportError> {
     let start = Instant::now();
     let not_a_head = |message: String| ImportError::NotAHead {
         file: scene.file.clone(),
@@ -519,6 +608,7 @@ pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHe
         mouth,
         added,
         edited: options.points.keys().copied().collect(),
+        left_out: Vec::new(),
         fit_median_mm,
         import_ms: start.elapsed().as_secs_f64() * 1e3,
     })

@@ -49,6 +49,7 @@ mod import;
 mod loops;
 mod mouth;
 mod obj;
+mod objects;
 mod orient;
 mod parts;
 mod scene;

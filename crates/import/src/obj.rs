@@ -26,8 +26,12 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
     let mut local: Vec<HashMap<u32, u32>> = Vec::new();
     let mut current: Option<usize> = None;
     let mut name = String::from("mesh");
+    // The object (`o`) and group (`g`) the faces are under: meshes of two objects never merge.
+    let mut object: Option<String> = None;
+    let mut group: Option<String> = None;
     let mut material: Option<String> = None;
-    let mut keys: HashMap<(String, Option<String>), usize> = HashMap::new();
+    type Key = (Option<String>, String, Option<String>);
+    let mut keys: HashMap<Key, usize> = HashMap::new();
     let mut triangles = 0usize;
     let mut corners: Vec<u32> = Vec::with_capacity(8);
     for (i, raw) in text.lines().enumerate() {
@@ -84,10 +88,11 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                 let m = match current {
                     Some(m) => m,
                     None => {
-                        let key = (name.clone(), material.clone());
+                        let key = (object.clone(), name.clone(), material.clone());
                         let m = *keys.entry(key).or_insert_with(|| {
                             meshes.push(SceneMesh {
                                 name: name.clone(),
+                                path: object.iter().chain(group.iter()).cloned().collect(),
                                 material: material.clone(),
                                 ..Default::default()
                             });
@@ -122,6 +127,12 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
             }
             "o" | "g" => {
                 name = words.collect::<Vec<_>>().join(" ");
+                if tag == "o" {
+                    object = Some(name.clone());
+                    group = None;
+                } else {
+                    group = Some(name.clone());
+                }
                 current = None;
             }
             "usemtl" => {

@@ -19,6 +19,9 @@ pub const MAX_FILE_BYTES: u64 = 1 << 30;
 pub struct SceneMesh {
     /// The node's, mesh's or group's name (`mesh` when the file gives none), made unique within the scene.
     pub name: String,
+    /// Where it sits in the file: the names of its glTF node and the node's ancestors (root first) and of the glTF
+    /// mesh, or the OBJ object (`o`) and group (`g`) it was written under. `--node NAME` matches any of them.
+    pub path: Vec<String>,
     /// The material's name, where the file gives one.
     pub material: Option<String>,
     /// The material's base colour (linear RGB), where the file gives one.
@@ -85,6 +88,34 @@ impl Scene {
         };
         scene.check()?;
         Ok(scene)
+    }
+
+    /// The meshes that `name` picks: those whose own name is `name` or that sit under a node, object or group of
+    /// that name (glTF: every mesh of the node's subtree). Empty when none does.
+    pub fn meshes_named(&self, name: &str) -> Vec<usize> {
+        (0..self.meshes.len())
+            .filter(|&i| self.meshes[i].name == name || self.meshes[i].path.iter().any(|p| p == name))
+            .collect()
+    }
+
+    /// Every name `--node` can take in this scene, sorted, each once.
+    pub fn node_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self
+            .meshes
+            .iter()
+            .flat_map(|m| m.path.iter().chain(std::iter::once(&m.name)).cloned())
+            .collect();
+        names.sort();
+        names.dedup();
+        names
+    }
+
+    /// The scene with only the meshes `keep` (indices into `meshes`).
+    pub fn subset(&self, keep: &[usize]) -> Scene {
+        Scene {
+            file: self.file.clone(),
+            meshes: keep.iter().filter_map(|&i| self.meshes.get(i).cloned()).collect(),
+        }
     }
 
     /// Vertices over all meshes.

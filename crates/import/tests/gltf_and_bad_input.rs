@@ -29,6 +29,15 @@ fn a_quantized_gltf_under_turned_nodes_imports_with_its_points_in_scene_space() 
     quantized_glb(&head, &path, turn);
     let scene = Scene::read(&path).unwrap();
     assert_eq!(scene.meshes.len(), 3);
+    // Each mesh knows the nodes above it: `--node Armature` takes the whole avatar.
+    assert!(
+        scene
+            .meshes
+            .iter()
+            .all(|m| m.path.first().map(String::as_str) == Some("Armature"))
+    );
+    assert_eq!(scene.meshes_named("Armature").len(), 3);
+    assert_eq!(scene.meshes_named(&scene.meshes[1].name), vec![1]);
     let imported = import_head(&path, &ImportOptions::default()).unwrap();
     assert_eq!(format!("{:?}", imported.units), "M");
     // Truth in scene space: the variant's truth turned by the parent node.

@@ -49,6 +49,10 @@ pub struct ImportArgs {
     /// coordinates (`{"2.2": [x, y, z]}`) or to a vertex of a named mesh (`{"9.3": {"mesh": "Head", "vertex": 812}}`).
     #[arg(long, value_name = "POINTS.json")]
     points: Option<PathBuf>,
+    /// Import only what sits under this glTF node (its subtree), OBJ object or group, or mesh name: picks one of
+    /// several heads in a scene.
+    #[arg(long, value_name = "NAME")]
+    node: Option<String>,
     /// Print the result as JSON (feature points in the file's own coordinates).
     #[arg(long)]
     json: bool,
@@ -155,7 +159,10 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
     use hypoface::import::{ImportOptions, Scene, import_scene};
     let start = std::time::Instant::now();
     let scene = Scene::read(&a.file)?;
-    let mut options = ImportOptions::default();
+    let mut options = ImportOptions {
+        node: a.node.clone(),
+        ..Default::default()
+    };
     if let Some(path) = &a.points {
         options.points = read_points(path, &scene)?;
     }
@@ -188,6 +195,12 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
             head.import_ms,
             a.out.display()
         );
+        if !head.left_out.is_empty() {
+            println!(
+                "left out (separate objects beside the head): {}",
+                head.left_out.join(", ")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
