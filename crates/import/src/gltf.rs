@@ -15,6 +15,7 @@ use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 /// Extensions a file may require that the importer reads (or may ignore without changing the geometry).
 const UNDERSTOOD: &[&str] = &[
     "KHR_mesh_quantization",
+    "EXT_meshopt_compression",
     "KHR_materials_unlit",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
@@ -31,7 +32,12 @@ struct Reader<'a> {
     file: &'a str,
     json: Value,
     buffers: Vec<Vec<u8>>,
+    /// bufferViews decoded from `EXT_meshopt_compression` (by view index), with their element stride.
+    decoded: Vec<Option<(Vec<u8>, usize)>>,
 }
+
+/// The most bytes all meshopt-compressed bufferViews of a file may decode to.
+const MAX_DECODED_BYTES: usize = 1 << 31;
 
 fn err(file: &str, at: impl Into<String>, message: impl Into<String>) -> ImportError {
     ImportError::Parse {
@@ -77,8 +83,8 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
             "KHR_draco_mesh_compression" => {
                 "no maintained pure-Rust Draco decoder exists; re-export without Draco (gltf-transform: `gltf-transform copy in.glb out.glb` after `draco --decode`, or Blender's exporter with compression off)"
             }
-            "EXT_meshopt_compression" => {
-                "meshopt decoding is not implemented yet; decode it first (`gltf-transform copy in.glb out.glb`)"
+            "KHR_meshopt_compression" => {
+                "the KHR version of meshopt compression is not read yet; write EXT_meshopt_compression (gltfpack -ce ext) or none"
             }
             _ => "re-export the file without it",
         };
@@ -92,8 +98,10 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
         file,
         json,
         buffers: Vec::new(),
+        decoded: Vec::new(),
     };
     reader.load_buffers(bin, dir)?;
+    reader.decode_meshopt()?;
     reader.scene()
 }
 
@@ -191,6 +199,16 @@ impl Reader<'_> {
         for (i, b) in defs.iter().enumerate() {
             let at = format!("buffers[{i}]");
             let declared = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
+            // A meshopt fallback buffer (no data; its views are decoded from compressed ones) reads as empty.
+            let fallback = b
+                .pointer("/extensions/EXT_meshopt_compression/fallback")
+                .and_then(Value::as_bool)
+                == Some(true)
+                || (b.get("uri").is_none() && i > 0 && self.uses("EXT_meshopt_compression"));
+            if fallback && b.get("uri").is_none() {
+                self.buffers.push(Vec::new());
+                continue;
+            }
             let data = match b.get("uri").and_then(Value::as_str) {
                 None if i == 0 => bin
                     .ok_or_else(|| err(self.file, &at, "no uri and no GLB binary chunk"))?
@@ -230,10 +248,114 @@ impl Reader<'_> {
         Ok(())
     }
 
+    fn uses(&self, ext: &str) -> bool {
+        self.array("extensionsUsed").iter().any(|e| e.as_str() == Some(ext))
+    }
+
+    /// Decodes every bufferView that `EXT_meshopt_compression` compresses (attributes, triangles, index sequences;
+    /// with their filters).
+    fn decode_meshopt(&mut self) -> Result<(), ImportError> {
+        let views = self.array("bufferViews").to_vec();
+        self.decoded = vec![None; views.len()];
+        let mut total = 0usize;
+        for (v, def) in views.iter().enumerate() {
+            let Some(ext) = def.pointer("/extensions/EXT_meshopt_compression") else {
+                continue;
+            };
+            let at = format!("bufferViews[{v}].extensions.EXT_meshopt_compression");
+            let num = |k: &str| ext.get(k).and_then(Value::as_u64).map(|n| n as usize);
+            let buffer = self
+                .index(ext.get("buffer"), &at, "buffers", self.buffers.len())?
+                .ok_or_else(|| err(self.file, &at, "no buffer"))?;
+            let (offset, length) = (num("byteOffset").unwrap_or(0), num("byteLength").unwrap_or(0));
+            let (stride, count) = (
+                num("byteStride").ok_or_else(|| err(self.file, &at, "no byteStride"))?,
+                num("count").ok_or_else(|| err(self.file, &at, "no count"))?,
+            );
+            let size = stride
+                .checked_mul(count)
+                .filter(|n| total.saturating_add(*n) <= MAX_DECODED_BYTES)
+                .ok_or_else(|| ImportError::Limit {
+                    file: self.file.into(),
+                    message: format!("{at}: {count} elements of {stride} bytes; meshopt views decode to at most {MAX_DECODED_BYTES} bytes in all"),
+                })?;
+            total += size;
+            if def
+                .get("byteLength")
+                .and_then(Value::as_u64)
+                .is_some_and(|l| l as usize != size)
+            {
+                return Err(err(
+                    self.file,
+                    &at,
+                    "the bufferView's byteLength is not byteStride × count",
+                ));
+            }
+            let data = offset
+                .checked_add(length)
+                .and_then(|end| self.buffers[buffer].get(offset..end))
+                .ok_or_else(|| err(self.file, &at, "the compressed data runs past the end of its buffer"))?;
+            let mode = ext.get("mode").and_then(Value::as_str).unwrap_or("");
+            let bad = |m: String| err(self.file, &at, format!("{mode}: {m}"));
+            let bytes = match mode {
+                "ATTRIBUTES" => {
+                    let mut out = crate::meshopt::decode_attributes(data, count, stride).map_err(bad)?;
+                    let filter = ext.get("filter").and_then(Value::as_str).unwrap_or("NONE");
+                    crate::meshopt::unfilter(filter, &mut out, stride).map_err(bad)?;
+                    out
+                }
+                "TRIANGLES" | "INDICES" => {
+                    if stride != 2 && stride != 4 {
+                        return Err(bad(format!("byteStride {stride}; 2 or 4 was expected")));
+                    }
+                    let indices = if mode == "TRIANGLES" {
+                        crate::meshopt::decode_triangles(data, count)
+                    } else {
+                        crate::meshopt::decode_indices(data, count)
+                    }
+                    .map_err(bad)?;
+                    let mut out = Vec::with_capacity(size);
+                    for i in indices {
+                        if stride == 2 {
+                            out.extend_from_slice(&(i as u16).to_le_bytes());
+                        } else {
+                            out.extend_from_slice(&i.to_le_bytes());
+                        }
+                    }
+                    out
+                }
+                m => {
+                    return Err(err(
+                        self.file,
+                        &at,
+                        format!("mode {m:?}; ATTRIBUTES, TRIANGLES or INDICES was expected"),
+                    ));
+                }
+            };
+            self.decoded[v] = Some((bytes, stride));
+        }
+        Ok(())
+    }
+
     /// The bytes of bufferView `v`, and its stride (0: tightly packed).
     fn view(&self, v: usize) -> Result<(&[u8], usize), ImportError> {
         let at = format!("bufferViews[{v}]");
         let def = &self.array("bufferViews")[v];
+        if let Some(Some((bytes, stride))) = self.decoded.get(v) {
+            let declared = def.get("byteStride").and_then(Value::as_u64).unwrap_or(0) as usize;
+            let is_attributes = def
+                .pointer("/extensions/EXT_meshopt_compression/mode")
+                .and_then(Value::as_str)
+                == Some("ATTRIBUTES");
+            return Ok((
+                bytes,
+                if declared == 0 && is_attributes {
+                    *stride
+                } else {
+                    declared
+                },
+            ));
+        }
         let buffer = self
             .index(def.get("buffer"), &at, "buffers", self.buffers.len())?
             .ok_or_else(|| err(self.file, &at, "no buffer"))?;

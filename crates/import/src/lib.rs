@@ -47,6 +47,7 @@ mod gltf;
 mod head_file;
 mod import;
 mod loops;
+mod meshopt;
 mod mouth;
 mod obj;
 mod objects;

@@ -162,7 +162,7 @@ fn malformed_files_name_where_and_what() {
 fn unsupported_required_extensions_are_named() {
     for ext in [
         "KHR_draco_mesh_compression",
-        "EXT_meshopt_compression",
+        "KHR_meshopt_compression",
         "EXT_something_else",
     ] {
         let json = format!(r#"{{"asset":{{"version":"2.0"}},"extensionsRequired":["{ext}"]}}"#);

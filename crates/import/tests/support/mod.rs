@@ -368,3 +368,50 @@ pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
     }
     out
 }
+
+/// Runs gltfpack (meshoptimizer's glTF packer, npm `gltfpack` 1.3.0, MIT; fetched into the ignored cache, checksum
+/// checked) on `input` with `args`, writing `output`.
+pub fn gltfpack(input: &Path, output: &Path, args: &[&str]) {
+    let dir = cache_dir();
+    let tgz = dir.join("gltfpack-1.3.0.tgz");
+    if !tgz.exists() {
+        let ok = Command::new("npm")
+            .args(["pack", "gltfpack@1.3.0", "--loglevel=error", "--pack-destination"])
+            .arg(&dir)
+            .status()
+            .expect("run npm (Node.js is installed by ./run)");
+        assert!(ok.success(), "npm pack gltfpack failed");
+    }
+    let sum = Command::new("sha256sum").arg(&tgz).output().expect("sha256sum");
+    assert!(
+        String::from_utf8_lossy(&sum.stdout)
+            .starts_with("56e6e7c435e347b32980767826ab425fdff2339ba3250c6e900f612460ae9839"),
+        "gltfpack-1.3.0.tgz has another checksum than the pinned one"
+    );
+    let unpacked = dir.join("gltfpack-1.3.0");
+    if !unpacked.join("package/cli.js").exists() {
+        std::fs::create_dir_all(&unpacked).expect("create the gltfpack folder");
+        let ok = Command::new("tar")
+            .arg("-xzf")
+            .arg(&tgz)
+            .arg("-C")
+            .arg(&unpacked)
+            .status()
+            .expect("run tar");
+        assert!(ok.success());
+    }
+    let out = Command::new("node")
+        .arg(unpacked.join("package/cli.js"))
+        .arg("-i")
+        .arg(input)
+        .arg("-o")
+        .arg(output)
+        .args(args)
+        .output()
+        .expect("run node");
+    assert!(
+        out.status.success(),
+        "gltfpack {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -1,0 +1,107 @@
+//! `EXT_meshopt_compression` as a real encoder writes it: a test head packed by gltfpack (meshoptimizer's own tool)
+//! with its attribute and triangle codecs, integer, normalized and floating-point (exponential filter) positions,
+//! decodes to the same mesh and imports as well as the uncompressed file.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
+
+mod support;
+
+use glam::{Quat, Vec3};
+use hypoface_import::{ImportOptions, Scene, import_head};
+use support::{Variant, errors, gltfpack, variant_head};
+
+// Held out: built for this test, after the importer's tuning.
+const PACKED: Variant = Variant {
+    name: "p1-packed",
+    settings: &["mouth_width=49", "lips_to_chin=46"],
+    cell_mm: 1.8,
+    units: "cm",
+    turn: Quat::from_xyzw(0.0, 0.0998, 0.0, 0.995),
+    offset: Vec3::new(3.0, 158.0, -2.0),
+    eyes: true,
+    body_vertices: 0,
+};
+
+fn bounds(scene: &Scene) -> (Vec3, Vec3, Vec3, usize) {
+    let all: Vec<Vec3> = scene.meshes.iter().flat_map(|m| m.positions.iter().copied()).collect();
+    let lo = all.iter().fold(Vec3::INFINITY, |a, p| a.min(*p));
+    let hi = all.iter().fold(Vec3::NEG_INFINITY, |a, p| a.max(*p));
+    let mean = all.iter().sum::<Vec3>() / all.len() as f32;
+    (lo, hi, mean, scene.triangle_count())
+}
+
+#[test]
+fn gltfpack_output_decodes_to_the_same_head() {
+    let head = variant_head(&PACKED);
+    let source = Scene::read(&head.file).unwrap();
+    let (lo, hi, mean, triangles) = bounds(&source);
+    let plain = import_head(&head.file, &ImportOptions::default()).unwrap();
+    let (median0, max0, _, _) = errors(&head, &plain.feature_points_in_file());
+    println!("uncompressed OBJ: median {median0:.3} ENS0, max {max0:.3}");
+    for (name, args) in [
+        ("c", &["-c"][..]),
+        ("cc", &["-cc"][..]),
+        ("cc-normalized", &["-cc", "-vpn"][..]),
+        ("cc-float-exponential", &["-cc", "-vpf"][..]),
+        ("cc-unquantized", &["-cc", "-noq"][..]),
+    ] {
+        let packed = support::cache_dir().join(format!("p1-{name}.glb"));
+        gltfpack(&head.file, &packed, args);
+        let bytes = std::fs::read(&packed).unwrap();
+        assert!(
+            String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]).contains("EXT_meshopt_compression"),
+            "{name}: gltfpack did not compress"
+        );
+        let scene = Scene::read(&packed).unwrap();
+        let (lo2, hi2, mean2, triangles2) = bounds(&scene);
+        // gltfpack keeps every triangle and quantizes positions to 14 bits (about 0.02 mm on this head): in the
+        // head's extent for integers, in the coordinates' magnitude for floats (14-bit mantissas).
+        let step = if name.contains("float") {
+            lo.abs().max(hi.abs()).max_element() / 8192.0
+        } else {
+            (hi - lo).max_element() / 16383.0 * 2.0
+        };
+        assert_eq!(triangles2, triangles, "{name}");
+        assert!(
+            (lo2 - lo).abs().max_element() <= step && (hi2 - hi).abs().max_element() <= step,
+            "{name}: bounds {lo2}–{hi2} against {lo}–{hi}"
+        );
+        assert!(
+            (mean2 - mean).abs().max_element() <= step,
+            "{name}: mean {mean2} against {mean}"
+        );
+        let imported = import_head(&packed, &ImportOptions::default()).unwrap();
+        let (median, max, worst, _) = errors(&head, &imported.feature_points_in_file());
+        println!("gltfpack {args:?}: median {median:.3} ENS0, max {max:.3} at {worst}");
+        assert!(
+            median <= 0.03 && max <= 0.08,
+            "{name}: median {median:.3}, max {max:.3} at {worst}"
+        );
+    }
+}
+
+#[test]
+fn a_damaged_meshopt_stream_is_an_error_not_a_panic() {
+    let head = variant_head(&PACKED);
+    let packed = support::cache_dir().join("p1-damaged-source.glb");
+    gltfpack(&head.file, &packed, &["-cc"]);
+    let bytes = std::fs::read(&packed).unwrap();
+    // Mangle bytes of the binary chunk (the compressed streams) and cut the file short: errors, every one.
+    let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+    let bin = 20 + json_len + 8;
+    let mut refused = 0;
+    for k in 0..200usize {
+        let mut b = bytes.clone();
+        let at = bin + (k * 7919) % (b.len() - bin);
+        b[at] ^= 0x5a;
+        if k % 3 == 0 {
+            b.truncate(bin + (k * 104_729) % (b.len() - bin));
+        }
+        if Scene::from_bytes("damaged.glb", &b).is_err() {
+            refused += 1;
+        }
+    }
+    // A flipped byte in a delta stream may still decode (to other numbers): not every one is refused.
+    println!("{refused} of 200 damaged files refused");
+    assert!(refused > 50, "{refused}");
+}
