@@ -387,3 +387,60 @@ fn a_gltf_path_that_cannot_be_written_is_a_clear_error_and_leaves_nothing() {
     assert!(!ok && err.contains("--fps"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// An imported head's saved mesh (`head import` → DIR/head.glb): valid for the Khronos validator, in metres, and
+/// three.js finds the file's own blend shapes on it again.
+#[test]
+fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
+    if !has_node_clients() {
+        return;
+    }
+    use hypoface::import::test_heads::{VariantSpec, scene_glb, variant_head};
+    let dir = temp_dir("imported");
+    let built = variant_head(&VariantSpec {
+        settings: vec!["mouth_width=51".into()],
+        cell_mm: 2.2,
+        units: hypoface::import::Units::Cm,
+        turn: glam::Quat::from_rotation_y(0.4),
+        offset: glam::Vec3::new(0.0, 160.0, 0.0),
+        eyes: true,
+        body_vertices: 0,
+        levels: 2,
+    })
+    .unwrap();
+    let scene = hypoface::import::Scene::from_bytes("variant.obj", built.obj.as_bytes()).unwrap();
+    let widen = |p: glam::Vec3| glam::Vec3::new(0.05 * p.x.signum(), 0.0, 0.0);
+    let lift = |p: glam::Vec3| glam::Vec3::new(0.0, 0.02 * (p.y * 0.2).sin(), 0.0);
+    let source = dir.join("avatar.glb");
+    std::fs::write(
+        &source,
+        scene_glb(&scene, &[("mouthWide", &widen), ("browLift", &lift)]),
+    )
+    .unwrap();
+    let out = dir.join("head");
+    let summary: Value = serde_json::from_str(&hypoface(&[
+        "head",
+        "import",
+        source.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(summary["morph_targets"], serde_json::json!(["mouthWide", "browLift"]));
+    let glb = out.join("head.glb");
+    validate(&glb);
+    let (ok, v) = node("three_node.mjs", &[glb.to_str().unwrap()]);
+    assert!(ok, "{v}");
+    for m in v["meshes"].as_array().unwrap() {
+        assert_eq!(
+            m["names"],
+            serde_json::json!(["mouthWide", "browLift"]),
+            "{}",
+            m["name"]
+        );
+    }
+    let height = v["size_m"][1].as_f64().unwrap();
+    assert!((0.15..0.45).contains(&height), "height {height} m");
+    std::fs::remove_dir_all(&dir).ok();
+}

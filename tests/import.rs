@@ -86,7 +86,7 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
             assert!((p - *truth).length() < 0.08 * head.ens0, "{id}: {p} vs {truth}");
         }
     }
-    assert!(out.join("head.json").exists() && out.join("head.obj").exists());
+    assert!(out.join("head.json").exists() && out.join("head.glb").exists());
     let out_s = out.to_str().unwrap();
 
     // It talks: every bilabial of the held-out sentences seals, open vowels open.
@@ -199,25 +199,16 @@ fn the_window_edits_a_point_and_saves_it(dir: &Path, head: &Path) {
             );
         }
     }
-    // On the mesh: within a hair of one of head.obj's triangles.
-    let obj = std::fs::read_to_string(head.join("head.obj")).unwrap();
-    let mut v = Vec::new();
-    let mut nearest = f32::INFINITY;
-    for line in obj.lines() {
-        let w: Vec<&str> = line.split_whitespace().collect();
-        match w.first() {
-            Some(&"v") => v.push(glam::Vec3::new(
-                w[1].parse().unwrap(),
-                w[2].parse().unwrap(),
-                w[3].parse().unwrap(),
-            )),
-            Some(&"f") => {
-                let t: Vec<glam::Vec3> = w[1..4].iter().map(|i| v[i.parse::<usize>().unwrap() - 1]).collect();
-                nearest = nearest.min(point_triangle_distance(now, t[0], t[1], t[2]));
-            }
-            _ => {}
-        }
-    }
+    // On the mesh: within a hair of one of its triangles.
+    let saved = hypoface::import::ImportedHead::read_dir(head).unwrap();
+    let nearest = saved
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| saved.positions[i as usize]);
+            point_triangle_distance(now, a, b, c)
+        })
+        .fold(f32::INFINITY, f32::min);
     assert!(nearest < 0.01, "the edited point is {nearest} mm off the mesh");
     // The saved head still binds and talks; the pictures differ where the point moved.
     let (code, stdout, err) = hypoface(&["bind", "--head", head.to_str().unwrap(), "--json"]);

@@ -21,7 +21,7 @@ impl Face {
         Face::from_imported(&head)
     }
 
-    /// Loads the head saved in a folder by `hypoface head import` (`head.json` and `head.obj`).
+    /// Loads the head saved in a folder by `hypoface head import` (`head.json` and `head.glb`).
     pub fn load_imported(dir: &Path) -> Result<Face, Error> {
         Face::from_imported(&ImportedHead::read_dir(dir)?)
     }

@@ -105,6 +105,125 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
     reader.scene()
 }
 
+/// What `head.glb` (written by [`crate::ImportedHead::write_dir`]) holds: one mesh whose primitives share one vertex
+/// list (in the import's order), one primitive per source mesh (`extras.mesh`), colours and morph targets.
+pub(crate) struct HeadGlb {
+    /// Positions, metres.
+    pub positions: Vec<Vec3>,
+    /// `COLOR_0`, linear RGB.
+    pub colors: Vec<[f32; 3]>,
+    /// Each primitive's source mesh index and triangles.
+    pub primitives: Vec<(usize, Vec<[u32; 3]>)>,
+    /// Morph targets (name, offsets in metres).
+    pub targets: Vec<(String, Vec<Vec3>)>,
+}
+
+/// Reads `head.glb` as written: the shared vertex list is kept as it is (not split per primitive).
+pub(crate) fn read_head_glb(file: &str, bytes: &[u8]) -> Result<HeadGlb, ImportError> {
+    let (json_bytes, bin) = split_glb(file, bytes)?;
+    let json: Value = serde_json::from_slice(json_bytes).map_err(|e| {
+        err(
+            file,
+            format!("JSON line {} column {}", e.line(), e.column()),
+            e.to_string(),
+        )
+    })?;
+    let mut reader = Reader {
+        file,
+        json,
+        buffers: Vec::new(),
+        decoded: Vec::new(),
+    };
+    reader.load_buffers(bin, None)?;
+    let prims = reader
+        .json
+        .pointer("/meshes/0/primitives")
+        .and_then(Value::as_array)
+        .cloned()
+        .unwrap_or_default();
+    let accessors = reader.array("accessors").len();
+    let first = prims.first().ok_or_else(|| err(file, "meshes[0]", "no primitives"))?;
+    let position = reader
+        .index(
+            first.pointer("/attributes/POSITION"),
+            "meshes[0].primitives[0]",
+            "accessors",
+            accessors,
+        )?
+        .ok_or_else(|| err(file, "meshes[0].primitives[0]", "no POSITION"))?;
+    let vec3 = |v: Vec<f32>| -> Vec<Vec3> { v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect() };
+    let positions = vec3(reader.read_floats(position, 3)?);
+    let colors = match reader.index(
+        first.pointer("/attributes/COLOR_0"),
+        "meshes[0].primitives[0]",
+        "accessors",
+        accessors,
+    )? {
+        Some(c) => reader
+            .read_floats(c, 3)?
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect(),
+        None => vec![[0.80, 0.55, 0.42]; positions.len()],
+    };
+    if colors.len() != positions.len() {
+        return Err(err(
+            file,
+            "meshes[0].primitives[0]",
+            "COLOR_0 and POSITION differ in count",
+        ));
+    }
+    let mut primitives = Vec::new();
+    for (p, prim) in prims.iter().enumerate() {
+        let at = format!("meshes[0].primitives[{p}]");
+        if prim.pointer("/attributes/POSITION") != first.pointer("/attributes/POSITION") {
+            return Err(err(
+                file,
+                &at,
+                "every primitive of head.glb shares the first one's POSITION",
+            ));
+        }
+        let mesh = prim.pointer("/extras/mesh").and_then(Value::as_u64).unwrap_or(0) as usize;
+        let ia = reader
+            .index(prim.get("indices"), &at, "accessors", accessors)?
+            .ok_or_else(|| err(file, &at, "no indices"))?;
+        let indices = reader.read_indices(ia, positions.len())?;
+        primitives.push((mesh, indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()));
+    }
+    let names: Vec<String> = reader
+        .json
+        .pointer("/meshes/0/extras/targetNames")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .map(|v| v.as_str().unwrap_or("").to_string())
+        .collect();
+    let mut targets = Vec::new();
+    for (t, target) in first
+        .get("targets")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .enumerate()
+    {
+        let at = format!("meshes[0].primitives[0].targets[{t}]");
+        let ta = reader
+            .index(target.get("POSITION"), &at, "accessors", accessors)?
+            .ok_or_else(|| err(file, &at, "no POSITION"))?;
+        let d = vec3(reader.read_floats(ta, 3)?);
+        if d.len() != positions.len() {
+            return Err(err(file, &at, "not one offset per vertex"));
+        }
+        targets.push((names.get(t).cloned().unwrap_or_else(|| format!("target{t}")), d));
+    }
+    Ok(HeadGlb {
+        positions,
+        colors,
+        primitives,
+        targets,
+    })
+}
+
 fn split_glb<'a>(file: &str, bytes: &'a [u8]) -> Result<(&'a [u8], Option<&'a [u8]>), ImportError> {
     let u32_at = |o: usize| -> Option<u32> {
         bytes
@@ -791,6 +910,8 @@ impl Reader<'_> {
                     let v: Vec<f32> = c.iter().filter_map(Value::as_f64).map(|f| f as f32).collect();
                     (v.len() == 4 && v.iter().all(|f| f.is_finite())).then(|| [v[0], v[1], v[2]])
                 });
+            // Only the vertices the triangles use (primitives that share one POSITION accessor each take theirs).
+            let (positions, triangles, morph_targets) = compact(positions, triangles, morph_targets);
             let primitives = mesh.get("primitives").and_then(Value::as_array).map_or(0, Vec::len);
             out.push(SceneMesh {
                 path: Vec::new(),
@@ -816,6 +937,43 @@ impl Reader<'_> {
         }
         Ok(())
     }
+}
+
+/// The morph targets of a mesh: (name, one offset per position).
+type Targets = Vec<(String, Vec<Vec3>)>;
+
+/// Keeps the vertices the triangles use, renumbered in order of first use by index (their file order), with their
+/// morph offsets.
+fn compact(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, targets: Targets) -> (Vec<Vec3>, Vec<[u32; 3]>, Targets) {
+    let mut used = vec![false; positions.len()];
+    for t in &triangles {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    if used.iter().all(|u| *u) {
+        return (positions, triangles, targets);
+    }
+    let mut new_index = vec![u32::MAX; positions.len()];
+    let mut kept = 0u32;
+    for (i, u) in used.iter().enumerate() {
+        if *u {
+            new_index[i] = kept;
+            kept += 1;
+        }
+    }
+    let keep = |v: &Vec<Vec3>| -> Vec<Vec3> { v.iter().zip(&used).filter(|(_, u)| **u).map(|(p, _)| *p).collect() };
+    (
+        keep(&positions),
+        triangles.iter().map(|t| t.map(|v| new_index[v as usize])).collect(),
+        targets
+            .into_iter()
+            .map(|(n, d)| {
+                let d = keep(&d);
+                (n, d)
+            })
+            .collect(),
+    )
 }
 
 fn percent_decode(uri: &str) -> String {

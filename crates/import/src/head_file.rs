@@ -1,10 +1,10 @@
-//! `DIR/head.json` and `DIR/head.obj`: an imported head saved for the other commands. head.json holds the feature
+//! `DIR/head.json` and `DIR/head.glb`: an imported head saved for the other commands. head.json holds the feature
 //! points (MPEG-4 frame, and the input file's own coordinates), their confidences, what is missing, the file → MPEG-4
-//! transform, the meshes and their roles, and each vertex's part label and rigid group; head.obj the merged mesh in
-//! the MPEG-4 frame (millimetres), one group per source mesh.
+//! transform, the meshes and their roles, and each vertex's part label and rigid group; head.glb the merged mesh in
+//! the MPEG-4 frame (glTF's metres; MPEG-4's axes are glTF's: y up, the face looking along +z), one primitive per
+//! source mesh, vertex colours and the file's morph targets. Heads saved as `head.obj` (millimetres) still read.
 
 use std::collections::BTreeMap;
-use std::fmt::Write as _;
 use std::path::Path;
 
 use glam::{Mat4, Vec3};
@@ -15,7 +15,10 @@ use crate::{ImportError, ImportedHead, MeshInfo, MeshRole, Mouth, Units};
 
 /// The file name of the head description.
 pub const HEAD_JSON: &str = "head.json";
-/// The file name of the mesh beside it.
+/// The file name of the mesh beside it: glTF binary, MPEG-4 frame in metres (glTF's unit), one primitive per source
+/// mesh over one shared vertex list, vertex colours, the file's morph targets.
+pub const HEAD_GLB: &str = "head.glb";
+/// The mesh of heads saved before `head.glb` (still read).
 pub const HEAD_OBJ: &str = "head.obj";
 
 #[derive(Serialize, Deserialize)]
@@ -93,6 +96,7 @@ impl ImportedHead {
             "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "edited": self.edited.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "left_out": self.left_out,
+            "morph_targets": self.morph_targets.iter().map(|t| &t.0).collect::<Vec<_>>(),
             "mouth": mouth_name(self.mouth),
             "added": self.added,
             "fit_median_mm": self.fit_median_mm,
@@ -141,36 +145,111 @@ impl ImportedHead {
             import_ms: self.import_ms,
             mouth: mouth_name(self.mouth).into(),
             added: self.added.clone(),
-            mesh: HEAD_OBJ.into(),
+            mesh: HEAD_GLB.into(),
             parts: self.parts.iter().map(|p| *p as u8).collect(),
             rigid_groups: self.rigid_groups.clone(),
         };
-        let mut obj = String::with_capacity(self.positions.len() * 40 + self.triangles.len() * 24);
-        obj += "# hypoface imported head: MPEG-4 frame (x the face's left, y up, z out of the face), millimetres\n";
-        for p in &self.positions {
-            let _ = writeln!(obj, "v {} {} {}", p.x, p.y, p.z);
-        }
-        let mut current = u32::MAX;
-        for t in &self.triangles {
-            let m = self.mesh_of_vertex.get(t[0] as usize).copied().unwrap_or(0);
-            if m != current {
-                current = m;
-                let name = self.meshes.get(m as usize).map_or("mesh", |i| i.name.as_str());
-                let _ = writeln!(obj, "g {name}");
-            }
-            let _ = writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
-        }
+        let glb = self.head_glb();
         let text = serde_json::to_string_pretty(&json).map_err(|e| ImportError::Parse {
             file: HEAD_JSON.into(),
             at: "writing".into(),
             message: e.to_string(),
         })?;
-        for (name, data) in [(HEAD_OBJ, obj.as_bytes()), (HEAD_JSON, text.as_bytes())] {
+        for (name, data) in [(HEAD_GLB, glb.as_slice()), (HEAD_JSON, text.as_bytes())] {
             let tmp = dir.join(format!(".{name}.part"));
             std::fs::write(&tmp, data).map_err(io(&tmp))?;
             std::fs::rename(&tmp, dir.join(name)).map_err(io(&dir.join(name)))?;
         }
+        // A head.obj of an earlier save would now be stale.
+        let _ = std::fs::remove_file(dir.join(HEAD_OBJ));
         Ok(())
+    }
+
+    /// `head.glb`'s bytes.
+    fn head_glb(&self) -> Vec<u8> {
+        let mut bin: Vec<u8> = Vec::new();
+        let (mut views, mut accessors) = (Vec::new(), Vec::new());
+        let metres = |p: &Vec3| *p * 0.001;
+        let mut vec3_accessor = |bin: &mut Vec<u8>, data: &[Vec3], target: u64| {
+            let start = bin.len();
+            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for p in data {
+                lo = lo.min(*p);
+                hi = hi.max(*p);
+                for c in p.to_array() {
+                    bin.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            if data.is_empty() {
+                (lo, hi) = (Vec3::ZERO, Vec3::ZERO);
+            }
+            views.push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start, "target": target}));
+            accessors.push(serde_json::json!({
+                "bufferView": views.len() - 1, "componentType": 5126, "count": data.len(), "type": "VEC3",
+                "min": lo.to_array(), "max": hi.to_array()
+            }));
+            accessors.len() - 1
+        };
+        let positions: Vec<Vec3> = self.positions.iter().map(metres).collect();
+        let position = vec3_accessor(&mut bin, &positions, 34962);
+        let colors: Vec<Vec3> = self.colors.iter().map(|c| Vec3::from_array(*c)).collect();
+        let color = vec3_accessor(&mut bin, &colors, 34962);
+        let targets: Vec<usize> = self
+            .morph_targets
+            .iter()
+            .map(|(_, d)| {
+                let d: Vec<Vec3> = d.iter().map(metres).collect();
+                vec3_accessor(&mut bin, &d, 34962)
+            })
+            .collect();
+        // One primitive per source mesh, its triangles in file order (a triangle belongs to its first corner's mesh).
+        let mut by_mesh: Vec<Vec<[u32; 3]>> = vec![Vec::new(); self.meshes.len().max(1)];
+        for t in &self.triangles {
+            let m = self.mesh_of_vertex.get(t[0] as usize).copied().unwrap_or(0) as usize;
+            let last = by_mesh.len() - 1;
+            by_mesh[m.min(last)].push(*t);
+        }
+        let mut primitives = Vec::new();
+        for (m, tris) in by_mesh.iter().enumerate().filter(|(_, t)| !t.is_empty()) {
+            let start = bin.len();
+            for t in tris {
+                for v in t {
+                    bin.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+            views.push(
+                serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start, "target": 34963}),
+            );
+            accessors.push(serde_json::json!({
+                "bufferView": views.len() - 1, "componentType": 5125, "count": tris.len() * 3, "type": "SCALAR"
+            }));
+            let mut prim = serde_json::json!({
+                "attributes": {"POSITION": position, "COLOR_0": color},
+                "indices": accessors.len() - 1,
+                "extras": {"mesh": m, "name": self.meshes.get(m).map_or("mesh", |i| i.name.as_str())},
+            });
+            if !targets.is_empty() {
+                prim["targets"] = targets.iter().map(|t| serde_json::json!({"POSITION": t})).collect();
+            }
+            primitives.push(prim);
+        }
+        let mut mesh = serde_json::json!({"name": "head", "primitives": primitives});
+        if !targets.is_empty() {
+            mesh["weights"] = vec![0.0; targets.len()].into();
+            mesh["extras"] =
+                serde_json::json!({"targetNames": self.morph_targets.iter().map(|t| &t.0).collect::<Vec<_>>()});
+        }
+        let json = serde_json::json!({
+            "asset": {"version": "2.0", "generator": "hypoface head import"},
+            "scene": 0,
+            "scenes": [{"nodes": [0]}],
+            "nodes": [{"name": "head", "mesh": 0}],
+            "meshes": [mesh],
+            "accessors": accessors,
+            "bufferViews": views,
+            "buffers": [{"byteLength": bin.len()}],
+        });
+        glb(&serde_json::to_vec(&json).unwrap_or_default(), &bin)
     }
 
     /// Reads a head written by [`ImportedHead::write_dir`].
@@ -194,54 +273,31 @@ impl ImportedHead {
                 format!("{:?}; {FORMAT:?} was expected", json.format),
             ));
         }
-        let mut positions = Vec::new();
-        let mut triangles = Vec::new();
-        let mut mesh_of_vertex = vec![0u32; 0];
-        // head.obj lists every vertex once, in order, before the faces: read it back as one numbering.
-        let obj = std::fs::read_to_string(dir.join(&json.mesh)).map_err(|source| ImportError::Io {
-            path: dir.join(&json.mesh).display().to_string(),
-            source,
-        })?;
-        let mut group = 0u32;
-        let names: Vec<&str> = json.meshes.iter().map(|m| m.name.as_str()).collect();
-        for (line_no, line) in obj.lines().enumerate() {
-            let mut w = line.split_ascii_whitespace();
-            match w.next() {
-                Some("v") => {
-                    let c: Vec<f32> = w.filter_map(|x| x.parse().ok()).collect();
-                    if c.len() == 3 {
-                        positions.push(Vec3::new(c[0], c[1], c[2]));
-                    }
-                }
-                Some("g") => {
-                    let name = w.collect::<Vec<_>>().join(" ");
-                    group = names.iter().position(|n| *n == name).unwrap_or(0) as u32;
-                }
-                Some("f") => {
-                    let c: Vec<u32> = w.filter_map(|x| x.parse::<u32>().ok()).collect();
-                    // head.obj lists its vertices before its faces; a face past them is a damaged file.
-                    if c.len() != 3 || c.iter().any(|&i| i == 0 || i as usize > positions.len()) {
-                        return Err(ImportError::Parse {
-                            file: dir.join(&json.mesh).display().to_string(),
-                            at: format!("line {}", line_no + 1),
-                            message: format!(
-                                "a triangle of three of the {} vertices above it was expected",
-                                positions.len()
-                            ),
-                        });
-                    }
-                    let t = [c[0] - 1, c[1] - 1, c[2] - 1];
-                    if mesh_of_vertex.len() < positions.len() {
-                        mesh_of_vertex.resize(positions.len(), 0);
-                    }
+        let mesh_path = dir.join(&json.mesh);
+        let (positions, triangles, mut mesh_of_vertex, colors, morph_targets) = if json.mesh.ends_with(".glb") {
+            let bytes = std::fs::read(&mesh_path).map_err(|source| ImportError::Io {
+                path: mesh_path.display().to_string(),
+                source,
+            })?;
+            let g = crate::gltf::read_head_glb(&mesh_path.display().to_string(), &bytes)?;
+            let mut mesh_of_vertex = vec![0u32; g.positions.len()];
+            let mut triangles = Vec::new();
+            for (m, tris) in g.primitives {
+                for t in tris {
                     for &i in &t {
-                        mesh_of_vertex[i as usize] = group;
+                        mesh_of_vertex[i as usize] = m as u32;
                     }
                     triangles.push(t);
                 }
-                _ => {}
             }
-        }
+            let mm = |v: Vec<Vec3>| -> Vec<Vec3> { v.into_iter().map(|p| p * 1000.0).collect() };
+            let targets = g.targets.into_iter().map(|(n, d)| (n, mm(d))).collect();
+            (mm(g.positions), triangles, mesh_of_vertex, g.colors, targets)
+        } else {
+            let (p, t, m) = read_head_obj(dir, &json)?;
+            let n = p.len();
+            (p, t, m, vec![[0.80, 0.55, 0.42]; n], Vec::new())
+        };
         mesh_of_vertex.resize(positions.len(), 0);
         let n = positions.len();
         if json.parts.len() != n || json.rigid_groups.len() != n {
@@ -327,11 +383,93 @@ impl ImportedHead {
             mesh_of_vertex,
             parts,
             rigid_groups: json.rigid_groups.clone(),
-            colors: vec![[0.80, 0.55, 0.42]; n],
+            colors,
+            morph_targets,
             mouth: if json.mouth == "cut" { Mouth::Cut } else { Mouth::Open },
             added: json.added.clone(),
             fit_median_mm: json.fit_median_mm,
             import_ms: json.import_ms,
         })
     }
+}
+
+/// Reads the `head.obj` of a head saved before `head.glb`: positions (mm), triangles and each vertex's mesh.
+/// A mesh as read back: positions, triangles, each vertex's mesh.
+type MeshArrays = (Vec<Vec3>, Vec<[u32; 3]>, Vec<u32>);
+
+fn read_head_obj(dir: &Path, json: &HeadJson) -> Result<MeshArrays, ImportError> {
+    let mut positions = Vec::new();
+    let mut triangles = Vec::new();
+    let mut mesh_of_vertex = vec![0u32; 0];
+    // head.obj lists every vertex once, in order, before the faces: read it back as one numbering.
+    let obj = std::fs::read_to_string(dir.join(&json.mesh)).map_err(|source| ImportError::Io {
+        path: dir.join(&json.mesh).display().to_string(),
+        source,
+    })?;
+    let mut group = 0u32;
+    let names: Vec<&str> = json.meshes.iter().map(|m| m.name.as_str()).collect();
+    for (line_no, line) in obj.lines().enumerate() {
+        let mut w = line.split_ascii_whitespace();
+        match w.next() {
+            Some("v") => {
+                let c: Vec<f32> = w.filter_map(|x| x.parse().ok()).collect();
+                if c.len() == 3 {
+                    positions.push(Vec3::new(c[0], c[1], c[2]));
+                }
+            }
+            Some("g") => {
+                let name = w.collect::<Vec<_>>().join(" ");
+                group = names.iter().position(|n| *n == name).unwrap_or(0) as u32;
+            }
+            Some("f") => {
+                let c: Vec<u32> = w.filter_map(|x| x.parse::<u32>().ok()).collect();
+                // head.obj lists its vertices before its faces; a face past them is a damaged file.
+                if c.len() != 3 || c.iter().any(|&i| i == 0 || i as usize > positions.len()) {
+                    return Err(ImportError::Parse {
+                        file: dir.join(&json.mesh).display().to_string(),
+                        at: format!("line {}", line_no + 1),
+                        message: format!(
+                            "a triangle of three of the {} vertices above it was expected",
+                            positions.len()
+                        ),
+                    });
+                }
+                let t = [c[0] - 1, c[1] - 1, c[2] - 1];
+                if mesh_of_vertex.len() < positions.len() {
+                    mesh_of_vertex.resize(positions.len(), 0);
+                }
+                for &i in &t {
+                    mesh_of_vertex[i as usize] = group;
+                }
+                triangles.push(t);
+            }
+            _ => {}
+        }
+    }
+    mesh_of_vertex.resize(positions.len(), 0);
+    Ok((positions, triangles, mesh_of_vertex))
+}
+
+/// A GLB container around a JSON chunk and a binary chunk.
+fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    let mut j = json.to_vec();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while !b.len().is_multiple_of(4) {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + b.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    out.extend_from_slice(&b);
+    out
 }

@@ -124,6 +124,9 @@ pub struct ImportedHead {
     pub mouth: Mouth,
     /// Parts taken from the default head because the file has none ("mouth cavity", "teeth", "eyes" …).
     pub added: Vec<String>,
+    /// The file's morph targets (blend shapes), carried over: name and one offset per merged vertex (MPEG-4 frame,
+    /// millimetres; zero on added parts). Saved in `head.glb` as morph targets again.
+    pub morph_targets: Vec<(String, Vec<Vec3>)>,
     /// Meshes of the file that are not part of the head: separate objects beside it in the scene.
     pub left_out: Vec<String>,
     /// Points moved by hand ([`ImportedHead::set_point`]): the user's, not the import's.
@@ -568,6 +571,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         mesh_of_vertex.extend(std::iter::repeat_n(mesh, extra.positions.len()));
     }
     let feature_points: BTreeMap<FeaturePointId, Vec3> = feature_points;
+    let mut source: Vec<u32> = (0..positions_mpeg4.len() as u32)
+        .map(|i| if (i as usize) < source_vertices { i } else { u32::MAX })
+        .collect();
     let skin_vertex = |i: usize| i < source_vertices && roles[mesh_of_vertex[i] as usize] == MeshRole::Skin;
     let skin_flags: Vec<bool> = (0..positions_mpeg4.len()).map(skin_vertex).collect();
     let cut = cut_mouth(
@@ -577,6 +583,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             rigid_groups: &mut rigid_groups,
             mesh_of_vertex: &mut mesh_of_vertex,
             colors: &mut colors,
+            source: &mut source,
         },
         &mut triangles,
         &|i| skin_flags.get(i).copied().unwrap_or(false),
@@ -590,8 +597,10 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     if closed_mm > 0.0 {
         added.push(format!("lips closed at rest ({closed_mm:.1} mm apart in the file)"));
     }
+    let morph_targets = morph_targets(scene, &source, &to_mpeg4);
     Ok(ImportedHead {
         file: scene.file.clone(),
+        morph_targets,
         meshes,
         units,
         to_mpeg4,
@@ -612,6 +621,45 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         fit_median_mm,
         import_ms: start.elapsed().as_secs_f64() * 1e3,
     })
+}
+
+/// The file's morph targets over the imported vertices (MPEG-4 frame, mm): one list per target name, in the order
+/// the names first appear; vertices of meshes without the target, and added parts, get no offset.
+fn morph_targets(scene: &Scene, source: &[u32], to_mpeg4: &Mat4) -> Vec<(String, Vec<Vec3>)> {
+    let mut names: Vec<&str> = Vec::new();
+    for m in &scene.meshes {
+        for (n, _) in &m.morph_targets {
+            if !names.contains(&n.as_str()) {
+                names.push(n);
+            }
+        }
+    }
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let mut file_offsets = vec![vec![Vec3::ZERO; scene.vertex_count()]; names.len()];
+    let mut base = 0;
+    for m in &scene.meshes {
+        for (n, d) in &m.morph_targets {
+            if let Some(k) = names.iter().position(|x| x == n) {
+                for (i, v) in d.iter().enumerate() {
+                    file_offsets[k][base + i] = to_mpeg4.transform_vector3(*v);
+                }
+            }
+        }
+        base += m.positions.len();
+    }
+    names
+        .iter()
+        .zip(file_offsets)
+        .map(|(n, d)| {
+            let offsets = source
+                .iter()
+                .map(|&s| d.get(s as usize).copied().unwrap_or(Vec3::ZERO))
+                .collect();
+            (n.to_string(), offsets)
+        })
+        .collect()
 }
 
 /// The mean motion of the four net points nearest `at` (template frame).

@@ -60,6 +60,6 @@ mod template;
 pub mod test_heads;
 
 pub use error::ImportError;
-pub use head_file::{HEAD_JSON, HEAD_OBJ};
+pub use head_file::{HEAD_GLB, HEAD_JSON, HEAD_OBJ};
 pub use import::{ImportOptions, ImportedHead, MeshInfo, MeshRole, Mouth, Units, import_head, import_scene};
 pub use scene::{MAX_FILE_BYTES, MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh};

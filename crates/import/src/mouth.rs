@@ -31,6 +31,8 @@ pub(crate) struct VertexArrays<'a> {
     pub rigid_groups: &'a mut Vec<u32>,
     pub mesh_of_vertex: &'a mut Vec<u32>,
     pub colors: &'a mut Vec<[f32; 3]>,
+    /// The file's vertex each vertex stands for (`u32::MAX` for added parts).
+    pub source: &'a mut Vec<u32>,
 }
 
 fn point(fp: &BTreeMap<FeaturePointId, Vec3>, name: &str) -> Option<Vec3> {
@@ -139,6 +141,7 @@ pub(crate) fn cut_mouth(
         v.rigid_groups.push(v.rigid_groups[k]);
         v.mesh_of_vertex.push(v.mesh_of_vertex[k]);
         v.colors.push(v.colors[k]);
+        v.source.push(v.source[k]);
         v.parts[k] = PartLabel::UpperLip;
         copy.insert(i, n);
         cut.split_vertices += 1;

@@ -224,3 +224,93 @@ fn cluster(positions: &[Vec3], triangles: &[[u32; 3]], cell: f32) -> (Vec<Vec3>,
         .collect();
     (pos, faces)
 }
+
+/// A morph target for [`scene_glb`]: its name and each vertex's offset as a function of its position (file units).
+pub type MorphFn<'a> = (&'a str, &'a dyn Fn(Vec3) -> Vec3);
+
+/// A scene as a glTF binary: one node and mesh per scene mesh, float positions, `u32` indices, and on every mesh the
+/// morph targets `morphs` (named in `extras.targetNames`). For tests of the glTF path with blend shapes.
+pub fn scene_glb(scene: &crate::Scene, morphs: &[MorphFn<'_>]) -> Vec<u8> {
+    let mut bin: Vec<u8> = Vec::new();
+    let (mut views, mut accessors, mut meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut vec3s = |bin: &mut Vec<u8>, data: &[Vec3]| {
+        let start = bin.len();
+        let lo = data.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
+        let hi = data.iter().fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
+        for p in data {
+            for c in p.to_array() {
+                bin.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        views.push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bin.len() - start}));
+        accessors.push(serde_json::json!({
+            "bufferView": views.len() - 1, "componentType": 5126, "count": data.len(), "type": "VEC3",
+            "min": lo.to_array(), "max": hi.to_array()
+        }));
+        accessors.len() - 1
+    };
+    let mut index_views = Vec::new();
+    for (i, m) in scene.meshes.iter().enumerate() {
+        let position = vec3s(&mut bin, &m.positions);
+        let targets: Vec<usize> = morphs
+            .iter()
+            .map(|(_, f)| {
+                let d: Vec<Vec3> = m.positions.iter().map(|p| f(*p)).collect();
+                vec3s(&mut bin, &d)
+            })
+            .collect();
+        let start = bin.len();
+        for t in &m.triangles {
+            for v in t {
+                bin.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        index_views.push((start, bin.len() - start, m.triangles.len() * 3));
+        let mut prim = serde_json::json!({"attributes": {"POSITION": position}, "indices": usize::MAX});
+        if !targets.is_empty() {
+            prim["targets"] = targets.iter().map(|t| serde_json::json!({"POSITION": t})).collect();
+        }
+        let mut mesh = serde_json::json!({"name": m.name, "primitives": [prim]});
+        if !morphs.is_empty() {
+            mesh["extras"] = serde_json::json!({"targetNames": morphs.iter().map(|m| m.0).collect::<Vec<_>>()});
+        }
+        meshes.push(mesh);
+        nodes.push(serde_json::json!({"name": m.name, "mesh": i}));
+    }
+    for (mesh, (start, len, count)) in meshes.iter_mut().zip(index_views) {
+        views.push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": len}));
+        accessors.push(serde_json::json!({
+            "bufferView": views.len() - 1, "componentType": 5125, "count": count, "type": "SCALAR"
+        }));
+        mesh["primitives"][0]["indices"] = (accessors.len() - 1).into();
+    }
+    let json = serde_json::json!({
+        "asset": {"version": "2.0", "generator": "hypoface test heads"},
+        "scene": 0,
+        "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [{"byteLength": bin.len()}],
+    });
+    let mut j = serde_json::to_vec(&json).unwrap_or_default();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
+    out.extend_from_slice(&bin);
+    out
+}

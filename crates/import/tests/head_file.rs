@@ -72,15 +72,46 @@ fn a_saved_head_reads_back_the_same_and_a_damaged_one_is_refused() {
     assert!((again.feature_points[&tip] - hit).length() < 1e-3);
     assert!((again.found_points[&tip] - hit).length() < 1e-2);
     imported.write_dir(&dir).unwrap();
-    // A face that points past the vertices.
+    assert!(dir.join("head.glb").exists() && !dir.join("head.obj").exists());
+    for (a, b) in back.colors.iter().zip(&imported.colors) {
+        assert_eq!(a, b);
+    }
+    // A truncated head.glb.
+    let glb = dir.join("head.glb");
+    let bytes = std::fs::read(&glb).unwrap();
+    std::fs::write(&glb, &bytes[..bytes.len() / 2]).unwrap();
+    let e = ImportedHead::read_dir(&dir).unwrap_err().to_string();
+    assert!(e.contains("head.glb") && e.contains("truncated"), "{e}");
+    std::fs::write(&glb, &bytes).unwrap();
+
+    // A head saved before head.glb (head.obj, millimetres, a group per mesh) still reads.
+    let mut text = String::new();
+    for p in &imported.positions {
+        text += &format!("v {} {} {}\n", p.x, p.y, p.z);
+    }
+    let mut current = u32::MAX;
+    for t in &imported.triangles {
+        let m = imported.mesh_of_vertex[t[0] as usize];
+        if m != current {
+            current = m;
+            text += &format!("g {}\n", imported.meshes[m as usize].name);
+        }
+        text += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
     let obj = dir.join("head.obj");
-    let text = std::fs::read_to_string(&obj).unwrap();
+    std::fs::write(&obj, &text).unwrap();
+    let json = dir.join("head.json");
+    let j = std::fs::read_to_string(&json).unwrap();
+    std::fs::write(&json, j.replace("\"mesh\": \"head.glb\"", "\"mesh\": \"head.obj\"")).unwrap();
+    let old = ImportedHead::read_dir(&dir).unwrap();
+    assert_eq!(old.triangles, imported.triangles);
+    assert_eq!(old.positions.len(), imported.positions.len());
+    // A face that points past the vertices.
     std::fs::write(&obj, format!("{text}f 1 2 99999999\n")).unwrap();
     let e = ImportedHead::read_dir(&dir).unwrap_err().to_string();
     assert!(e.contains("head.obj: line"), "{e}");
-    // A part label that does not exist.
     std::fs::write(&obj, text).unwrap();
-    let json = dir.join("head.json");
+    // A part label that does not exist.
     let j = std::fs::read_to_string(&json).unwrap();
     std::fs::write(&json, j.replacen("\"parts\": [\n    0", "\"parts\": [\n    77", 1)).unwrap();
     let e = ImportedHead::read_dir(&dir).unwrap_err().to_string();

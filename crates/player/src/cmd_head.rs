@@ -13,7 +13,7 @@ pub enum HeadCommand {
     /// Render front, three-quarter and side views (and Fig. 10/11) to PNG.
     Render(RenderArgs),
     /// Import a glTF (.glb/.gltf) or OBJ head: find which way it looks, its units and its MPEG-4 feature points,
-    /// and save it for `--head` (DIR/head.json, DIR/head.obj).
+    /// and save it for `--head` (DIR/head.json, DIR/head.glb).
     Import(ImportArgs),
     /// Render the six expressions of FAP 2 (joy, sadness, anger, fear, disgust, surprise) beside the neutral face,
     /// front (top row) and three-quarter (bottom row), into one PNG.
@@ -42,7 +42,7 @@ pub struct ExpressionsArgs {
 pub struct ImportArgs {
     /// The head: .glb, .gltf or .obj.
     file: PathBuf,
-    /// Output folder (head.json, head.obj).
+    /// Output folder (head.json, head.glb).
     #[arg(long)]
     out: PathBuf,
     /// Points to use instead of (or besides) the ones found: a JSON object from FDP id to a position in the file's

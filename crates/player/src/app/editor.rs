@@ -1,6 +1,6 @@
 //! `play --head DIR --edit-points`: the feature points and the net over the imported head at rest; drag a point and
 //! it slides on the surface (a ray from the pointer), the net follows at once and the binding is redone on a worker
-//! thread when the point is let go; Save writes `DIR/head.json` (and `head.obj`). Xface's editor, with the automatic
+//! thread when the point is let go; Save writes `DIR/head.json` (and `head.glb`). Xface's editor, with the automatic
 //! pass done first.
 
 #[allow(
