@@ -97,6 +97,7 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
         concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt"),
         "--fps",
         "30",
+        "--pixels",
         "--head",
         out_s,
         "--json",
@@ -106,6 +107,26 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     assert_eq!(s[0]["sealed"], s[0]["bilabials"], "{s}");
     assert!(s[0]["worst_gap_mns0"].as_f64().unwrap() <= 0.05, "{s}");
     assert!(s[0]["median_open_gap_mns0"].as_f64().unwrap() > 0.3, "{s}");
+    // Teeth stay behind the lips: nothing of the mouth's inside shows on the neutral face, nor (to a pixel or two)
+    // between the lips of a bilabial; the open vowels show it.
+    assert_eq!(s[0]["neutral_inner_mouth_pixels"], 0, "{s}");
+    assert!(s[0]["worst_inner_mouth_pixels"].as_u64().unwrap() <= 4, "{s}");
+    assert!(
+        s[0]["median_open_vowel_inner_mouth_pixels"].as_f64().unwrap() > 1000.0,
+        "{s}"
+    );
+    // The lids close on FAPs 19–22: every eyeball pixel seen at rest is covered at a blink.
+    let (code, stdout, err) = hypoface(&["bench", "lids", "--head", out_s, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let lids: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    for eye in 0..2 {
+        assert!(lids[0]["eyeball_pixels"][eye].as_u64().unwrap() > 300, "{lids}");
+        assert!(
+            lids[1]["share_of_rest"][eye].as_f64().unwrap() < 0.6,
+            "half closed: {lids}"
+        );
+        assert_eq!(lids[3]["eyeball_pixels"][eye], 0, "a blink: {lids}");
+    }
 
     let render = dir.join("render");
     let (code, _, err) = hypoface(&[

@@ -182,6 +182,59 @@ impl Binding {
         }
     }
 
+    /// Takes over `sub`, a binding of the mesh vertices `vertices` alone (in that order; bound with other options,
+    /// e.g. without a distance limit): their records and weights replace this binding's. Both must store residuals
+    /// alike.
+    pub fn adopt(&mut self, vertices: &[u32], sub: &Binding) -> Result<(), CoreError> {
+        if sub.records.len() != vertices.len() || sub.residual_frame != self.residual_frame {
+            return Err(CoreError::InvalidMesh {
+                what: format!(
+                    "a binding of {} vertices ({:?} residuals) cannot stand for {} vertices ({:?})",
+                    sub.records.len(),
+                    sub.residual_frame,
+                    vertices.len(),
+                    self.residual_frame
+                ),
+            });
+        }
+        if let Some(v) = vertices.iter().find(|v| **v as usize >= self.records.len()) {
+            return Err(CoreError::InvalidMesh {
+                what: format!("vertex {v} does not exist"),
+            });
+        }
+        // The adopted records, by vertex; then every record's weights laid out again in vertex order (the GPU
+        // deformer reads the weight spans as increasing with the vertex).
+        let mut adopted: Vec<Option<&BindingRecord>> = vec![None; self.records.len()];
+        for (&v, r) in vertices.iter().zip(&sub.records) {
+            adopted[v as usize] = Some(r);
+        }
+        let mut weights = Vec::with_capacity(self.weights.len() + sub.weights.len());
+        for (v, slot) in adopted.iter().enumerate() {
+            let (mut r, source) = match slot {
+                Some(r) => (**r, &sub.weights),
+                None => (self.records[v], &self.weights),
+            };
+            if r.patch != NO_PATCH {
+                let span = source
+                    .get(r.first_weight as usize..(r.first_weight + r.weight_count) as usize)
+                    .ok_or_else(|| CoreError::InvalidMesh {
+                        what: format!("vertex {v}'s weights lie past the binding's"),
+                    })?;
+                r.first_weight = weights.len() as u32;
+                weights.extend_from_slice(span);
+            }
+            self.records[v] = r;
+        }
+        self.weights = weights;
+        self.unbound = (0..self.records.len() as u32)
+            .filter(|&v| self.records[v as usize].patch == NO_PATCH)
+            .collect();
+        self.report.unbound = self.unbound.len();
+        self.report.bound = self.records.len() - self.unbound.len();
+        self.report.max_residual = self.report.max_residual.max(sub.report.max_residual);
+        Ok(())
+    }
+
     /// This binding repeated `copies` times, copy k shifted by k·`shift` (its residuals, or rest positions for
     /// unbound vertices): a large mesh bound to the same net at the cost of a small one, for benchmarks and
     /// GPU limit tests.
@@ -466,6 +519,38 @@ mod tests {
         let b = head.bind(&opts).unwrap();
         assert_eq!(b.unbound, vec![head.positions.len() as u32 - 1]);
         assert!(b.report.max_residual <= 20.0);
+    }
+
+    #[test]
+    fn adopting_a_binding_of_the_far_vertices_equals_binding_them_all_at_once() {
+        let mut head = synthetic_head(&Default::default());
+        // Three far vertices among the near ones.
+        for (k, z) in [(3usize, 300.0), (10, 400.0), (20, 500.0)] {
+            head.positions.insert(k, Vec3::new(1.0, 2.0, z));
+            head.parts.insert(k, PartLabel::Skin);
+        }
+        let limited = BindOptions {
+            max_distance: 20.0,
+            ..Default::default()
+        };
+        let mut b = head.bind(&limited).unwrap();
+        assert_eq!(b.unbound, vec![3, 10, 20]);
+        let far: Vec<Vec3> = b.unbound.iter().map(|&v| head.positions[v as usize]).collect();
+        let sub = Binding::new(
+            &head.net,
+            &head.neutral_points,
+            &far,
+            &[PartLabel::Skin; 3],
+            &Default::default(),
+        )
+        .unwrap();
+        b.adopt(&[3, 10, 20], &sub).unwrap();
+        let all = head.bind(&Default::default()).unwrap();
+        assert!(b.unbound.is_empty() && b.report.bound == head.positions.len());
+        // Same records (weights laid out in vertex order, as one binding has them) and the same weights.
+        assert_eq!(b.records, all.records);
+        assert_eq!(b.weights, all.weights);
+        assert!(b.adopt(&[3], &sub).is_err(), "three records for one vertex");
     }
 
     #[test]

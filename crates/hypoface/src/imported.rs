@@ -5,7 +5,7 @@ use std::path::Path;
 
 use hypoface_import::{ImportOptions, ImportedHead, import_head};
 
-use hypoface_core::{BindOptions, FaceNet, FeaturePointId};
+use hypoface_core::{BindOptions, Binding, FaceNet, FeaturePointId, PartLabel, Vec3};
 
 use crate::{Error, Face, FaceMesh};
 
@@ -49,12 +49,38 @@ impl Face {
             max_distance: 0.5 * ens0.max(1.0),
             ..BindOptions::default()
         };
-        Face::with_bind_options(
+        let mut face = Face::with_bind_options(
             mesh,
             head.feature_points.clone(),
             BTreeMap::new(),
             FaceNet::standard()?,
             &options,
-        )
+        )?;
+        // The inside of the mouth hangs from the lips, however deep it reaches (as the default head's does): its
+        // vertices past the limit are bound again without it, so that the bag opens with the lips instead of its
+        // back staying in front of the teeth.
+        let deep: Vec<u32> = face
+            .binding
+            .unbound
+            .iter()
+            .copied()
+            .filter(|&v| face.mesh.parts[v as usize] == PartLabel::MouthCavity)
+            .collect();
+        if !deep.is_empty() {
+            let map: std::collections::HashMap<FeaturePointId, Vec3> =
+                face.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
+            let neutral = face.net.positions_from_map(&map)?;
+            let positions: Vec<Vec3> = deep.iter().map(|&v| face.mesh.positions[v as usize]).collect();
+            let parts = vec![PartLabel::MouthCavity; deep.len()];
+            let sub = Binding::new(&face.net, &neutral, &positions, &parts, &BindOptions::default())?;
+            face.binding.adopt(&deep, &sub)?;
+            for (k, &v) in deep.iter().enumerate() {
+                if sub.records[k].patch == hypoface_core::NO_PATCH {
+                    face.binding
+                        .set_rigid_group(v as usize, face.mesh.rigid_groups[v as usize])?;
+                }
+            }
+        }
+        Ok(face)
     }
 }

@@ -58,7 +58,7 @@ impl ImportedHead {
 }
 
 /// Möller–Trumbore: the distance along the unit ray `d` from `o` to triangle `abc`, if it is hit in front of `o`.
-fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<f32> {
+pub(crate) fn ray_triangle(o: Vec3, d: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Option<f32> {
     let (e1, e2) = (b - a, c - a);
     let p = d.cross(e2);
     let det = e1.dot(p);

@@ -500,6 +500,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let mut rigid_groups: Vec<u32> = labels.iter().map(|l| l.1).collect();
     let mut positions_mpeg4: Vec<Vec3> = positions.iter().map(|p| to_mpeg4.transform_point3(*p)).collect();
     let source_vertices = positions_mpeg4.len();
+    hang_mouth_from_lips(&positions_mpeg4, &triangles, &mut parts, &feature_points);
 
     // Parts the head lacks come from the template, placed by the fit.
     let has_eyes = parts.contains(&PartLabel::LeftEye) && parts.contains(&PartLabel::RightEye);
@@ -543,9 +544,44 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         ]);
         added.extend(["mouth cavity", "teeth", "gums", "tongue"].map(String::from));
     }
-    if !has_eyes {
+    // Eyeballs are added only behind eye openings: a mask whose eyes are filled (its surface runs over the pupils)
+    // would show them poking through its lids.
+    let ens0_mm = match (
+        feature_points.get(&pupil_l_id),
+        feature_points.get(&pupil_r_id),
+        feature_points.get(&FeaturePointId::new(9, 15)?),
+    ) {
+        (Some(l), Some(r), Some(n)) => ((*l + *r) * 0.5 - *n).y.abs().max(1.0),
+        _ => 30.0,
+    };
+    // The middle of each eye's opening: between the upper and lower lids' middles (3.1–3.3 left, 3.2–3.4 right).
+    let lid_middles = [((3, 1), (3, 3)), ((3, 2), (3, 4))];
+    let mut eye_openings = true;
+    for ((ga, ia), (gb, ib)) in lid_middles {
+        let (Some(a), Some(b)) = (
+            feature_points.get(&FeaturePointId::new(ga, ia)?),
+            feature_points.get(&FeaturePointId::new(gb, ib)?),
+        ) else {
+            eye_openings = false;
+            continue;
+        };
+        let middle = (*a + *b) * 0.5;
+        let origin = middle + Vec3::Z * ens0_mm;
+        let first = triangles
+            .iter()
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|v| positions_mpeg4[v as usize]);
+                crate::edit::ray_triangle(origin, Vec3::NEG_Z, a, b, c)
+            })
+            .fold(f32::INFINITY, f32::min);
+        // Open: looking in between the lids, the mesh is met well behind them (or not at all).
+        eye_openings &= first > ens0_mm * 1.15;
+    }
+    if !has_eyes && eye_openings {
         wanted.extend([PartLabel::LeftEye, PartLabel::RightEye]);
         added.push("eyes".into());
+    } else if !has_eyes {
+        added.push("no eyes (the eye openings are closed: none added)".into());
     }
     if !wanted.is_empty() {
         let extra = added_parts(&template, &points, &wanted);
@@ -571,10 +607,23 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         mesh_of_vertex.extend(std::iter::repeat_n(mesh, extra.positions.len()));
     }
     let feature_points: BTreeMap<FeaturePointId, Vec3> = feature_points;
+    // The mouth's inside, where no patch takes it (its deep back, past the binding's reach), moves as the teeth do:
+    // above the lip line with the skull, below it with the jaw — so that the bag opens with the mouth instead of
+    // staying in front of the lower teeth.
+    if let Some(line) = feature_points.get(&FeaturePointId::new(2, 2)?) {
+        for (i, p) in positions_mpeg4.iter().enumerate() {
+            if parts[i] == PartLabel::MouthCavity && rigid_groups[i] == STATIC_GROUP {
+                rigid_groups[i] = if p.y > line.y { SKULL_GROUP } else { JAW_GROUP };
+            }
+        }
+    }
     let mut source: Vec<u32> = (0..positions_mpeg4.len() as u32)
         .map(|i| if (i as usize) < source_vertices { i } else { u32::MAX })
         .collect();
-    let skin_vertex = |i: usize| i < source_vertices && roles[mesh_of_vertex[i] as usize] == MeshRole::Skin;
+    // The skin, and other meshes of the file's own (an inner-lip strip behind the lips, a mouth's rim): what is joined
+    // across the lip line in any of them is cut.
+    let skin_vertex =
+        |i: usize| i < source_vertices && matches!(roles[mesh_of_vertex[i] as usize], MeshRole::Skin | MeshRole::Other);
     let skin_flags: Vec<bool> = (0..positions_mpeg4.len()).map(skin_vertex).collect();
     let cut = cut_mouth(
         VertexArrays {
@@ -596,6 +645,12 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let closed_mm = close_lips(&template.net, &mut positions_mpeg4, &parts, &mut feature_points)?;
     if closed_mm > 0.0 {
         added.push(format!("lips closed at rest ({closed_mm:.1} mm apart in the file)"));
+    }
+    let (sealed, sealed_mm) = crate::mouth::seal_at_rest(&mut positions_mpeg4, &triangles, &parts, &feature_points);
+    if sealed > 0 && sealed_mm > 0.05 {
+        added.push(format!(
+            "lip edges met at rest ({sealed} vertices, up to {sealed_mm:.1} mm)"
+        ));
     }
     let morph_targets = morph_targets(scene, &source, &to_mpeg4);
     Ok(ImportedHead {
@@ -621,6 +676,71 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         fit_median_mm,
         import_ms: start.elapsed().as_secs_f64() * 1e3,
     })
+}
+
+/// A mouth bag's front edge hangs from the lips: where the bag meets the lips at the lip line its upper sheet's
+/// edge and its lower sheet's lie together, and binding by nearness alone could hang the upper sheet from the lower
+/// lip (it then drops with the jaw, across the teeth). The bag's vertices at the lip line (within 0.1 MNS0 of it in
+/// height, 0.15 MNS0 in depth) take the lip of the sheet they belong to — above the line if their neighbours in the
+/// bag, up to three edges away, lie above it on the whole — as their label (upper or lower lip), so that only that lip's patches take them.
+fn hang_mouth_from_lips(
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    parts: &mut [PartLabel],
+    fp: &BTreeMap<FeaturePointId, Vec3>,
+) {
+    let get = |a: u8, b: u8| FeaturePointId::new(a, b).ok().and_then(|id| fp.get(&id)).copied();
+    let (Some(up), Some(down), Some(nose)) = (get(2, 2), get(2, 3), get(9, 15)) else {
+        return;
+    };
+    let line = (up + down) * 0.5;
+    let mns0 = (nose.y - line.y).abs().max(1e-3);
+    let at_line = |p: Vec3| (p.y - line.y).abs() < 0.1 * mns0 && p.z > line.z - 0.15 * mns0;
+    let cavity = |i: u32| parts[i as usize] == PartLabel::MouthCavity;
+    let mut next: std::collections::HashMap<u32, Vec<u32>> = std::collections::HashMap::new();
+    for t in triangles {
+        if !t.iter().all(|&v| cavity(v)) {
+            continue;
+        }
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            next.entry(a).or_default().push(b);
+            next.entry(b).or_default().push(a);
+        }
+    }
+    let mut side = Vec::new();
+    for (&v, _) in next.iter().filter(|(v, _)| at_line(positions[**v as usize])) {
+        // The bag's vertices up to three edges away that lie off the line: which side they are on.
+        let mut seen = vec![v];
+        let mut ring = vec![v];
+        let mut dy = 0.0;
+        for _ in 0..3 {
+            let mut out = Vec::new();
+            for a in ring {
+                for &b in next.get(&a).into_iter().flatten() {
+                    if !seen.contains(&b) {
+                        seen.push(b);
+                        out.push(b);
+                        let p = positions[b as usize];
+                        if !at_line(p) {
+                            dy += p.y - line.y;
+                        }
+                    }
+                }
+            }
+            ring = out;
+        }
+        side.push((v, dy));
+    }
+    for (v, dy) in side {
+        if dy != 0.0 {
+            parts[v as usize] = if dy > 0.0 {
+                PartLabel::UpperLip
+            } else {
+                PartLabel::LowerLip
+            };
+        }
+    }
 }
 
 /// The file's morph targets over the imported vertices (MPEG-4 frame, mm): one list per target name, in the order

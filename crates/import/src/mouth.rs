@@ -176,3 +176,103 @@ pub(crate) fn cut_mouth(
     *triangles = keep;
     cut
 }
+
+/// Seals the lips at rest on the mesh itself: after the cut (or a slit the file had) and after the net closed lips
+/// that were apart, the inner edges of the two lips may still leave a sliver between them where the edge runs
+/// between the contour's points (a row of removed triangles, a crescent toward the corners). Every vertex on the
+/// mouth's open boundary between the corners, labelled upper or lower lip, is put at the lip line's height (the
+/// middle of the inner contour, through 2.5 2.7 2.2 2.6 2.4 and 2.9 2.3 2.8), and the lip vertices next to it follow
+/// by half its move; depth is kept. Only vertices within 0.25 MNS0 of the line's height and 0.5 MNS0 of its depth
+/// move (a re-meshed lip's slit edge can lie that far from the line). Returns how many boundary vertices moved, and the largest move (mm).
+/// How far from the lip line the boundary vertices moved may lie: in height, and behind it in depth (MNS0).
+const BAND_MNS0: f32 = 0.25;
+const DEPTH_MNS0: f32 = 0.5;
+
+pub(crate) fn seal_at_rest(
+    positions: &mut [Vec3],
+    triangles: &[[u32; 3]],
+    parts: &[PartLabel],
+    fp: &BTreeMap<FeaturePointId, Vec3>,
+) -> (usize, f32) {
+    let names_upper = ["2.5", "2.7", "2.2", "2.6", "2.4"];
+    let names_lower = ["2.5", "2.9", "2.3", "2.8", "2.4"];
+    let upper: Option<Vec<Vec3>> = names_upper.iter().map(|n| point(fp, n)).collect();
+    let lower: Option<Vec<Vec3>> = names_lower.iter().map(|n| point(fp, n)).collect();
+    let (Some(upper), Some(lower), Some(nose)) = (upper, lower, point(fp, "9.15")) else {
+        return (0, 0.0);
+    };
+    let mut k: Vec<Vec3> = upper.iter().zip(&lower).map(|(a, b)| (*a + *b) * 0.5).collect();
+    let mns0 = (nose.y - k[2].y).abs().max(1e-3);
+    k.sort_by(|a, b| a.x.total_cmp(&b.x));
+    let (x_lo, x_hi) = (k[0].x, k[4].x);
+    let line_at = |x: f32| -> Vec3 {
+        for w in k.windows(2) {
+            if x >= w[0].x && x <= w[1].x {
+                let t = (x - w[0].x) / (w[1].x - w[0].x).max(1e-6);
+                return w[0] + (w[1] - w[0]) * t;
+            }
+        }
+        if x < k[0].x { k[0] } else { k[4] }
+    };
+    let line_y = |x: f32| line_at(x).y;
+    let lip = |i: usize| matches!(parts.get(i), Some(PartLabel::UpperLip | PartLabel::LowerLip));
+    // Boundary edges (used by one triangle) between lip vertices near the line.
+    let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
+    for t in triangles {
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+        }
+    }
+    // Near the line in height, and at the front: the lips' inner surfaces curling back into a mouth are left be.
+    let near = |i: u32| {
+        let p = positions[i as usize];
+        let l = line_at(p.x);
+        lip(i as usize)
+            && p.x > x_lo
+            && p.x < x_hi
+            && (p.y - l.y).abs() < BAND_MNS0 * mns0
+            && p.z > l.z - DEPTH_MNS0 * mns0
+    };
+    let mut edge_vertices: Vec<u32> = edges
+        .iter()
+        .filter(|(e, n)| **n == 1 && near(e.0) && near(e.1))
+        .flat_map(|(e, _)| [e.0, e.1])
+        .collect();
+    edge_vertices.sort_unstable();
+    edge_vertices.dedup();
+    if edge_vertices.is_empty() {
+        return (0, 0.0);
+    }
+    let mut delta: HashMap<u32, f32> = HashMap::new();
+    let mut largest = 0f32;
+    for &i in &edge_vertices {
+        let p = positions[i as usize];
+        let d = line_y(p.x) - p.y;
+        largest = largest.max(d.abs());
+        delta.insert(i, d);
+    }
+    // The lip vertices one edge away follow by half (the mean of their boundary neighbours' moves).
+    let mut follow: HashMap<u32, (f32, u32)> = HashMap::new();
+    for t in triangles {
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            for (x, y) in [(a, b), (b, a)] {
+                if let (Some(d), false) = (delta.get(&x), delta.contains_key(&y))
+                    && lip(y as usize)
+                {
+                    let f = follow.entry(y).or_default();
+                    f.0 += d;
+                    f.1 += 1;
+                }
+            }
+        }
+    }
+    for (i, d) in &delta {
+        positions[*i as usize].y += d;
+    }
+    for (i, (sum, n)) in follow {
+        positions[i as usize].y += 0.5 * sum / n.max(1) as f32;
+    }
+    (edge_vertices.len(), largest)
+}

@@ -183,10 +183,12 @@ fn feature_points_on_mediapipes_canonical_face() {
     let file = head.file.clone();
     let (median, max) = measure(head);
     assert!(median <= 0.15 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
-    // Its filled mouth is cut open, the lips apart at rest are closed, and the parts it lacks are added.
+    // Its filled mouth is cut open, the lips apart at rest are closed, and the mouth parts it lacks are added; its
+    // eyes are filled (the surface runs between the lids), so no eyeballs are put behind them to poke through.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
     assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
-    for want in ["teeth", "eyes", "lips closed at rest"] {
+    assert!(!imported.added.iter().any(|a| a == "eyes"), "{:?}", imported.added);
+    for want in ["teeth", "no eyes", "lips closed at rest"] {
         assert!(
             imported.added.iter().any(|a| a.starts_with(want)),
             "{want} in {:?}",
@@ -219,7 +221,12 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
         .abs();
     let imported = import_head(&root.join("assets/head.glb"), &ImportOptions::default()).unwrap();
     assert_eq!(format!("{:?}", imported.units), "M");
-    assert!(imported.added.is_empty(), "{:?}", imported.added);
+    // Nothing is added to it (its lip edges are only brought onto the lip line at rest).
+    assert!(
+        imported.added.iter().all(|a| a.starts_with("lip edges met at rest")),
+        "{:?}",
+        imported.added
+    );
     let roles: Vec<String> = imported
         .meshes
         .iter()

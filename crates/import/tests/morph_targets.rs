@@ -22,12 +22,13 @@ const MORPHED: Variant = Variant {
 };
 
 /// "smile": every vertex up and out by an amount that varies smoothly over the head (file units, metres);
-/// "puff": forward along the file's own z.
+/// "puff": forward along the file's own z. Neither depends on the height (the file's y, the head's up): the lips'
+/// edges, brought onto the lip line at rest, move in height only.
 fn smile(p: Vec3) -> Vec3 {
-    Vec3::new(0.002 * (p.x * 40.0).sin(), 0.003 * (p.y * 30.0).cos(), 0.0)
+    Vec3::new(0.002 * (p.x * 40.0).sin(), 0.003 * (p.z * 30.0).cos(), 0.0)
 }
 fn puff(p: Vec3) -> Vec3 {
-    Vec3::new(0.0, 0.0, 0.004 * (p.y * 25.0).sin())
+    Vec3::new(0.0, 0.0, 0.004 * (p.x * 25.0).sin())
 }
 
 #[test]
@@ -52,8 +53,8 @@ fn morph_targets_are_kept_turned_and_saved() {
                 assert_eq!(offsets[i], Vec3::ZERO, "an added part moved by {}", names[t]);
                 continue;
             }
-            // The file's vertex (the cut keeps positions, and this head's lips are closed at rest) and its offset
-            // in the MPEG-4 frame (millimetres).
+            // The file's vertex (the cut keeps positions; the lips' edges met at rest moved in height only) and
+            // its offset in the MPEG-4 frame (millimetres).
             let expected = imported.to_mpeg4.transform_vector3(f(back.transform_point3(*p)));
             assert!(
                 (offsets[i] - expected).length() < 1e-3 * expected.length().max(1.0),

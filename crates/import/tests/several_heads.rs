@@ -88,6 +88,13 @@ fn two_heads_are_named_and_node_picks_one() {
             ..Default::default()
         };
         let head = import_head(&path, &options).unwrap();
+        // Bob's file has no eyeballs but open eyes: he gets the default head's; Alice keeps her own.
+        assert_eq!(
+            head.added.iter().any(|a| a == "eyes"),
+            name == "bob",
+            "{name}: {:?}",
+            head.added
+        );
         assert!(
             head.left_out.is_empty(),
             "--node leaves the rest out of the scene: {:?}",

@@ -39,6 +39,8 @@ pub enum BenchCommand {
     Stream(crate::cmd_stream::BenchStreamArgs),
     /// Whether the lips seal at every p, b and m: the 3-D inner-lip gap on the frames that show each bilabial.
     Seal(crate::cmd_seal::BenchSealArgs),
+    /// Whether the lids close: eyeball pixels seen with FAPs 19–22 closing the lids, against the eye at rest.
+    Lids(crate::cmd_lids::BenchLidsArgs),
     /// Weight tracks (ARKit-52 fit, Oculus visemes, VRM presets, Rhubarb cues) for a minute of speech.
     Weights(crate::cmd_weights::BenchWeightsArgs),
     /// glTF out: blend-shape generation and the demo's export time, and how far the 52 shapes driven by the ARKit
@@ -202,6 +204,7 @@ pub fn bench(cmd: &BenchCommand) -> anyhow::Result<ExitCode> {
         BenchCommand::Speech(a) => crate::cmd_speech::bench_speech(a),
         BenchCommand::Stream(a) => crate::cmd_stream::bench_stream(a),
         BenchCommand::Seal(a) => crate::cmd_seal::bench_seal(a),
+        BenchCommand::Lids(a) => crate::cmd_lids::bench_lids(a),
         BenchCommand::Weights(a) => crate::cmd_weights::bench_weights(a),
         BenchCommand::Gltf(a) => crate::cmd_gltf::bench_gltf(a),
         BenchCommand::Window(a) => crate::cmd_window::bench_window(a),

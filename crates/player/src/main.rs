@@ -8,6 +8,7 @@ mod cmd_fap;
 mod cmd_gltf;
 mod cmd_gpu;
 mod cmd_head;
+mod cmd_lids;
 mod cmd_lips;
 mod cmd_say;
 mod cmd_seal;
