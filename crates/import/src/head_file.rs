@@ -249,7 +249,7 @@ impl ImportedHead {
             "bufferViews": views,
             "buffers": [{"byteLength": bin.len()}],
         });
-        glb(&serde_json::to_vec(&json).unwrap_or_default(), &bin)
+        crate::gltf::glb_container(&serde_json::to_vec(&json).unwrap_or_default(), &bin)
     }
 
     /// Reads a head written by [`ImportedHead::write_dir`].
@@ -448,28 +448,4 @@ fn read_head_obj(dir: &Path, json: &HeadJson) -> Result<MeshArrays, ImportError>
     }
     mesh_of_vertex.resize(positions.len(), 0);
     Ok((positions, triangles, mesh_of_vertex))
-}
-
-/// A GLB container around a JSON chunk and a binary chunk.
-fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
-    let mut j = json.to_vec();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
-    out.extend_from_slice(&b);
-    out
 }

@@ -39,6 +39,44 @@ fn point(fp: &BTreeMap<FeaturePointId, Vec3>, name: &str) -> Option<Vec3> {
     name.parse::<FeaturePointId>().ok().and_then(|id| fp.get(&id)).copied()
 }
 
+/// The lip line: the middle of the inner contours (2.5 2.7 2.2 2.6 2.4 over 2.5 2.9 2.3 2.8 2.4) as knots in x
+/// order, and MNS0 measured on it.
+struct LipLine {
+    knots: Vec<Vec3>,
+    mns0: f32,
+}
+
+impl LipLine {
+    fn new(fp: &BTreeMap<FeaturePointId, Vec3>) -> Option<LipLine> {
+        let names_upper = ["2.5", "2.7", "2.2", "2.6", "2.4"];
+        let names_lower = ["2.5", "2.9", "2.3", "2.8", "2.4"];
+        let upper: Vec<Vec3> = names_upper.iter().map(|n| point(fp, n)).collect::<Option<_>>()?;
+        let lower: Vec<Vec3> = names_lower.iter().map(|n| point(fp, n)).collect::<Option<_>>()?;
+        let nose = point(fp, "9.15")?;
+        let mut knots: Vec<Vec3> = upper.iter().zip(&lower).map(|(a, b)| (*a + *b) * 0.5).collect();
+        let mns0 = (nose.y - knots[2].y).abs().max(1e-3);
+        knots.sort_by(|a, b| a.x.total_cmp(&b.x));
+        Some(LipLine { knots, mns0 })
+    }
+
+    /// The line at `x` (held at the corners beyond them).
+    fn at(&self, x: f32) -> Vec3 {
+        let k = &self.knots;
+        for w in k.windows(2) {
+            if x >= w[0].x && x <= w[1].x {
+                let t = (x - w[0].x) / (w[1].x - w[0].x).max(1e-6);
+                return w[0] + (w[1] - w[0]) * t;
+            }
+        }
+        if x < k[0].x { k[0] } else { k[k.len() - 1] }
+    }
+
+    /// The corners' x: (right, left).
+    fn x_range(&self) -> (f32, f32) {
+        (self.knots[0].x, self.knots[self.knots.len() - 1].x)
+    }
+}
+
 /// Cuts the mouth open where the lips are joined (MPEG-4 frame; `skin` tells which vertices may be cut).
 pub(crate) fn cut_mouth(
     v: VertexArrays<'_>,
@@ -46,29 +84,13 @@ pub(crate) fn cut_mouth(
     skin: &dyn Fn(usize) -> bool,
     fp: &BTreeMap<FeaturePointId, Vec3>,
 ) -> MouthCut {
-    let names_upper = ["2.5", "2.7", "2.2", "2.6", "2.4"];
-    let names_lower = ["2.5", "2.9", "2.3", "2.8", "2.4"];
-    let upper: Option<Vec<Vec3>> = names_upper.iter().map(|n| point(fp, n)).collect();
-    let lower: Option<Vec<Vec3>> = names_lower.iter().map(|n| point(fp, n)).collect();
-    let (Some(upper), Some(lower), Some(nose)) = (upper, lower, point(fp, "9.15")) else {
+    let Some(line) = LipLine::new(fp) else {
         return MouthCut::default();
     };
-    // The line: the middle of the inner contours, as (x, y, z) knots in x order.
-    let knots: Vec<Vec3> = upper.iter().zip(&lower).map(|(a, b)| (*a + *b) * 0.5).collect();
-    let mns0 = (nose.y - knots[2].y).abs().max(1e-3);
-    let (x_lo, x_hi) = (knots[0].x.min(knots[4].x), knots[0].x.max(knots[4].x));
+    let mns0 = line.mns0;
+    let (x_lo, x_hi) = line.x_range();
     let margin = (x_hi - x_lo) * 0.03;
-    let mut k = knots.clone();
-    k.sort_by(|a, b| a.x.total_cmp(&b.x));
-    let line_at = |x: f32| -> Vec3 {
-        for w in k.windows(2) {
-            if x >= w[0].x && x <= w[1].x {
-                let t = (x - w[0].x) / (w[1].x - w[0].x).max(1e-6);
-                return w[0] + (w[1] - w[0]) * t;
-            }
-        }
-        if x < k[0].x { k[0] } else { k[4] }
-    };
+    let line_at = |x: f32| line.at(x);
     let eps = 0.03 * mns0;
     let band = 0.3 * mns0;
     // Side of each vertex near the line: 1 above, -1 below, 0 on it; None outside the mouth's band.
@@ -194,26 +216,12 @@ pub(crate) fn seal_at_rest(
     parts: &[PartLabel],
     fp: &BTreeMap<FeaturePointId, Vec3>,
 ) -> (usize, f32) {
-    let names_upper = ["2.5", "2.7", "2.2", "2.6", "2.4"];
-    let names_lower = ["2.5", "2.9", "2.3", "2.8", "2.4"];
-    let upper: Option<Vec<Vec3>> = names_upper.iter().map(|n| point(fp, n)).collect();
-    let lower: Option<Vec<Vec3>> = names_lower.iter().map(|n| point(fp, n)).collect();
-    let (Some(upper), Some(lower), Some(nose)) = (upper, lower, point(fp, "9.15")) else {
+    let Some(line) = LipLine::new(fp) else {
         return (0, 0.0);
     };
-    let mut k: Vec<Vec3> = upper.iter().zip(&lower).map(|(a, b)| (*a + *b) * 0.5).collect();
-    let mns0 = (nose.y - k[2].y).abs().max(1e-3);
-    k.sort_by(|a, b| a.x.total_cmp(&b.x));
-    let (x_lo, x_hi) = (k[0].x, k[4].x);
-    let line_at = |x: f32| -> Vec3 {
-        for w in k.windows(2) {
-            if x >= w[0].x && x <= w[1].x {
-                let t = (x - w[0].x) / (w[1].x - w[0].x).max(1e-6);
-                return w[0] + (w[1] - w[0]) * t;
-            }
-        }
-        if x < k[0].x { k[0] } else { k[4] }
-    };
+    let mns0 = line.mns0;
+    let (x_lo, x_hi) = line.x_range();
+    let line_at = |x: f32| line.at(x);
     let line_y = |x: f32| line_at(x).y;
     let lip = |i: usize| matches!(parts.get(i), Some(PartLabel::UpperLip | PartLabel::LowerLip));
     // Boundary edges (used by one triangle) between lip vertices near the line.

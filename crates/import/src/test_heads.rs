@@ -294,23 +294,10 @@ pub fn scene_glb(scene: &crate::Scene, morphs: &[MorphFn<'_>]) -> Vec<u8> {
         "bufferViews": views,
         "buffers": [{"byteLength": bin.len()}],
     });
-    let mut j = serde_json::to_vec(&json).unwrap_or_default();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
-    out.extend_from_slice(&bin);
-    out
+    glb_bytes(&serde_json::to_vec(&json).unwrap_or_default(), &bin)
+}
+
+/// A GLB container around a JSON chunk and a binary chunk (none when `bin` is empty), for tests that write glTF.
+pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
+    crate::gltf::glb_container(json, bin)
 }

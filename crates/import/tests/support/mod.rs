@@ -343,31 +343,7 @@ pub fn quantized_glb(head: &TestHead, path: &Path, turn: Quat) {
     std::fs::write(path, glb_bytes(&serde_json::to_vec(&json).expect("json"), &bin)).expect("write glb");
 }
 
-/// A GLB container around a JSON chunk and a binary chunk.
-pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
-    let mut j = json.to_vec();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + if b.is_empty() { 0 } else { 8 + b.len() };
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(&0x4E4F_534Au32.to_le_bytes());
-    out.extend_from_slice(&j);
-    if !b.is_empty() {
-        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-        out.extend_from_slice(&0x004E_4942u32.to_le_bytes());
-        out.extend_from_slice(&b);
-    }
-    out
-}
+pub use hypoface_import::test_heads::glb_bytes;
 
 /// Runs gltfpack (meshoptimizer's glTF packer, npm `gltfpack` 1.3.0, MIT; fetched into the ignored cache, checksum
 /// checked) on `input` with `args`, writing `output`.
