@@ -224,27 +224,31 @@ pub(crate) fn seal_at_rest(
     let line_at = |x: f32| line.at(x);
     let line_y = |x: f32| line_at(x).y;
     let lip = |i: usize| matches!(parts.get(i), Some(PartLabel::UpperLip | PartLabel::LowerLip));
-    // Boundary edges (used by one triangle) between lip vertices near the line.
+    let near: Vec<bool> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let l = line_at(p.x);
+            lip(i) && p.x > x_lo && p.x < x_hi && (p.y - l.y).abs() < BAND_MNS0 * mns0 && p.z > l.z - DEPTH_MNS0 * mns0
+        })
+        .collect();
+    // Boundary edges (used by one triangle) between lip vertices near the line: only triangles with two such
+    // vertices can hold one.
     let mut edges: HashMap<(u32, u32), u32> = HashMap::new();
-    for t in triangles {
+    for t in triangles
+        .iter()
+        .filter(|t| t.iter().filter(|&&v| near[v as usize]).count() >= 2)
+    {
         for e in 0..3 {
             let (a, b) = (t[e], t[(e + 1) % 3]);
-            *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+            if near[a as usize] && near[b as usize] {
+                *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
         }
     }
-    // Near the line in height, and at the front: the lips' inner surfaces curling back into a mouth are left be.
-    let near = |i: u32| {
-        let p = positions[i as usize];
-        let l = line_at(p.x);
-        lip(i as usize)
-            && p.x > x_lo
-            && p.x < x_hi
-            && (p.y - l.y).abs() < BAND_MNS0 * mns0
-            && p.z > l.z - DEPTH_MNS0 * mns0
-    };
     let mut edge_vertices: Vec<u32> = edges
         .iter()
-        .filter(|(e, n)| **n == 1 && near(e.0) && near(e.1))
+        .filter(|(_, n)| **n == 1)
         .flat_map(|(e, _)| [e.0, e.1])
         .collect();
     edge_vertices.sort_unstable();
@@ -252,21 +256,24 @@ pub(crate) fn seal_at_rest(
     if edge_vertices.is_empty() {
         return (0, 0.0);
     }
-    let mut delta: HashMap<u32, f32> = HashMap::new();
+    let mut delta: Vec<Option<f32>> = vec![None; positions.len()];
     let mut largest = 0f32;
     for &i in &edge_vertices {
         let p = positions[i as usize];
         let d = line_y(p.x) - p.y;
         largest = largest.max(d.abs());
-        delta.insert(i, d);
+        delta[i as usize] = Some(d);
     }
     // The lip vertices one edge away follow by half (the mean of their boundary neighbours' moves).
     let mut follow: HashMap<u32, (f32, u32)> = HashMap::new();
-    for t in triangles {
+    for t in triangles
+        .iter()
+        .filter(|t| t.iter().any(|&v| delta[v as usize].is_some()))
+    {
         for e in 0..3 {
             let (a, b) = (t[e], t[(e + 1) % 3]);
             for (x, y) in [(a, b), (b, a)] {
-                if let (Some(d), false) = (delta.get(&x), delta.contains_key(&y))
+                if let (Some(d), None) = (delta[x as usize], delta[y as usize])
                     && lip(y as usize)
                 {
                     let f = follow.entry(y).or_default();
@@ -276,8 +283,10 @@ pub(crate) fn seal_at_rest(
             }
         }
     }
-    for (i, d) in &delta {
-        positions[*i as usize].y += d;
+    for (i, d) in delta.iter().enumerate() {
+        if let Some(d) = d {
+            positions[i].y += d;
+        }
     }
     for (i, (sum, n)) in follow {
         positions[i as usize].y += 0.5 * sum / n.max(1) as f32;
