@@ -389,7 +389,8 @@ fn a_gltf_path_that_cannot_be_written_is_a_clear_error_and_leaves_nothing() {
 }
 
 /// An imported head's saved mesh (`head import` → DIR/head.glb): valid for the Khronos validator, in metres, and
-/// three.js finds the file's own blend shapes on it again.
+/// three.js finds the file's own blend shapes on it again; `head blendshapes --head DIR` exports it as an avatar
+/// with the 67 generated shapes and the file's own.
 #[test]
 fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
     if !has_node_clients() {
@@ -442,5 +443,35 @@ fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
     }
     let height = v["size_m"][1].as_f64().unwrap();
     assert!((0.15..0.45).contains(&height), "height {height} m");
+
+    // Exported again as a blend-shape avatar: the 67 generated shapes and the file's own two, valid, read by three.js.
+    let avatar = dir.join("avatar-out.glb");
+    let summary: Value = serde_json::from_str(&hypoface(&[
+        "head",
+        "blendshapes",
+        "--head",
+        out.to_str().unwrap(),
+        "--out",
+        avatar.to_str().unwrap(),
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(summary["shapes"], 69, "{summary}");
+    assert_eq!(summary["kept_from_file"], serde_json::json!(["mouthWide", "browLift"]));
+    validate(&avatar);
+    let (ok, v) = node("three_node.mjs", &[avatar.to_str().unwrap()]);
+    assert!(ok, "{v}");
+    for m in v["meshes"].as_array().unwrap() {
+        let names: Vec<&str> = m["names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap())
+            .collect();
+        assert_eq!(names.len(), 69, "{}", m["name"]);
+        for n in ["jawOpen", "viseme_PP", "mouthWide", "browLift"] {
+            assert!(names.contains(&n), "{}: {n} missing", m["name"]);
+        }
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

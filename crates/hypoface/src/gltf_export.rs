@@ -312,7 +312,20 @@ pub fn write_glb(
             .iter()
             .flat_map(|&v| ((neutral[v as usize] - pivot) * m).to_array())
             .collect();
-        let nor: Vec<f32> = order.iter().flat_map(|&v| normals[v as usize].to_array()).collect();
+        // A vertex whose triangles all have no area (an imported mesh's sealed lip edge) has no normal: glTF wants a
+        // unit one, so it faces out of the face.
+        let nor: Vec<f32> = order
+            .iter()
+            .flat_map(|&v| {
+                let n = normals[v as usize];
+                if n.is_finite() && n.length_squared() > 0.0 {
+                    n
+                } else {
+                    Vec3::Z
+                }
+                .to_array()
+            })
+            .collect();
         let col: Vec<f32> = order.iter().flat_map(|&v| colors[v as usize].to_array()).collect();
         let idx: Vec<u8> = tris[part]
             .iter()

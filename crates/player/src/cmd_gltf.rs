@@ -19,6 +19,10 @@ pub struct BlendShapesArgs {
     /// Output `.glb`.
     #[arg(long)]
     out: PathBuf,
+    /// An imported head (a folder `hypoface head import` wrote) instead of the default one: its mesh gets the 67
+    /// shapes, and keeps the file's own morph targets (a generated shape of the same name gives way to the file's).
+    #[arg(long, value_name = "DIR")]
+    head: Option<PathBuf>,
     /// Print a JSON summary.
     #[arg(long)]
     json: bool,
@@ -31,6 +35,8 @@ struct ShapesSummary {
     names: Vec<String>,
     vertices: usize,
     moved_vertices: Vec<usize>,
+    /// The file's own morph targets kept (an imported head's).
+    kept_from_file: Vec<String>,
     bytes: usize,
     generate_ms: f64,
     write_ms: f64,
@@ -45,9 +51,36 @@ pub(crate) fn shapes_of(face: &Face) -> anyhow::Result<BlendShapes> {
 /// Writes the default head as a drop-in blend-shape avatar.
 pub fn blendshapes(a: &BlendShapesArgs) -> anyhow::Result<ExitCode> {
     check_glb_path(&a.out)?;
-    let face = Face::default_head()?;
+    let (face, own) = match &a.head {
+        Some(dir) => {
+            let head = hypoface::import::ImportedHead::read_dir(dir).with_context(|| dir.display().to_string())?;
+            (Face::from_imported(&head)?, head.morph_targets)
+        }
+        None => (Face::default_head()?, Vec::new()),
+    };
     let t = Instant::now();
-    let shapes = shapes_of(&face)?;
+    let mut shapes = shapes_of(&face)?;
+    // The file's own shapes: a generated one of the same name gives way.
+    let mut kept_from_file = Vec::new();
+    for (name, offsets) in own {
+        if let Some(k) = shapes.names.iter().position(|n| *n == name) {
+            shapes.names.remove(k);
+            shapes.deltas.remove(k);
+            shapes.normal_deltas.remove(k);
+            shapes.frames.remove(k);
+        }
+        let deltas: Vec<(u32, hypoface::Vec3)> = offsets
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.length() > 1e-6)
+            .map(|(i, d)| (i as u32, *d))
+            .collect();
+        shapes.names.push(name.clone());
+        shapes.deltas.push(deltas);
+        shapes.normal_deltas.push(Vec::new());
+        shapes.frames.push(hypoface::FapFrame::new());
+        kept_from_file.push(name);
+    }
     let generate_ms = t.elapsed().as_secs_f64() * 1e3;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
@@ -62,6 +95,7 @@ pub fn blendshapes(a: &BlendShapesArgs) -> anyhow::Result<ExitCode> {
         names: shapes.names.clone(),
         vertices: face.mesh.positions.len(),
         moved_vertices: shapes.deltas.iter().map(Vec::len).collect(),
+        kept_from_file,
         bytes,
         generate_ms,
         write_ms,
