@@ -67,9 +67,7 @@ impl Face {
             .filter(|&v| face.mesh.parts[v as usize] == PartLabel::MouthCavity)
             .collect();
         if !deep.is_empty() {
-            let map: std::collections::HashMap<FeaturePointId, Vec3> =
-                face.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
-            let neutral = face.net.positions_from_map(&map)?;
+            let neutral = face.neutral_pose()?.points;
             let positions: Vec<Vec3> = deep.iter().map(|&v| face.mesh.positions[v as usize]).collect();
             let parts = vec![PartLabel::MouthCavity; deep.len()];
             let sub = Binding::new(&face.net, &neutral, &positions, &parts, &BindOptions::default())?;

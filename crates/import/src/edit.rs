@@ -15,18 +15,7 @@ impl ImportedHead {
         if d == Vec3::ZERO || !origin.is_finite() {
             return None;
         }
-        let mut best = f32::INFINITY;
-        for t in &self.triangles {
-            let [Some(a), Some(b), Some(c)] = t.map(|v| self.positions.get(v as usize)) else {
-                continue;
-            };
-            if let Some(s) = ray_triangle(origin, d, *a, *b, *c)
-                && s < best
-            {
-                best = s;
-            }
-        }
-        best.is_finite().then(|| origin + d * best)
+        nearest_hit(&self.positions, &self.triangles, origin, d).map(|t| origin + d * t)
     }
 
     /// Moves feature point `id` to `position` (MPEG-4 frame, millimetres; put it on the surface with
@@ -55,6 +44,20 @@ impl ImportedHead {
         }
         Ok(())
     }
+}
+
+/// How far along the unit ray `d` from `o` the nearest of `triangles` is hit (brute force over all of them), if any.
+pub(crate) fn nearest_hit(positions: &[Vec3], triangles: &[[u32; 3]], o: Vec3, d: Vec3) -> Option<f32> {
+    let best = triangles
+        .iter()
+        .filter_map(|t| {
+            let [Some(a), Some(b), Some(c)] = t.map(|v| positions.get(v as usize)) else {
+                return None;
+            };
+            ray_triangle(o, d, *a, *b, *c)
+        })
+        .fold(f32::INFINITY, f32::min);
+    best.is_finite().then_some(best)
 }
 
 /// Möller–Trumbore: the distance along the unit ray `d` from `o` to triangle `abc`, if it is hit in front of `o`.

@@ -190,14 +190,7 @@ pub(crate) fn read_head_glb(file: &str, bytes: &[u8]) -> Result<HeadGlb, ImportE
         let indices = reader.read_indices(ia, positions.len())?;
         primitives.push((mesh, indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()));
     }
-    let names: Vec<String> = reader
-        .json
-        .pointer("/meshes/0/extras/targetNames")
-        .and_then(Value::as_array)
-        .into_iter()
-        .flatten()
-        .map(|v| v.as_str().unwrap_or("").to_string())
-        .collect();
+    let names = reader.json.pointer("/meshes/0").map(target_names).unwrap_or_default();
     let mut targets = Vec::new();
     for (t, target) in first
         .get("targets")
@@ -222,6 +215,16 @@ pub(crate) fn read_head_glb(file: &str, bytes: &[u8]) -> Result<HeadGlb, ImportE
         primitives,
         targets,
     })
+}
+
+/// A glTF mesh's morph target names (`extras.targetNames`, the convention Blender and three.js share).
+fn target_names(mesh: &Value) -> Vec<String> {
+    mesh.pointer("/extras/targetNames")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+        .map(|v| v.as_str().unwrap_or("").to_string())
+        .collect()
 }
 
 /// A GLB container (glTF 2.0 binary) around a JSON chunk and a binary chunk, each padded to 4 bytes.
@@ -824,13 +827,7 @@ impl Reader<'_> {
         out: &mut Vec<SceneMesh>,
     ) -> Result<(), ImportError> {
         let mesh = &self.array("meshes")[m];
-        let target_names: Vec<String> = mesh
-            .pointer("/extras/targetNames")
-            .and_then(Value::as_array)
-            .into_iter()
-            .flatten()
-            .map(|v| v.as_str().unwrap_or("").to_string())
-            .collect();
+        let target_names = target_names(mesh);
         let accessors = self.array("accessors").len();
         for (p, prim) in mesh
             .get("primitives")

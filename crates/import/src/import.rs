@@ -567,13 +567,8 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         };
         let middle = (*a + *b) * 0.5;
         let origin = middle + Vec3::Z * ens0_mm;
-        let first = triangles
-            .iter()
-            .filter_map(|t| {
-                let [a, b, c] = t.map(|v| positions_mpeg4[v as usize]);
-                crate::edit::ray_triangle(origin, Vec3::NEG_Z, a, b, c)
-            })
-            .fold(f32::INFINITY, f32::min);
+        let first =
+            crate::edit::nearest_hit(&positions_mpeg4, &triangles, origin, Vec3::NEG_Z).unwrap_or(f32::INFINITY);
         // Open: looking in between the lids, the mesh is met well behind them (or not at all).
         eye_openings &= first > ens0_mm * 1.15;
     }
@@ -607,16 +602,6 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         mesh_of_vertex.extend(std::iter::repeat_n(mesh, extra.positions.len()));
     }
     let feature_points: BTreeMap<FeaturePointId, Vec3> = feature_points;
-    // The mouth's inside, where no patch takes it (its deep back, past the binding's reach), moves as the teeth do:
-    // above the lip line with the skull, below it with the jaw — so that the bag opens with the mouth instead of
-    // staying in front of the lower teeth.
-    if let Some(line) = feature_points.get(&FeaturePointId::new(2, 2)?) {
-        for (i, p) in positions_mpeg4.iter().enumerate() {
-            if parts[i] == PartLabel::MouthCavity && rigid_groups[i] == STATIC_GROUP {
-                rigid_groups[i] = if p.y > line.y { SKULL_GROUP } else { JAW_GROUP };
-            }
-        }
-    }
     let mut source: Vec<u32> = (0..positions_mpeg4.len() as u32)
         .map(|i| if (i as usize) < source_vertices { i } else { u32::MAX })
         .collect();

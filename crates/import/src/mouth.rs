@@ -199,6 +199,10 @@ pub(crate) fn cut_mouth(
     cut
 }
 
+/// How far from the lip line the boundary vertices moved may lie: in height, and behind it in depth (MNS0).
+const BAND_MNS0: f32 = 0.25;
+const DEPTH_MNS0: f32 = 0.5;
+
 /// Seals the lips at rest on the mesh itself: after the cut (or a slit the file had) and after the net closed lips
 /// that were apart, the inner edges of the two lips may still leave a sliver between them where the edge runs
 /// between the contour's points (a row of removed triangles, a crescent toward the corners). Every vertex on the
@@ -206,10 +210,6 @@ pub(crate) fn cut_mouth(
 /// middle of the inner contour, through 2.5 2.7 2.2 2.6 2.4 and 2.9 2.3 2.8), and the lip vertices next to it follow
 /// by half its move; depth is kept. Only vertices within 0.25 MNS0 of the line's height and 0.5 MNS0 of its depth
 /// move (a re-meshed lip's slit edge can lie that far from the line). Returns how many boundary vertices moved, and the largest move (mm).
-/// How far from the lip line the boundary vertices moved may lie: in height, and behind it in depth (MNS0).
-const BAND_MNS0: f32 = 0.25;
-const DEPTH_MNS0: f32 = 0.5;
-
 pub(crate) fn seal_at_rest(
     positions: &mut [Vec3],
     triangles: &[[u32; 3]],

@@ -37,24 +37,21 @@ struct LidCase {
     share_of_rest: [f64; 2],
 }
 
-/// The eyeball pixels of each eye seen in label renders of the eyes' region under `frame`.
-fn eyeball_pixels(face: &Face, frame: &FapFrame, positions: &mut [hypoface::Vec3]) -> anyhow::Result<[usize; 2]> {
+/// The eyeball pixels of each eye seen in label renders of the eyes' region (around `centre`) under `frame`.
+fn eyeball_pixels(
+    face: &Face,
+    frame: &FapFrame,
+    centre: hypoface::Vec3,
+    positions: &mut [hypoface::Vec3],
+) -> anyhow::Result<[usize; 2]> {
     let pose = face.pose(frame)?;
     face.deform(&pose, positions)?;
-    let id = |n: &str| -> anyhow::Result<FeaturePointId> { Ok(n.parse()?) };
-    let (l, r) = (
-        face.feature_points.get(&id("3.5")?).copied(),
-        face.feature_points.get(&id("3.6")?).copied(),
-    );
-    let (Some(l), Some(r)) = (l, r) else {
-        anyhow::bail!("the head has no pupils 3.5/3.6")
-    };
     let labels: Vec<u8> = face.mesh.parts.iter().map(|p| *p as u8).collect();
     let (left, right) = (PartLabel::LeftEye as u8, PartLabel::RightEye as u8);
     let mut count = [0usize; 2];
     for yaw in [0.0f32, 25.0, -25.0] {
         let view = hypoface_render::View {
-            target: (l + r) * 0.5,
+            target: centre,
             distance: 260.0,
             ..hypoface_render::View::head(yaw, (480, 200))
         };
@@ -72,14 +69,7 @@ fn eyes_png(
     centre: hypoface::Vec3,
     path: &std::path::Path,
 ) -> anyhow::Result<()> {
-    let mut normals = vec![hypoface::Vec3::ZERO; positions.len()];
-    for t in &face.mesh.triangles {
-        let [a, b, c] = t.map(|i| positions[i as usize]);
-        let n = (b - a).cross(c - a);
-        for &i in t {
-            normals[i as usize] += n;
-        }
-    }
+    let normals = face.normals(positions)?;
     let colors: Vec<hypoface::Vec3> = face
         .mesh
         .materials
@@ -101,6 +91,15 @@ pub fn bench_lids(a: &BenchLidsArgs) -> anyhow::Result<ExitCode> {
         Some(path) => Face::import(path).with_context(|| format!("--head {}", path.display()))?,
         None => Face::default_head()?,
     };
+    let id = |n: &str| -> anyhow::Result<FeaturePointId> { Ok(n.parse()?) };
+    let (Some(l), Some(r)) = (
+        face.feature_points.get(&id("3.5")?).copied(),
+        face.feature_points.get(&id("3.6")?).copied(),
+    ) else {
+        anyhow::bail!("the head has no pupils 3.5/3.6")
+    };
+    // The eyes' region: between the pupils.
+    let centre = (l + r) * 0.5;
     let mut positions = vec![hypoface::Vec3::ZERO; face.mesh.positions.len()];
     let cases: [(&str, f32, f32); 4] = [
         ("rest", 0.0, 0.0),
@@ -120,21 +119,11 @@ pub fn bench_lids(a: &BenchLidsArgs) -> anyhow::Result<ExitCode> {
         ] {
             frame.set(fap, v)?;
         }
-        let px = eyeball_pixels(&face, &frame, &mut positions)?;
+        let px = eyeball_pixels(&face, &frame, centre, &mut positions)?;
         if let Some(dir) = &a.png
             && (upper == 0.0 || lower > 0.0)
         {
             std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
-            let centre = ["3.5", "3.6"]
-                .iter()
-                .filter_map(|n| {
-                    n.parse::<FeaturePointId>()
-                        .ok()
-                        .and_then(|id| face.feature_points.get(&id))
-                })
-                .copied()
-                .sum::<hypoface::Vec3>()
-                * 0.5;
             let name = if upper == 0.0 {
                 "lids-rest.png"
             } else {
