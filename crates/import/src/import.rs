@@ -12,12 +12,13 @@ use serde::Serialize;
 
 use crate::ImportError;
 use crate::fit::{LANDMARK_STAGES, Landmark, fit_net, fit_net_from};
+use crate::landmarks::{self, Openings};
 use crate::mouth::{VertexArrays, cut_mouth};
 use crate::orient::place;
 use crate::parts::added_parts;
 use crate::scene::Scene;
 use crate::spatial::TriangleGrid;
-use crate::template::{Sample, Template, deformed};
+use crate::template::{Template, deformed};
 
 /// The length unit a file was written in, guessed from the head's size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -296,7 +297,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let points = fit_net(&template, &grid, &placement);
     // The mouth's corners where the lips end at a boundary loop (a slit), in width and height; and points the user
     // gave, in full. Both are held in a second fit, so that their neighbours follow them.
-    let mut held = mouth_slit_corners(&template, &positions, &triangles, &to_template, &points);
+    let openings = Openings::new(&positions, &triangles, &to_template);
+    let mut held = landmarks::mouth_slit(&template, &openings, &points);
+    held.extend(landmarks::eye_openings(&template, &openings, &points));
     held.extend(options.points.iter().filter_map(|(id, p)| {
         template.feature_samples.get(id).map(|s| Landmark {
             sample: s.clone(),
@@ -777,62 +780,6 @@ pub(crate) fn local_motion(neutral: &[Vec3], fitted: &[Vec3], at: Vec3) -> Vec3 
     near.sort_by(|a, b| a.0.total_cmp(&b.0));
     let k = near.len().clamp(1, 4);
     near.iter().take(k).map(|(_, j)| fitted[*j] - neutral[*j]).sum::<Vec3>() / k as f32
-}
-
-/// Where the lips end at a boundary loop of the mesh around the fitted mouth (a mouth slit, or the rim a mouth bag
-/// was cut from), its leftmost and rightmost vertices are the inner corners 2.5 and 2.4: landmarks in x and y (the
-/// rim may lie deeper than the corners' skin).
-fn mouth_slit_corners(
-    template: &Template,
-    positions: &[Vec3],
-    triangles: &[[u32; 3]],
-    to_template: &crate::similarity::Similarity,
-    points: &[Vec3],
-) -> Vec<Landmark> {
-    let fitted = |n: &str| -> Option<(Sample, Vec3)> {
-        let id: FeaturePointId = n.parse().ok()?;
-        template
-            .feature_samples
-            .get(&id)
-            .map(|s| (s.clone(), deformed(s, points)))
-    };
-    let (Some((left_s, left)), Some((right_s, right)), Some((_, mid))) = (fitted("2.4"), fitted("2.5"), fitted("2.2"))
-    else {
-        return Vec::new();
-    };
-    let width = (left.x - right.x).abs();
-    let e = template.ens0_mm;
-    let best = crate::loops::boundary_loops(triangles)
-        .into_iter()
-        .filter_map(|lp| {
-            let pts: Vec<Vec3> = lp.iter().map(|&i| to_template.apply(positions[i as usize])).collect();
-            let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
-            let lo = pts.iter().copied().min_by(|a, b| a.x.total_cmp(&b.x))?;
-            let hi = pts.iter().copied().max_by(|a, b| a.x.total_cmp(&b.x))?;
-            let top = pts.iter().map(|p| p.y).fold(f32::NEG_INFINITY, f32::max);
-            let bottom = pts.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
-            let w = hi.x - lo.x;
-            let near = (c.x - mid.x).abs() < 0.1 * e && (c.y - mid.y).abs() < 0.15 * e && (c.z - mid.z).abs() < 0.3 * e;
-            let sized = w > 0.7 * width && w < 1.4 * width && top - bottom < 0.5 * w;
-            (near && sized).then_some(((c - mid).length(), lo, hi))
-        })
-        .min_by(|a, b| a.0.total_cmp(&b.0));
-    let Some((_, lo, hi)) = best else {
-        return Vec::new();
-    };
-    let axes = Vec3::new(1.0, 1.0, 0.0);
-    vec![
-        Landmark {
-            sample: left_s,
-            target: hi,
-            axes,
-        },
-        Landmark {
-            sample: right_s,
-            target: lo,
-            axes,
-        },
-    ]
 }
 
 /// Per vertex, the part its connected component is, for the meshes that are not skin (None: not a part; it follows

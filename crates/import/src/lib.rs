@@ -46,6 +46,7 @@ mod fit;
 mod gltf;
 mod head_file;
 mod import;
+mod landmarks;
 mod loops;
 mod meshopt;
 mod mouth;

@@ -105,6 +105,38 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Added in stop 27 before the fit learned to pair the mesh with the face (its mesh-to-face term), and only
+    // measured: faces longer and shorter than the template's, the way MediaPipe's is longer.
+    Variant {
+        name: "h7-long-lower-face-cm",
+        settings: &[
+            "lips_to_chin=58",
+            "nose_base_to_lips=25",
+            "mouth_width=56",
+            "eye_width=27",
+        ],
+        cell_mm: 1.7,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.130_526, 0.0, 0.991_445), // 15° about y
+        offset: Vec3::new(2.0, -5.0, 1.0),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "h8-short-face-mm",
+        settings: &[
+            "lips_to_chin=39",
+            "eye_to_nose_base=43",
+            "mouth_width=45",
+            "eye_width=32",
+        ],
+        cell_mm: 1.6,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
+        offset: Vec3::new(0.0, 0.0, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
     // A head on a simple body (torso, arms, legs): 100k vertices in all, in metres, standing.
     Variant {
         name: "h6-on-a-body-m",
@@ -159,14 +191,22 @@ fn variant_truth(v: &Variant) -> TestHead {
 /// with the bound measured on them at this version (so they can only get better), and reported as not met.
 #[test]
 fn feature_points_on_re_meshed_variants_of_the_default_head() {
-    const MISSED: &[(&str, f32)] = &[("h5-wide-face-mm-rolled", 0.11)];
+    // (name, median bound, max bound). h7 and h8 (stop 27): their eye corners (narrower and wider eyes than the
+    // template's, closed surfaces with no eye opening to hold them) and h7's lips (a longer lower face) miss.
+    const MISSED: &[(&str, f32, f32)] = &[
+        ("h7-long-lower-face-cm", 0.042, 0.092),
+        ("h8-short-face-mm", 0.03, 0.09),
+    ];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
             print!("[{set}] ");
             let (median, max) = measure(variant_truth(v));
-            let bound = MISSED.iter().find(|m| m.0 == v.name).map_or(0.08, |m| m.1);
-            if !(median <= 0.03 && max <= bound) {
+            let (median_bound, max_bound) = MISSED
+                .iter()
+                .find(|m| m.0 == v.name)
+                .map_or((0.03, 0.08), |m| (m.1, m.2));
+            if !(median <= median_bound && max <= max_bound) {
                 failed.push(format!("{}: median {median:.3}, max {max:.3} ENS0", v.name));
             }
         }
@@ -254,4 +294,55 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
         median <= 0.03 && max <= 0.08,
         "median {median:.3}, max {max:.3} at {worst}"
     );
+}
+
+/// Generated heads of other proportions exported as hypoface exports its own (`write_glb`: metres, the skin's eye
+/// openings and mouth slit as boundary loops, lid tucks, bag, teeth and eyes as their own primitives), not re-meshed:
+/// the openings' corners and lids are landmarks of the second fit. Added in stop 27 before the eye openings were
+/// used, and only measured.
+#[test]
+fn feature_points_on_glb_heads_of_other_proportions() {
+    let cases: &[(&str, &[&str])] = &[
+        ("g1-narrow-eyes", &["eye_width=26", "pupil_distance=66"]),
+        (
+            "g2-wide-eyes-wide-mouth",
+            &["eye_width=33", "mouth_width=56", "pupil_distance=61"],
+        ),
+    ];
+    let dir = support::cache_dir().join("glb-variants");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut failed = Vec::new();
+    for (name, settings) in cases {
+        let settings: Vec<String> = settings.iter().map(|s| s.to_string()).collect();
+        let params = hypoface_head_gen::HeadParams::default()
+            .with_settings(&settings)
+            .unwrap();
+        let head = hypoface_head_gen::generate(&params).unwrap();
+        let path = dir.join(format!("{name}.glb"));
+        std::fs::write(&path, hypoface_head_gen::write_glb(&head, &head.normals().unwrap())).unwrap();
+        let truth: std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3> = head
+            .feature_points
+            .iter()
+            .map(|(k, v)| (*k, v.position * hypoface_head_gen::METRES_PER_MM))
+            .collect();
+        let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
+        let ens0 = ((truth[&id("3.5")] + truth[&id("3.6")]) * 0.5 - truth[&id("9.15")])
+            .y
+            .abs();
+        let mut t = TestHead {
+            name: name.to_string(),
+            file: path,
+            truth,
+            ens0,
+            units: "m",
+        };
+        t.truth
+            .retain(|k, _| !NOT_TRUE_ON_VARIANTS.contains(&k.to_string().as_str()));
+        print!("[held out] ");
+        let (median, max) = measure(t);
+        if !(median <= 0.03 && max <= 0.08) {
+            failed.push(format!("{name}: median {median:.3}, max {max:.3} ENS0"));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:?}");
 }
