@@ -388,16 +388,10 @@ fn a_gltf_path_that_cannot_be_written_is_a_clear_error_and_leaves_nothing() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// An imported head's saved mesh (`head import` → DIR/head.glb): valid for the Khronos validator, in metres, and
-/// three.js finds the file's own blend shapes on it again; `head blendshapes --head DIR` exports it as an avatar
-/// with the 67 generated shapes and the file's own.
-#[test]
-fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
-    if !has_node_clients() {
-        return;
-    }
+/// A re-meshed variant of the default head written as a glTF avatar with two blend shapes of its own (mouthWide,
+/// browLift), imported into `dir/head`; checks the import's summary names them.
+fn import_variant_with_shapes(dir: &Path) -> PathBuf {
     use hypoface::import::test_heads::{VariantSpec, scene_glb, variant_head};
-    let dir = temp_dir("imported");
     let built = variant_head(&VariantSpec {
         settings: vec!["mouth_width=51".into()],
         cell_mm: 2.2,
@@ -429,6 +423,19 @@ fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
     ]))
     .unwrap();
     assert_eq!(summary["morph_targets"], serde_json::json!(["mouthWide", "browLift"]));
+    out
+}
+
+/// An imported head's saved mesh (`head import` → DIR/head.glb): valid for the Khronos validator, in metres, and
+/// three.js finds the file's own blend shapes on it again; `head blendshapes --head DIR` exports it as an avatar
+/// with the 67 generated shapes and the file's own.
+#[test]
+fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
+    if !has_node_clients() {
+        return;
+    }
+    let dir = temp_dir("imported");
+    let out = import_variant_with_shapes(&dir);
     let glb = out.join("head.glb");
     validate(&glb);
     let (ok, v) = node("three_node.mjs", &[glb.to_str().unwrap()]);
@@ -473,5 +480,114 @@ fn an_imported_heads_glb_is_valid_and_keeps_the_files_blend_shapes() {
             assert!(names.contains(&n), "{}: {n} missing", m["name"]);
         }
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `say --head DIR --gltf`: an imported head's performance as a clip, with the 67 generated shapes and the file's own
+/// two (kept at weight 0: neither has an ARKit name), valid, and three.js plays it as hypoface does: the lips (the
+/// head's vertices nearest its own 8.1 and 8.2) meet at bilabials and part at open vowels.
+#[test]
+fn say_gltf_with_an_imported_head_keeps_its_blend_shapes_and_plays_in_three_js() {
+    if !has_node_clients() {
+        return;
+    }
+    let dir = temp_dir("say-imported");
+    let head = import_variant_with_shapes(&dir);
+    let glb = dir.join("speech.glb");
+    let say = dir.join("say");
+    let printed = hypoface(&[
+        "say",
+        "Bob met Pam by the map.",
+        "--head",
+        head.to_str().unwrap(),
+        "--out",
+        say.to_str().unwrap(),
+        "--gltf",
+        glb.to_str().unwrap(),
+        "--png",
+        "--size",
+        "64x64",
+        "--cpu",
+    ]);
+    assert!(
+        printed.contains("69 morph targets, the file's own kept: mouthWide browLift"),
+        "{printed}"
+    );
+    let v = validate(&glb);
+    assert_eq!(v["animations"], 1, "{v}");
+    let saved: Value = serde_json::from_str(&std::fs::read_to_string(head.join("head.json")).unwrap()).unwrap();
+    let rest = |id: &str| -> [f64; 3] {
+        let p = &saved["feature_points_mpeg4"][id];
+        [0, 1, 2].map(|i| p[i].as_f64().unwrap() * 1e-3)
+    };
+    let timeline: Value = serde_json::from_str(&std::fs::read_to_string(say.join("timeline.json")).unwrap()).unwrap();
+    let fps = 30.0;
+    let frame_at = |t: f64| (t * fps).round() as usize;
+    let bilabials: Vec<usize> = middles(&timeline, &[1]).into_iter().map(frame_at).collect();
+    let vowels: Vec<usize> = middles(&timeline, &[10, 11, 13]).into_iter().map(frame_at).collect();
+    assert!(bilabials.len() >= 5 && vowels.len() >= 3, "{bilabials:?} {vowels:?}");
+    let frames: Vec<usize> = bilabials.iter().chain(&vowels).copied().collect();
+    let times: Vec<String> = frames.iter().map(|&k| format!("{}", k as f64 / fps)).collect();
+    let arg = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
+    let (ok, three) = node(
+        "three_node.mjs",
+        &[
+            glb.to_str().unwrap(),
+            "--points",
+            &format!("{};{}", arg(rest("8.1")), arg(rest("8.2"))),
+            "--times",
+            &times.join(","),
+        ],
+    );
+    assert!(ok, "{three}");
+    // The face's mesh carries the shapes (the jaw, teeth and eyes are rigid parts on nodes of their own).
+    for m in three["meshes"].as_array().unwrap().iter().filter(|m| m["name"] == "head") {
+        let names: Vec<&str> = m["names"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|n| n.as_str().unwrap())
+            .collect();
+        assert_eq!(names.len(), 69, "{}", m["name"]);
+        for n in ["jawOpen", "mouthClose", "mouthWide", "browLift"] {
+            assert!(names.contains(&n), "{}: {n} missing", m["name"]);
+        }
+    }
+    let tracks = three["clips"][0]["tracks"].to_string();
+    for t in ["head.morphTargetInfluences", "jaw.quaternion"] {
+        assert!(tracks.contains(t), "{t} missing from {tracks}");
+    }
+    // The lip points lie on the imported mesh: their nearest vertices are within a triangle's size.
+    let nearest = three["nearest"].as_array().unwrap();
+    for n in &nearest[..2] {
+        assert!(n["distance_m"].as_f64().unwrap() < 3e-3, "{n}");
+    }
+    let samples = three["samples"].as_array().unwrap();
+    let gap = |s: &Value| s["gap_m"].as_f64().unwrap() * 1e3;
+    let rest_gap = {
+        let (a, b) = (rest("8.1"), rest("8.2"));
+        ((0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>()).sqrt() * 1e3
+    };
+    let mut report = Vec::new();
+    for (s, &k) in samples.iter().zip(&frames) {
+        let g = gap(s);
+        report.push(format!("{k}:{g:.1}"));
+        if bilabials.contains(&k) {
+            assert!(
+                g < rest_gap + 2.5,
+                "frame {k} (bilabial): the lips {g:.2} mm apart (rest {rest_gap:.2})"
+            );
+            assert!(s["mouthClose"].as_f64().unwrap() > 0.0, "frame {k}: {s}");
+        } else {
+            assert!(
+                g > rest_gap + 4.0,
+                "frame {k} (open vowel): the lips {g:.2} mm apart (rest {rest_gap:.2})"
+            );
+        }
+    }
+    eprintln!(
+        "imported head in three.js: lip gap at rest {rest_gap:.1} mm; per frame (mm) {}",
+        report.join(" ")
+    );
     std::fs::remove_dir_all(&dir).ok();
 }

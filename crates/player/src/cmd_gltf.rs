@@ -60,27 +60,7 @@ pub fn blendshapes(a: &BlendShapesArgs) -> anyhow::Result<ExitCode> {
     };
     let t = Instant::now();
     let mut shapes = shapes_of(&face)?;
-    // The file's own shapes: a generated one of the same name gives way.
-    let mut kept_from_file = Vec::new();
-    for (name, offsets) in own {
-        if let Some(k) = shapes.names.iter().position(|n| *n == name) {
-            shapes.names.remove(k);
-            shapes.deltas.remove(k);
-            shapes.normal_deltas.remove(k);
-            shapes.frames.remove(k);
-        }
-        let deltas: Vec<(u32, hypoface::Vec3)> = offsets
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| d.length() > 1e-6)
-            .map(|(i, d)| (i as u32, *d))
-            .collect();
-        shapes.names.push(name.clone());
-        shapes.deltas.push(deltas);
-        shapes.normal_deltas.push(Vec::new());
-        shapes.frames.push(hypoface::FapFrame::new());
-        kept_from_file.push(name);
-    }
+    let kept_from_file = add_file_shapes(&mut shapes, own);
     let generate_ms = t.elapsed().as_secs_f64() * 1e3;
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
@@ -116,6 +96,32 @@ pub fn blendshapes(a: &BlendShapesArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Adds an imported file's own morph targets (MPEG-4 frame offsets per vertex) to `shapes`; a generated shape of
+/// the same name gives way (so a file's own ARKit-named shape is the one a performance drives). Returns their names.
+pub(crate) fn add_file_shapes(shapes: &mut BlendShapes, own: Vec<(String, Vec<hypoface::Vec3>)>) -> Vec<String> {
+    let mut kept = Vec::new();
+    for (name, offsets) in own {
+        if let Some(k) = shapes.names.iter().position(|n| *n == name) {
+            shapes.names.remove(k);
+            shapes.deltas.remove(k);
+            shapes.normal_deltas.remove(k);
+            shapes.frames.remove(k);
+        }
+        let deltas: Vec<(u32, hypoface::Vec3)> = offsets
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.length() > 1e-6)
+            .map(|(i, d)| (i as u32, *d))
+            .collect();
+        shapes.names.push(name.clone());
+        shapes.deltas.push(deltas);
+        shapes.normal_deltas.push(Vec::new());
+        shapes.frames.push(hypoface::FapFrame::new());
+        kept.push(name);
+    }
+    kept
+}
+
 pub(crate) fn check_glb_path(path: &Path) -> anyhow::Result<()> {
     anyhow::ensure!(
         path.extension()
@@ -130,16 +136,19 @@ pub(crate) fn check_glb_path(path: &Path) -> anyhow::Result<()> {
 }
 
 /// `say --gltf FILE.glb`: the performance as a clip on the head (weights for the face, rotations for the head, jaw
-/// and eyes) and the speech as `FILE.wav` beside it. `arkit` is the performance's ARKit fit.
+/// and eyes) and the speech as `FILE.wav` beside it. `arkit` is the performance's ARKit fit; `own` an imported
+/// head's own morph targets, kept (those with an ARKit name driven by the clip, the others at 0).
 pub(crate) fn write_performance_glb(
     path: &Path,
     face: &Face,
+    own: Vec<(String, Vec<hypoface::Vec3>)>,
     performance: &Performance,
     arkit: &WeightTrack,
 ) -> anyhow::Result<GltfSummary> {
     check_glb_path(path)?;
     let t = Instant::now();
-    let shapes = shapes_of(face)?;
+    let mut shapes = shapes_of(face)?;
+    let kept_from_file = add_file_shapes(&mut shapes, own);
     let animation = GltfAnimation::from_performance(face, performance, &shapes, arkit);
     let options = GltfOptions {
         rigid_parts_by_nodes: true,
@@ -149,6 +158,8 @@ pub(crate) fn write_performance_glb(
     let wav = path.with_extension("wav");
     performance.write_wav(&wav)?;
     Ok(GltfSummary {
+        shapes: shapes.len(),
+        kept_from_file,
         clip_s: animation.duration_s(),
         keys: animation.times_s.len(),
         export_ms: t.elapsed().as_secs_f64() * 1e3,
@@ -158,6 +169,8 @@ pub(crate) fn write_performance_glb(
 
 /// What `say --gltf` wrote.
 pub(crate) struct GltfSummary {
+    pub shapes: usize,
+    pub kept_from_file: Vec<String>,
     pub clip_s: f32,
     pub keys: usize,
     pub export_ms: f64,

@@ -73,8 +73,8 @@ pub struct SayArgs {
     #[arg(long, value_name = "FILE")]
     rhubarb: Option<PathBuf>,
     /// Also write the performance as a glTF file (`.glb`): the head with ARKit's 52 and the 15 visemes as morph
-    /// targets and a clip of the whole performance (weights for the face, rotations for the head, jaw and eyes), in
-    /// metres; the speech as a `.wav` of the same name beside it.
+    /// targets (an imported head's own morph targets beside them) and a clip of the whole performance (weights for
+    /// the face, rotations for the head, jaw and eyes), in metres; the speech as a `.wav` of the same name beside it.
     #[arg(long, value_name = "FILE.glb")]
     gltf: Option<PathBuf>,
 }
@@ -128,9 +128,19 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
                 .ok()
         })
         .flatten();
-    let face = match &a.head {
-        Some(path) => Face::import(path).with_context(|| format!("--head {}", path.display()))?,
-        None => Face::default_head()?,
+    // An imported head's own morph targets go into `--gltf` beside the generated shapes.
+    let (face, own_shapes) = match &a.head {
+        Some(path) => {
+            let head = if path.is_dir() {
+                hypoface::import::ImportedHead::read_dir(path)
+            } else {
+                hypoface::import::import_head(path, &hypoface::import::ImportOptions::default())
+            }
+            .with_context(|| format!("--head {}", path.display()))?;
+            let face = Face::from_imported(&head).with_context(|| format!("--head {}", path.display()))?;
+            (face, head.morph_targets)
+        }
+        None => (Face::default_head()?, Vec::new()),
     };
     let head_s = t_start.elapsed().as_secs_f64();
     let settings = SpeakSettings {
@@ -217,12 +227,18 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
         println!("{}: Rhubarb mouth cues", path.display());
     }
     if let (Some(path), Some(track)) = (&a.gltf, &arkit) {
-        let g = crate::cmd_gltf::write_performance_glb(path, &face, &performance, track)?;
+        let g = crate::cmd_gltf::write_performance_glb(path, &face, own_shapes, &performance, track)?;
+        let kept = if g.kept_from_file.is_empty() {
+            String::new()
+        } else {
+            format!(", the file's own kept: {}", g.kept_from_file.join(" "))
+        };
         println!(
-            "{}: glTF clip of {:.3} s ({} keys, 67 morph targets), exported in {:.0} ms; its audio: {}",
+            "{}: glTF clip of {:.3} s ({} keys, {} morph targets{kept}), exported in {:.0} ms; its audio: {}",
             path.display(),
             g.clip_s,
             g.keys,
+            g.shapes,
             g.export_ms,
             g.wav.display()
         );
