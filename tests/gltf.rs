@@ -541,7 +541,12 @@ fn say_gltf_with_an_imported_head_keeps_its_blend_shapes_and_plays_in_three_js()
     );
     assert!(ok, "{three}");
     // The face's mesh carries the shapes (the jaw, teeth and eyes are rigid parts on nodes of their own).
-    for m in three["meshes"].as_array().unwrap().iter().filter(|m| m["name"] == "head") {
+    for m in three["meshes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|m| m["name"] == "head")
+    {
         let names: Vec<&str> = m["names"]
             .as_array()
             .unwrap()

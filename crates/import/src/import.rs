@@ -295,10 +295,20 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let to_file = placement.template_to_file;
     let to_template = to_file.inverse();
     let points = fit_net(&template, &grid, &placement);
-    // The mouth's corners where the lips end at a boundary loop (a slit), in width and height; and points the user
-    // gave, in full. Both are held in a second fit, so that their neighbours follow them.
+    // Landmarks from the mesh's own cues: the mouth's corners where the lips end at a boundary loop (a slit), or,
+    // where they are joined, the midline profile's cleft, chin and subnasale; the eye openings' corners and lids;
+    // points the user gave, in full. All are held in a second fit, so that their neighbours follow them.
     let openings = Openings::new(&positions, &triangles, &to_template);
     let mut held = landmarks::mouth_slit(&template, &openings, &points);
+    if held.is_empty() {
+        held.extend(landmarks::midline_profile(
+            &template,
+            &positions,
+            &triangles,
+            &to_template,
+            &points,
+        ));
+    }
     held.extend(landmarks::eye_openings(&template, &openings, &points));
     held.extend(options.points.iter().filter_map(|(id, p)| {
         template.feature_samples.get(id).map(|s| Landmark {

@@ -166,6 +166,200 @@ pub(crate) fn eye_openings(template: &Template, openings: &Openings, points: &[V
     out
 }
 
+/// The profile's sampling step and the smallest extremum it tells apart, in ENS0.
+const PROFILE_STEP_ENS0: f32 = 0.004;
+const PROMINENCE_ENS0: f32 = 0.005;
+
+/// The midline profile: the front-most surface point at each height on the symmetry plane (template frame x = 0),
+/// sampled from the nose tip down past the chin, as (y, z) pairs in order of falling y; `None` where the plane meets
+/// no surface in front.
+pub(crate) struct Profile {
+    samples: Vec<(f32, Option<f32>)>,
+}
+
+impl Profile {
+    pub fn new(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        to_template: &Similarity,
+        top: f32,
+        bottom: f32,
+        step: f32,
+    ) -> Profile {
+        // Where the plane cuts each triangle: a segment in (y, z).
+        let mut segments: Vec<(Vec3, Vec3)> = Vec::new();
+        for t in triangles {
+            let [a, b, c] = t.map(|v| to_template.apply(positions[v as usize]));
+            let mut ends = Vec::with_capacity(2);
+            for (p, q) in [(a, b), (b, c), (c, a)] {
+                if (p.x <= 0.0) != (q.x <= 0.0) {
+                    let s = p.x / (p.x - q.x);
+                    ends.push(p + (q - p) * s);
+                }
+            }
+            if let [p, q] = ends[..] {
+                let (lo, hi) = (p.y.min(q.y), p.y.max(q.y));
+                if hi >= bottom && lo <= top {
+                    segments.push((p, q));
+                }
+            }
+        }
+        let n = ((top - bottom) / step.max(1e-6)).ceil().max(0.0) as usize + 1;
+        let mut front = vec![None::<f32>; n];
+        for (p, q) in &segments {
+            let (lo, hi) = (p.y.min(q.y), p.y.max(q.y));
+            let first = ((top - hi) / step).ceil().max(0.0) as usize;
+            let last = (((top - lo) / step).floor().max(0.0) as usize).min(n - 1);
+            for (k, f) in front.iter_mut().enumerate().take(last + 1).skip(first) {
+                let y = top - k as f32 * step;
+                let s = if (q.y - p.y).abs() < 1e-9 {
+                    0.5
+                } else {
+                    (y - p.y) / (q.y - p.y)
+                };
+                let z = p.z + (q.z - p.z) * s;
+                if f.is_none_or(|g| z > g) {
+                    *f = Some(z);
+                }
+            }
+        }
+        Profile {
+            samples: front
+                .into_iter()
+                .enumerate()
+                .map(|(k, z)| (top - k as f32 * step, z))
+                .collect(),
+        }
+    }
+
+    /// The profile's alternating extrema (maxima and minima in z) below `from_y`, each at least `prominence` from
+    /// its neighbours (hysteresis), as (y, z, is_max); stops at a gap.
+    pub fn extrema(&self, from_y: f32, prominence: f32) -> Vec<(f32, f32, bool)> {
+        let mut out = Vec::new();
+        // Running maximum and minimum since the last extremum; `rising`: which of them is being followed.
+        let (mut hi, mut lo): (Option<(f32, f32)>, Option<(f32, f32)>) = (None, None);
+        let mut rising: Option<bool> = None;
+        for &(y, z) in self.samples.iter().filter(|s| s.0 <= from_y) {
+            let Some(z) = z else {
+                if hi.is_some() {
+                    break;
+                }
+                continue;
+            };
+            let (h, l) = (hi.get_or_insert((y, z)), lo.get_or_insert((y, z)));
+            if z > h.1 {
+                *h = (y, z);
+            }
+            if z < l.1 {
+                *l = (y, z);
+            }
+            let (h, l) = (*h, *l);
+            if rising != Some(false) && z < h.1 - prominence {
+                if rising == Some(true) {
+                    out.push((h.0, h.1, true));
+                }
+                rising = Some(false);
+                lo = Some((y, z));
+            } else if rising != Some(true) && z > l.1 + prominence {
+                if rising == Some(false) {
+                    out.push((l.0, l.1, false));
+                }
+                rising = Some(true);
+                hi = Some((y, z));
+            }
+        }
+        out
+    }
+
+    /// The last height before the profile ends or drops back by more than `drop` from one sample to the next (the
+    /// chin's bottom, where the surface below turns under it).
+    pub fn lowest(&self, from_y: f32, drop: f32) -> Option<Vec3> {
+        let mut last: Option<(f32, f32)> = None;
+        for &(y, z) in self.samples.iter().filter(|s| s.0 <= from_y) {
+            match (z, last) {
+                (Some(z), Some((_, lz))) if lz - z > drop => break,
+                (Some(z), _) => last = Some((y, z)),
+                (None, Some(_)) => break,
+                (None, None) => {}
+            }
+        }
+        last.map(|(y, z)| Vec3::new(0.0, y, z))
+    }
+}
+
+/// Landmarks on the midline profile of a mouth with no slit (joined or filled lips): the profile's maxima and minima
+/// (in depth) give the nose tip (the first maximum), the mouth's cleft (2.2 and 2.3: the minimum nearest the fitted
+/// inner lips), the lower lip (the next maximum) and the chin's front (2.10: the maximum nearest the fitted one
+/// below it); the chin's bottom (2.1) is where the profile ends or turns under below it, the subnasale (9.15) the
+/// point between the nose tip and the cleft farthest behind their chord. Held in height and depth.
+pub(crate) fn midline_profile(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+) -> Vec<Landmark> {
+    let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
+    let (Some(tip), Some(mid), Some(chin_fitted), Some(bottom)) = (f("9.3"), f("2.2"), f("2.10"), f("2.1")) else {
+        return Vec::new();
+    };
+    let e = template.ens0_mm;
+    let top = tip.y + 0.1 * e;
+    let profile = Profile::new(
+        positions,
+        triangles,
+        to_template,
+        top,
+        bottom.y - 0.5 * e,
+        PROFILE_STEP_ENS0 * e,
+    );
+    let ex = profile.extrema(top, PROMINENCE_ENS0 * e);
+    let Some(&(tip_y, tip_z, true)) = ex.first() else {
+        return Vec::new();
+    };
+    let tip = Vec3::new(0.0, tip_y, tip_z);
+    let nearest = |y: f32, max: bool, below: f32, within: f32| {
+        ex.iter()
+            .filter(|x| x.2 == max && x.0 < below && (x.0 - y).abs() < within)
+            .min_by(|a, b| (a.0 - y).abs().total_cmp(&(b.0 - y).abs()))
+            .map(|&(y, z, _)| Vec3::new(0.0, y, z))
+    };
+    let Some(cleft) = nearest(mid.y, false, tip_y, 0.15 * e) else {
+        return Vec::new();
+    };
+    let Some(lower_lip_y) = ex.iter().find(|x| x.2 && x.0 < cleft.y).map(|x| x.0) else {
+        return Vec::new();
+    };
+    let Some(chin) = nearest(chin_fitted.y, true, lower_lip_y, 0.2 * e) else {
+        return Vec::new();
+    };
+    let axes = Vec3::new(0.0, 1.0, 1.0);
+    let mut out: Vec<Landmark> = [("2.2", cleft), ("2.3", cleft), ("2.10", chin)]
+        .iter()
+        .filter_map(|(n, p)| landmark(template, n, *p, axes))
+        .collect();
+    out.extend(
+        profile
+            .lowest(chin.y, 0.05 * e)
+            .and_then(|p| landmark(template, "2.1", p, axes)),
+    );
+    // Behind the chord from the nose tip to the cleft: the deepest point of the nose's base.
+    let d = (cleft - tip).normalize_or_zero();
+    let subnasale = profile
+        .samples
+        .iter()
+        .filter(|s| s.0 < tip.y && s.0 > cleft.y)
+        .filter_map(|&(y, z)| {
+            let p = Vec3::new(0.0, y, z?);
+            let r = p - tip;
+            let across = r - d * r.dot(d);
+            (across.z < 0.0).then_some((across.length(), p))
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    out.extend(subnasale.and_then(|(_, p)| landmark(template, "9.15", p, axes)));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, reason = "test code")]
@@ -181,6 +375,51 @@ mod tests {
                 Vec3::new(30.0 + x, 5.0 * a.sin() + x / 15.0, 70.0)
             })
             .collect()
+    }
+
+    /// A strip across the plane x = 0 whose depth is z = cos(y) for y from 1 down to −10, then a step back.
+    fn wavy_strip() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        let rows = 221;
+        for k in 0..rows {
+            let y = 1.0 - 11.0 * k as f32 / (rows - 1) as f32;
+            for x in [-1.0, 1.0] {
+                positions.push(Vec3::new(x, y, y.cos()));
+            }
+            if k > 0 {
+                let (a, b, c, d) = (2 * k as u32 - 2, 2 * k as u32 - 1, 2 * k as u32, 2 * k as u32 + 1);
+                triangles.push([a, b, c]);
+                triangles.push([b, d, c]);
+            }
+        }
+        (positions, triangles)
+    }
+
+    #[test]
+    fn a_profiles_extrema_and_bottom_are_where_the_surface_turns_and_ends() {
+        let (positions, triangles) = wavy_strip();
+        let identity = Similarity {
+            scale: 1.0,
+            rotation: glam::Quat::IDENTITY,
+            translation: Vec3::ZERO,
+        };
+        let profile = Profile::new(&positions, &triangles, &identity, 1.0, -12.0, 0.01);
+        let ex = profile.extrema(1.0, 0.05);
+        let pi = std::f32::consts::PI;
+        let want = [(0.0, true), (-pi, false), (-2.0 * pi, true), (-3.0 * pi, false)];
+        assert_eq!(ex.len(), want.len(), "{ex:?}");
+        for ((y, z, max), (wy, wmax)) in ex.iter().zip(want) {
+            // Within one row of the strip (0.05) of the true extremum.
+            assert!((y - wy).abs() < 0.05 && *max == wmax, "{ex:?}");
+            assert!((z - wy.cos()).abs() < 1e-3, "{ex:?}");
+        }
+        // The profile ends at y = −10.
+        let bottom = profile.lowest(-7.0, 0.5).unwrap();
+        assert!(
+            (bottom.y + 10.0).abs() < 0.02 && (bottom.z - (-10.0f32).cos()).abs() < 1e-3,
+            "{bottom}"
+        );
     }
 
     #[test]

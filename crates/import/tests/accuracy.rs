@@ -137,6 +137,28 @@ const HELD_OUT: &[Variant] = &[
         eyes: true,
         body_vertices: 0,
     },
+    // Added in stop 27 while the midline profile was being developed on h2 and h4 (re-meshed coarsely enough that
+    // their lips are welded: no slit), before they were run: two more with welded lips, only measured.
+    Variant {
+        name: "h9-long-chin-welded-mm",
+        settings: &["lips_to_chin=51", "upper_lip_height=9", "nose_protrusion=22"],
+        cell_mm: 2.1,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
+        offset: Vec3::new(0.0, 0.0, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "h10-full-lips-welded-cm",
+        settings: &["mouth_width=48", "lower_lip_height=10.5", "eye_to_nose_base=50"],
+        cell_mm: 2.3,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, -0.173_648, 0.0, 0.984_808), // −20° about y
+        offset: Vec3::new(0.0, 16.0, 0.0),
+        eyes: false,
+        body_vertices: 0,
+    },
     // A head on a simple body (torso, arms, legs): 100k vertices in all, in metres, standing.
     Variant {
         name: "h6-on-a-body-m",
@@ -216,19 +238,19 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
 
 /// MediaPipe's canonical face: a real third-party mask (filled mouth open by 5.5 mm at rest, mouth corners folded
 /// 12 mm deep, no eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
-/// figures measured at the import's first version so that they can only get better.
+/// figures measured at this version (0.141 / 0.248 until stop 27's midline profile) so that they can only get better.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
     let file = head.file.clone();
     let (median, max) = measure(head);
-    assert!(median <= 0.15 && max <= 0.26, "median {median:.3}, max {max:.3} ENS0");
-    // Its filled mouth is cut open, the lips apart at rest are closed, and the mouth parts it lacks are added; its
-    // eyes are filled (the surface runs between the lids), so no eyeballs are put behind them to poke through.
+    assert!(median <= 0.115 && max <= 0.23, "median {median:.3}, max {max:.3} ENS0");
+    // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
+    // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
     assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
     assert!(!imported.added.iter().any(|a| a == "eyes"), "{:?}", imported.added);
-    for want in ["teeth", "no eyes", "lips closed at rest"] {
+    for want in ["teeth", "no eyes", "lip edges met at rest"] {
         assert!(
             imported.added.iter().any(|a| a.starts_with(want)),
             "{want} in {:?}",

@@ -251,7 +251,11 @@ pub fn variant_head(v: &Variant) -> TestHead {
     })
     .expect("variant head");
     let file = cache_dir().join(format!("variant-{}.obj", v.name));
-    std::fs::write(&file, built.obj).expect("write variant");
+    // Tests running at once build the same variant: each writes its own copy and renames it into place, so that no
+    // test reads another's half-written file.
+    let own = file.with_extension(format!("obj.{}.{:?}", std::process::id(), std::thread::current().id()));
+    std::fs::write(&own, built.obj).expect("write variant");
+    std::fs::rename(&own, &file).expect("rename variant");
     TestHead {
         name: v.name.into(),
         file,
