@@ -237,7 +237,8 @@ impl Profile {
     pub fn extrema(&self, from_y: f32, prominence: f32) -> Vec<(f32, f32, bool)> {
         let mut out = Vec::new();
         // Running maximum and minimum since the last extremum; `rising`: which of them is being followed.
-        let (mut hi, mut lo): (Option<(f32, f32)>, Option<(f32, f32)>) = (None, None);
+        let mut hi: Option<(f32, f32)> = None;
+        let mut lo: Option<(f32, f32)> = None;
         let mut rising: Option<bool> = None;
         for &(y, z) in self.samples.iter().filter(|s| s.0 <= from_y) {
             let Some(z) = z else {
