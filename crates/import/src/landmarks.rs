@@ -290,9 +290,10 @@ impl Profile {
 
 /// Landmarks on the midline profile of a mouth with no slit (joined or filled lips): the profile's maxima and minima
 /// (in depth) give the nose tip (the first maximum), the mouth's cleft (2.2 and 2.3: the minimum nearest the fitted
-/// inner lips), the lower lip (the next maximum) and the chin's front (2.10: the maximum nearest the fitted one
-/// below it); the chin's bottom (2.1) is where the profile ends or turns under below it, the subnasale (9.15) the
-/// point between the nose tip and the cleft farthest behind their chord. Held in height and depth.
+/// inner lips; the corners and the inner contours' other points move with them in height), the lower lip (the next
+/// maximum) and the chin's front (2.10: the maximum nearest the fitted one below it); the chin's bottom (2.1) is where
+/// the profile ends or turns under below it, the subnasale (9.15) the point between the nose tip and the cleft
+/// farthest behind their chord. Held in height and depth.
 pub(crate) fn midline_profile(
     template: &Template,
     positions: &[Vec3],
@@ -335,10 +336,16 @@ pub(crate) fn midline_profile(
         return Vec::new();
     };
     let axes = Vec3::new(0.0, 1.0, 1.0);
-    let mut out: Vec<Landmark> = [("2.2", cleft), ("2.3", cleft), ("2.10", chin)]
-        .iter()
-        .filter_map(|(n, p)| landmark(template, n, *p, axes))
-        .collect();
+    let mut out: Vec<Landmark> = landmark(template, "2.10", chin, axes).into_iter().collect();
+    // The cleft places the inner lips' middles; the rest of the inner contours and the corners move with them in
+    // height, so that the lip line keeps the fitted shape (one point pulled alone notches it).
+    out.extend(["2.2", "2.3"].iter().filter_map(|n| landmark(template, n, cleft, axes)));
+    let dy = Vec3::new(0.0, cleft.y - mid.y, 0.0);
+    for n in ["2.4", "2.5", "2.6", "2.7", "2.8", "2.9"] {
+        if let Some(p) = f(n) {
+            out.extend(landmark(template, n, p + dy, Vec3::Y));
+        }
+    }
     out.extend(
         profile
             .lowest(chin.y, 0.05 * e)
