@@ -1,6 +1,7 @@
 //! glTF 2.0 (`.gltf` with its buffers, `.glb`): the default scene's node tree with its transforms, every triangle
 //! primitive's positions and indices (float or `KHR_mesh_quantization`'s normalized and integer positions, sparse
-//! accessors), base colours, morph targets' positions and whether a skin drives a mesh.
+//! accessors), base colours, vertex colours (`COLOR_0`, base-colour textures sampled at `TEXCOORD_n`), morph
+//! targets' positions and whether a skin drives a mesh.
 //!
 //! Reference: the glTF 2.0 specification (Khronos), sections 3.6 (binary data), 3.7 (geometry), 4.4 (GLB).
 
@@ -30,6 +31,8 @@ const UNDERSTOOD: &[&str] = &[
 
 struct Reader<'a> {
     file: &'a str,
+    /// Where external buffers and images are looked for.
+    dir: Option<&'a Path>,
     json: Value,
     buffers: Vec<Vec<u8>>,
     /// bufferViews decoded from `EXT_meshopt_compression` (by view index), with their element stride.
@@ -96,6 +99,7 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
     }
     let mut reader = Reader {
         file,
+        dir,
         json,
         buffers: Vec::new(),
         decoded: Vec::new(),
@@ -130,6 +134,7 @@ pub(crate) fn read_head_glb(file: &str, bytes: &[u8]) -> Result<HeadGlb, ImportE
     })?;
     let mut reader = Reader {
         file,
+        dir: None,
         json,
         buffers: Vec::new(),
         decoded: Vec::new(),
@@ -485,6 +490,167 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// A primitive's vertex colours (linear RGB, one per vertex: `COLOR_0` times the base-colour texture at the
+    /// vertex's texture coordinate times the base colour), empty when it has neither; and what became of its
+    /// texture. A texture that cannot be drawn (KTX2, WebP, damaged, missing) is reported, not an error: the
+    /// geometry is what the import needs.
+    fn vertex_colors(
+        &self,
+        prim: &Value,
+        material: Option<usize>,
+        factor: Option<[f32; 3]>,
+        count: usize,
+        at: &str,
+    ) -> Result<(Vec<[f32; 3]>, Option<String>), ImportError> {
+        let accessors = self.array("accessors").len();
+        let mut colors: Vec<[f32; 3]> = Vec::new();
+        if let Some(ca) = self.index(prim.pointer("/attributes/COLOR_0"), at, "accessors", accessors)? {
+            let width = match self.array("accessors")[ca].get("type").and_then(Value::as_str) {
+                Some("VEC4") => 4,
+                _ => 3,
+            };
+            let c = self.read_floats(ca, width)?;
+            if c.len() == count * width {
+                colors = c.chunks_exact(width).map(|c| [c[0], c[1], c[2]]).collect();
+            }
+        }
+        let info = material.and_then(|i| self.array("materials")[i].pointer("/pbrMetallicRoughness/baseColorTexture"));
+        let mut note = None;
+        if let Some(info) = info {
+            match self.texture(info, at)? {
+                Ok((texture, set)) => {
+                    let uv_at = format!("{at}.attributes.TEXCOORD_{set}");
+                    let uv = match self.index(
+                        prim.pointer(&format!("/attributes/TEXCOORD_{set}")),
+                        &uv_at,
+                        "accessors",
+                        accessors,
+                    )? {
+                        Some(ua) => Some(self.read_floats(ua, 2)?),
+                        None => None,
+                    };
+                    match uv {
+                        Some(uv) if uv.len() == count * 2 => {
+                            let sampled: Vec<[f32; 3]> = uv
+                                .chunks_exact(2)
+                                .map(|t| texture.sample(glam::Vec2::new(t[0], t[1])))
+                                .collect();
+                            colors = if colors.is_empty() {
+                                sampled
+                            } else {
+                                colors
+                                    .iter()
+                                    .zip(&sampled)
+                                    .map(|(c, t)| [c[0] * t[0], c[1] * t[1], c[2] * t[2]])
+                                    .collect()
+                            };
+                            note = Some(format!(
+                                "{}×{} {} base-colour texture, baked into the vertex colours",
+                                texture.width, texture.height, texture.format
+                            ));
+                        }
+                        _ => note = Some(format!("base-colour texture not drawn: no TEXCOORD_{set}")),
+                    }
+                }
+                Err(why) => note = Some(format!("base-colour texture not drawn: {why}")),
+            }
+        }
+        if let (false, Some(f)) = (colors.is_empty(), factor) {
+            for c in &mut colors {
+                *c = [c[0] * f[0], c[1] * f[1], c[2] * f[2]];
+            }
+        }
+        Ok((colors, note))
+    }
+
+    /// The texture a textureInfo names, decoded, with its texture-coordinate set; `Ok(Err(why))` when it cannot be
+    /// drawn.
+    #[allow(
+        clippy::type_complexity,
+        reason = "Result<Result<…>, …>: a file error, or a texture that is only not drawn"
+    )]
+    fn texture(&self, info: &Value, at: &str) -> Result<Result<(crate::texture::Texture, u64), String>, ImportError> {
+        let at = format!("{at}.material.baseColorTexture");
+        let textures = self.array("textures");
+        let Some(t) = self.index(info.get("index"), &at, "textures", textures.len())? else {
+            return Ok(Err("the textureInfo names no texture".into()));
+        };
+        let tex = &textures[t];
+        let ext = |name: &str| tex.pointer(&format!("/extensions/{name}/source"));
+        let source = tex
+            .get("source")
+            .or_else(|| ext("KHR_texture_basisu"))
+            .or_else(|| ext("EXT_texture_webp"))
+            .or_else(|| ext("EXT_texture_avif"));
+        let images = self.array("images");
+        let Some(i) = self.index(source, &format!("textures[{t}]"), "images", images.len())? else {
+            return Ok(Err(format!("textures[{t}] has no image this reader knows")));
+        };
+        let image = &images[i];
+        let bytes: Vec<u8> = if let Some(v) = self.index(
+            image.get("bufferView"),
+            &format!("images[{i}]"),
+            "bufferViews",
+            self.array("bufferViews").len(),
+        )? {
+            self.view(v)?.0.to_vec()
+        } else {
+            match image.get("uri").and_then(Value::as_str) {
+                Some(uri) if uri.starts_with("data:") => {
+                    match uri.split_once(";base64,").and_then(|(_, p)| decode_base64(p)) {
+                        Some(b) => b,
+                        None => return Ok(Err(format!("images[{i}]: a data: URI that is not base64"))),
+                    }
+                }
+                Some(uri) => match self.dir.map(|d| d.join(percent_decode(uri))) {
+                    Some(path) => match std::fs::read(&path) {
+                        Ok(b) => b,
+                        Err(e) => return Ok(Err(format!("images[{i}]: {}: {e}", path.display()))),
+                    },
+                    None => {
+                        return Ok(Err(format!(
+                            "images[{i}] is the external file {uri:?}, not readable here"
+                        )));
+                    }
+                },
+                None => return Ok(Err(format!("images[{i}] has neither bufferView nor uri"))),
+            }
+        };
+        let mut texture = match crate::texture::Texture::decode(&bytes) {
+            Ok(t) => t,
+            Err(why) => return Ok(Err(why)),
+        };
+        let samplers = self.array("samplers");
+        if let Some(s) = self.index(
+            tex.get("sampler"),
+            &format!("textures[{t}]"),
+            "samplers",
+            samplers.len(),
+        )? {
+            texture.wrap_s = crate::texture::Wrap::from_gltf(samplers[s].get("wrapS").and_then(Value::as_u64));
+            texture.wrap_t = crate::texture::Wrap::from_gltf(samplers[s].get("wrapT").and_then(Value::as_u64));
+        }
+        let mut set = info.get("texCoord").and_then(Value::as_u64).unwrap_or(0);
+        if let Some(tt) = info.pointer("/extensions/KHR_texture_transform") {
+            let pair = |k: &str, d: f32| -> glam::Vec2 {
+                let v: Vec<f32> = tt
+                    .get(k)
+                    .and_then(Value::as_array)
+                    .map(|a| a.iter().filter_map(Value::as_f64).map(|x| x as f32).collect())
+                    .unwrap_or_default();
+                if v.len() == 2 && v.iter().all(|x| x.is_finite()) {
+                    glam::Vec2::new(v[0], v[1])
+                } else {
+                    glam::Vec2::splat(d)
+                }
+            };
+            let rotation = tt.get("rotation").and_then(Value::as_f64).unwrap_or(0.0) as f32;
+            texture.transform = crate::texture::texture_transform(pair("offset", 0.0), rotation, pair("scale", 1.0));
+            set = tt.get("texCoord").and_then(Value::as_u64).unwrap_or(set);
+        }
+        Ok(Ok((texture, set.min(7))))
+    }
+
     /// The bytes of bufferView `v`, and its stride (0: tightly packed).
     fn view(&self, v: usize) -> Result<(&[u8], usize), ImportError> {
         let at = format!("bufferViews[{v}]");
@@ -531,6 +697,7 @@ impl Reader<'_> {
         let kind = def.get("type").and_then(Value::as_str).unwrap_or("");
         let expected = match width {
             1 => "SCALAR",
+            2 => "VEC2",
             3 => "VEC3",
             _ => "VEC4",
         };
@@ -933,8 +1100,19 @@ impl Reader<'_> {
                     let v: Vec<f32> = c.iter().filter_map(Value::as_f64).map(|f| f as f32).collect();
                     (v.len() == 4 && v.iter().all(|f| f.is_finite())).then(|| [v[0], v[1], v[2]])
                 });
+            let (vertex_colors, texture) = self.vertex_colors(prim, material, color, positions.len(), &at)?;
             // Only the vertices the triangles use (primitives that share one POSITION accessor each take theirs).
-            let (positions, triangles, morph_targets) = compact(positions, triangles, morph_targets);
+            let Vertices {
+                positions,
+                triangles,
+                targets: morph_targets,
+                colors: vertex_colors,
+            } = compact(Vertices {
+                positions,
+                triangles,
+                targets: morph_targets,
+                colors: vertex_colors,
+            });
             let primitives = mesh.get("primitives").and_then(Value::as_array).map_or(0, Vec::len);
             out.push(SceneMesh {
                 path: Vec::new(),
@@ -945,6 +1123,8 @@ impl Reader<'_> {
                 },
                 material: material.and_then(|i| materials[i].get("name").and_then(Value::as_str).map(String::from)),
                 color,
+                vertex_colors,
+                texture,
                 positions,
                 triangles,
                 morph_targets,
@@ -965,19 +1145,27 @@ impl Reader<'_> {
 /// The morph targets of a mesh: (name, one offset per position).
 type Targets = Vec<(String, Vec<Vec3>)>;
 
+/// A primitive's vertices with what each carries, and its triangles.
+struct Vertices {
+    positions: Vec<Vec3>,
+    triangles: Vec<[u32; 3]>,
+    targets: Targets,
+    colors: Vec<[f32; 3]>,
+}
+
 /// Keeps the vertices the triangles use, renumbered in order of first use by index (their file order), with their
-/// morph offsets.
-fn compact(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, targets: Targets) -> (Vec<Vec3>, Vec<[u32; 3]>, Targets) {
-    let mut used = vec![false; positions.len()];
-    for t in &triangles {
-        for &v in t {
-            used[v as usize] = true;
+/// morph offsets and colours.
+fn compact(v: Vertices) -> Vertices {
+    let mut used = vec![false; v.positions.len()];
+    for t in &v.triangles {
+        for &i in t {
+            used[i as usize] = true;
         }
     }
     if used.iter().all(|u| *u) {
-        return (positions, triangles, targets);
+        return v;
     }
-    let mut new_index = vec![u32::MAX; positions.len()];
+    let mut new_index = vec![u32::MAX; v.positions.len()];
     let mut kept = 0u32;
     for (i, u) in used.iter().enumerate() {
         if *u {
@@ -985,18 +1173,19 @@ fn compact(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, targets: Targets) -> 
             kept += 1;
         }
     }
-    let keep = |v: &Vec<Vec3>| -> Vec<Vec3> { v.iter().zip(&used).filter(|(_, u)| **u).map(|(p, _)| *p).collect() };
-    (
-        keep(&positions),
-        triangles.iter().map(|t| t.map(|v| new_index[v as usize])).collect(),
-        targets
-            .into_iter()
-            .map(|(n, d)| {
-                let d = keep(&d);
-                (n, d)
-            })
-            .collect(),
-    )
+    fn keep<T: Copy>(v: &[T], used: &[bool]) -> Vec<T> {
+        v.iter().zip(used).filter(|(_, u)| **u).map(|(p, _)| *p).collect()
+    }
+    Vertices {
+        positions: keep(&v.positions, &used),
+        triangles: v.triangles.iter().map(|t| t.map(|i| new_index[i as usize])).collect(),
+        targets: v.targets.into_iter().map(|(n, d)| (n, keep(&d, &used))).collect(),
+        colors: if v.colors.is_empty() {
+            v.colors
+        } else {
+            keep(&v.colors, &used)
+        },
+    }
 }
 
 fn percent_decode(uri: &str) -> String {

@@ -38,6 +38,9 @@ struct HeadJson {
     /// Meshes of the file beside the head, not imported.
     #[serde(default)]
     left_out: Vec<String>,
+    /// What became of the file's textures; absent in heads saved before textures were read.
+    #[serde(default)]
+    textures: Vec<String>,
     fit_median_mm: f32,
     import_ms: f64,
     mouth: String,
@@ -96,6 +99,7 @@ impl ImportedHead {
             "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "edited": self.edited.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "left_out": self.left_out,
+            "textures": self.textures,
             "morph_targets": self.morph_targets.iter().map(|t| &t.0).collect::<Vec<_>>(),
             "mouth": mouth_name(self.mouth),
             "added": self.added,
@@ -141,6 +145,7 @@ impl ImportedHead {
             missing: self.missing.iter().map(|k| k.to_string()).collect(),
             edited: self.edited.iter().map(|k| k.to_string()).collect(),
             left_out: self.left_out.clone(),
+            textures: self.textures.clone(),
             fit_median_mm: self.fit_median_mm,
             import_ms: self.import_ms,
             mouth: mouth_name(self.mouth).into(),
@@ -378,6 +383,7 @@ impl ImportedHead {
             missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
             edited: json.edited.iter().map(id).collect::<Result<_, _>>()?,
             left_out: json.left_out.clone(),
+            textures: json.textures.clone(),
             positions,
             triangles,
             mesh_of_vertex,

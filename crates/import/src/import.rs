@@ -130,6 +130,9 @@ pub struct ImportedHead {
     pub morph_targets: Vec<(String, Vec<Vec3>)>,
     /// Meshes of the file that are not part of the head: separate objects beside it in the scene.
     pub left_out: Vec<String>,
+    /// What became of the meshes' base-colour textures ("skin: 1024×1024 PNG base-colour texture, baked into the
+    /// vertex colours", or why one is not drawn).
+    pub textures: Vec<String>,
     /// Points moved by hand ([`ImportedHead::set_point`]): the user's, not the import's.
     pub edited: Vec<FeaturePointId>,
     /// How well the template's face lies on the mesh after the fit: median distance, millimetres.
@@ -275,10 +278,14 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         let base = positions.len() as u32;
         positions.extend_from_slice(&mesh.positions);
         mesh_of_vertex.extend(std::iter::repeat_n(m as u32, mesh.positions.len()));
-        colors.extend(std::iter::repeat_n(
-            mesh.color.unwrap_or([0.80, 0.55, 0.42]),
-            mesh.positions.len(),
-        ));
+        if mesh.vertex_colors.len() == mesh.positions.len() {
+            colors.extend_from_slice(&mesh.vertex_colors);
+        } else {
+            colors.extend(std::iter::repeat_n(
+                mesh.color.unwrap_or([0.80, 0.55, 0.42]),
+                mesh.positions.len(),
+            ));
+        }
         triangles.extend(mesh.triangles.iter().map(|t| t.map(|v| v + base)));
     }
     let extent = positions.iter().fold(
@@ -491,6 +498,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     for (i, m) in mesh_of_vertex.iter().enumerate() {
         if matches!(pieces[i], Some((PartLabel::LeftEye | PartLabel::RightEye, _)))
             && scene.meshes[*m as usize].color.is_none()
+            && scene.meshes[*m as usize].vertex_colors.is_empty()
         {
             colors[i] = [0.85, 0.84, 0.80];
         }
@@ -671,6 +679,11 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         added,
         edited: options.points.keys().copied().collect(),
         left_out: Vec::new(),
+        textures: scene
+            .meshes
+            .iter()
+            .filter_map(|m| m.texture.as_ref().map(|t| format!("{}: {t}", m.name)))
+            .collect(),
         fit_median_mm,
         import_ms: start.elapsed().as_secs_f64() * 1e3,
     })

@@ -59,6 +59,7 @@ mod similarity;
 mod spatial;
 mod template;
 pub mod test_heads;
+mod texture;
 
 pub use error::ImportError;
 pub use head_file::{HEAD_GLB, HEAD_JSON, HEAD_OBJ};

@@ -26,6 +26,13 @@ pub struct SceneMesh {
     pub material: Option<String>,
     /// The material's base colour (linear RGB), where the file gives one.
     pub color: Option<[f32; 3]>,
+    /// One colour per position (linear RGB) where the file colours its vertices: glTF's `COLOR_0` and the
+    /// material's base-colour texture sampled at each vertex's texture coordinate, times the base colour (empty
+    /// otherwise).
+    pub vertex_colors: Vec<[f32; 3]>,
+    /// What became of the material's base-colour texture, where it has one ("1024×1024 PNG, baked into the vertex
+    /// colours", or why it is not drawn).
+    pub texture: Option<String>,
     /// Positions in the file's coordinates (after node transforms).
     pub positions: Vec<Vec3>,
     /// Triangles, indices into `positions`.

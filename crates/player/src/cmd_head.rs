@@ -201,6 +201,9 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
                 head.left_out.join(", ")
             );
         }
+        for t in &head.textures {
+            println!("texture: {t}");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
