@@ -175,6 +175,37 @@ fn middles(timeline: &Value, visemes: &[u64]) -> Vec<f64> {
         .collect()
 }
 
+/// The frames at the middles of a performance's bilabials and open vowels (A:, e, Q; snapped to frame times), and
+/// three.js playing the clip in `glb` at those frames with the head's vertices nearest `upper` and `lower` (metres,
+/// at rest) followed: (bilabial frames, vowel frames, all frames in that order, three_node.mjs's report).
+fn play_at_bilabials_and_vowels(
+    glb: &Path,
+    timeline: &Value,
+    fps: f64,
+    upper: [f64; 3],
+    lower: [f64; 3],
+) -> (Vec<usize>, Vec<usize>, Vec<usize>, Value) {
+    let frame_at = |t: f64| (t * fps).round() as usize;
+    let bilabials: Vec<usize> = middles(timeline, &[1]).into_iter().map(frame_at).collect();
+    let vowels: Vec<usize> = middles(timeline, &[10, 11, 13]).into_iter().map(frame_at).collect();
+    assert!(bilabials.len() >= 5 && vowels.len() >= 3, "{bilabials:?} {vowels:?}");
+    let frames: Vec<usize> = bilabials.iter().chain(&vowels).copied().collect();
+    let times: Vec<String> = frames.iter().map(|&k| format!("{}", k as f64 / fps)).collect();
+    let arg = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
+    let (ok, three) = node(
+        "three_node.mjs",
+        &[
+            glb.to_str().unwrap(),
+            "--points",
+            &format!("{};{}", arg(upper), arg(lower)),
+            "--times",
+            &times.join(","),
+        ],
+    );
+    assert!(ok, "{three}");
+    (bilabials, vowels, frames, three)
+}
+
 #[test]
 fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
     if !has_node_clients() {
@@ -204,27 +235,10 @@ fn say_gltf_is_valid_and_plays_in_three_js_as_hypoface_moves_the_face() {
     let points: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("feature_points.json")).unwrap()).unwrap();
     let fps = points["fps"].as_f64().unwrap();
-    // Frames at the middles of bilabials and of open vowels (A:, e, Q), snapped to frame times.
-    let frame_at = |t: f64| (t * fps).round() as usize;
-    let bilabials: Vec<usize> = middles(&timeline, &[1]).into_iter().map(frame_at).collect();
-    let vowels: Vec<usize> = middles(&timeline, &[10, 11, 13]).into_iter().map(frame_at).collect();
-    assert!(bilabials.len() >= 5 && vowels.len() >= 3, "{bilabials:?} {vowels:?}");
-    let frames: Vec<usize> = bilabials.iter().chain(&vowels).copied().collect();
-    let times: Vec<String> = frames.iter().map(|&k| format!("{}", k as f64 / fps)).collect();
     // The outer lip midpoints (8.1 upper, 8.2 lower), at rest, in metres.
     let mm = |id: &str| neutral_point(id).map(|x| x * 1e-3);
     let arg = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
-    let (ok, three) = node(
-        "three_node.mjs",
-        &[
-            glb.to_str().unwrap(),
-            "--points",
-            &format!("{};{}", arg(mm("8.1")), arg(mm("8.2"))),
-            "--times",
-            &times.join(","),
-        ],
-    );
-    assert!(ok, "{three}");
+    let (bilabials, vowels, frames, three) = play_at_bilabials_and_vowels(&glb, &timeline, fps, mm("8.1"), mm("8.2"));
     let clip = &three["clips"][0];
     let clip_s = clip["duration_s"].as_f64().unwrap();
     assert!((clip_s - audio_s).abs() < 1e-3, "clip {clip_s} s, audio {audio_s} s");
@@ -521,25 +535,7 @@ fn say_gltf_with_an_imported_head_keeps_its_blend_shapes_and_plays_in_three_js()
         [0, 1, 2].map(|i| p[i].as_f64().unwrap() * 1e-3)
     };
     let timeline: Value = serde_json::from_str(&std::fs::read_to_string(say.join("timeline.json")).unwrap()).unwrap();
-    let fps = 30.0;
-    let frame_at = |t: f64| (t * fps).round() as usize;
-    let bilabials: Vec<usize> = middles(&timeline, &[1]).into_iter().map(frame_at).collect();
-    let vowels: Vec<usize> = middles(&timeline, &[10, 11, 13]).into_iter().map(frame_at).collect();
-    assert!(bilabials.len() >= 5 && vowels.len() >= 3, "{bilabials:?} {vowels:?}");
-    let frames: Vec<usize> = bilabials.iter().chain(&vowels).copied().collect();
-    let times: Vec<String> = frames.iter().map(|&k| format!("{}", k as f64 / fps)).collect();
-    let arg = |p: [f64; 3]| format!("{},{},{}", p[0], p[1], p[2]);
-    let (ok, three) = node(
-        "three_node.mjs",
-        &[
-            glb.to_str().unwrap(),
-            "--points",
-            &format!("{};{}", arg(rest("8.1")), arg(rest("8.2"))),
-            "--times",
-            &times.join(","),
-        ],
-    );
-    assert!(ok, "{three}");
+    let (bilabials, _, frames, three) = play_at_bilabials_and_vowels(&glb, &timeline, 30.0, rest("8.1"), rest("8.2"));
     // The face's mesh carries the shapes (the jaw, teeth and eyes are rigid parts on nodes of their own).
     for m in three["meshes"]
         .as_array()
