@@ -1,6 +1,7 @@
-//! Landmarks from the mesh's own openings: where the lips end at a boundary loop (a mouth slit) and where the lids
-//! end at one (an eye opening), the loop's corners and the middles of its upper and lower edges tell where the fitted
-//! template's points belong. They are held in a second fit so that their neighbours follow them.
+//! Landmarks from the mesh's own cues, held in a second fit so that their neighbours follow them: where the lips end
+//! at a boundary loop (a mouth slit) and where the lids end at one (an eye opening), the loop's corners and the
+//! middles of its upper and lower edges; where the lips are joined, the midline profile's extrema (the mouth's cleft,
+//! the chin) and the subnasale.
 
 use glam::Vec3;
 use hypoface_core::FeaturePointId;
@@ -169,6 +170,8 @@ pub(crate) fn eye_openings(template: &Template, openings: &Openings, points: &[V
 /// The profile's sampling step and the smallest extremum it tells apart, in ENS0.
 const PROFILE_STEP_ENS0: f32 = 0.004;
 const PROMINENCE_ENS0: f32 = 0.005;
+/// The most samples a profile takes.
+const MAX_PROFILE_SAMPLES: f32 = 100_000.0;
 
 /// The midline profile: the front-most surface point at each height on the symmetry plane (template frame x = 0),
 /// sampled from the nose tip down past the chin, as (y, z) pairs in order of falling y; `None` where the plane meets
@@ -204,7 +207,12 @@ impl Profile {
                 }
             }
         }
-        let n = ((top - bottom) / step.max(1e-6)).ceil().max(0.0) as usize + 1;
+        // A fit gone wrong (non-finite points) or a step too fine gives no profile rather than a huge one.
+        let span = ((top - bottom) / step.max(1e-6)).ceil();
+        if !span.is_finite() || !(0.0..=MAX_PROFILE_SAMPLES).contains(&span) {
+            return Profile { samples: Vec::new() };
+        }
+        let n = span as usize + 1;
         let mut front = vec![None::<f32>; n];
         for (p, q) in &segments {
             let (lo, hi) = (p.y.min(q.y), p.y.max(q.y));

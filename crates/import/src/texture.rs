@@ -124,8 +124,9 @@ impl Texture {
         if !uv.is_finite() {
             return [0.0; 3];
         }
-        let x = uv.x * self.width as f32 - 0.5;
-        let y = uv.y * self.height as f32 - 0.5;
+        // Coordinates a billion texels out are held there (no integer overflow below; they mean nothing anyway).
+        let x = (uv.x * self.width as f32 - 0.5).clamp(-1e9, 1e9);
+        let y = (uv.y * self.height as f32 - 0.5).clamp(-1e9, 1e9);
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (x0, y0) = (x0 as i64, y0 as i64);
@@ -187,6 +188,7 @@ mod tests {
             ..t.clone()
         };
         assert!((clamped.sample(Vec2::new(1.0, 0.5))[0] - full).abs() < 1e-6);
+        assert_eq!(t.sample(Vec2::new(f32::MAX, -f32::MAX)).len(), 3);
         assert_eq!(Wrap::Mirror.index(-1, 4), 0);
         assert_eq!(Wrap::Mirror.index(4, 4), 3);
         assert_eq!(Wrap::Repeat.index(-1, 4), 3);

@@ -191,7 +191,14 @@ fn mangled_inputs_never_panic() {
         s ^= s << 5;
         s as usize % n.max(1)
     };
-    for base in [&glb, &obj] {
+    let textured = textured_triangle_glb();
+    assert_eq!(
+        Scene::from_bytes("textured.glb", &textured).unwrap().meshes[0]
+            .vertex_colors
+            .len(),
+        3
+    );
+    for base in [&glb, &obj, &textured] {
         for _ in 0..300 {
             let mut b = base.clone();
             match rnd(3) {
@@ -210,4 +217,42 @@ fn mangled_inputs_never_panic() {
             let _ = Scene::from_bytes("mangled", &b);
         }
     }
+}
+
+/// One triangle with texture coordinates and a 4×4 PNG base-colour texture in the GLB's binary chunk: the image's
+/// bytes lie in the file, so mangling it reaches the texture decoder.
+fn textured_triangle_glb() -> Vec<u8> {
+    let img = image::RgbImage::from_fn(4, 4, |x, y| image::Rgb([(x * 60) as u8, (y * 60) as u8, 128]));
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let mut bin: Vec<u8> = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    for v in [0.0f32, 0.0, 1.0, 0.0, 0.0, 1.0] {
+        bin.extend_from_slice(&v.to_le_bytes());
+    }
+    let image_at = bin.len();
+    bin.extend_from_slice(&png);
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+        "textures": [{"source": 0}],
+        "images": [{"bufferView": 2, "mimeType": "image/png"}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
+            {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+            {"buffer": 0, "byteOffset": image_at, "byteLength": png.len()}
+        ],
+        "buffers": [{"byteLength": bin.len()}]
+    });
+    glb_bytes(&serde_json::to_vec(&json).unwrap(), &bin)
 }
