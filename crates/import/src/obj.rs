@@ -1,4 +1,7 @@
-//! Wavefront OBJ (and its MTL colours): `v`, `f` (n-gons fanned), `o`/`g` and `usemtl` split the meshes.
+//! Wavefront OBJ (and its MTL colours and textures): `v`, `vt`, `f` (n-gons fanned), `o`/`g` and `usemtl` split the
+//! meshes; an MTL's `Kd` is a mesh's colour, its `map_Kd` image (PNG or JPEG, beside the MTL) is sampled at every face
+//! corner's texture coordinate and averaged per vertex into the mesh's vertex colours (a vertex on a UV seam takes the
+//! mean of its corners'; `Kd` is not multiplied in, as Blender's importer does not).
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -20,7 +23,12 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
         parse(line, "the file is not UTF-8 text (an OBJ file was expected)".into())
     })?;
     let mut positions: Vec<Vec3> = Vec::new();
+    let mut uvs: Vec<[f32; 2]> = Vec::new();
     let mut colors: HashMap<String, [f32; 3]> = HashMap::new();
+    let mut maps: HashMap<String, String> = HashMap::new();
+    // Per mesh, (its vertex, the texture coordinate's index) for every face corner that names one.
+    let mut corner_uvs: Vec<Vec<(u32, u32)>> = Vec::new();
+    let mut corner_vt: Vec<Option<u32>> = Vec::with_capacity(8);
     // (object/group name, material) → mesh with its own vertex numbering.
     let mut meshes: Vec<SceneMesh> = Vec::new();
     let mut local: Vec<HashMap<u32, u32>> = Vec::new();
@@ -62,10 +70,48 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                 }
                 positions.push(p);
             }
+            "vt" => {
+                let mut uv = [0f32; 2];
+                for c in &mut uv {
+                    let w = words
+                        .next()
+                        .ok_or_else(|| parse(line_no, "a texture coordinate needs u and v (`vt u v`)".into()))?;
+                    *c = w
+                        .parse()
+                        .map_err(|_| parse(line_no, format!("`{w}` is not a number (a texture coordinate)")))?;
+                }
+                if uvs.len() >= MAX_VERTICES {
+                    return Err(ImportError::Limit {
+                        file: file.into(),
+                        message: format!("more than {MAX_VERTICES} texture coordinates"),
+                    });
+                }
+                uvs.push(uv);
+            }
             "f" => {
                 corners.clear();
+                corner_vt.clear();
                 for w in words {
-                    let first = w.split('/').next().unwrap_or("");
+                    let mut refs = w.split('/');
+                    let first = refs.next().unwrap_or("");
+                    let vt = match refs.next() {
+                        None | Some("") => None,
+                        Some(t) => {
+                            let k: i64 = t.parse().map_err(|_| {
+                                parse(line_no, format!("`{w}`: `{t}` is not a texture coordinate reference"))
+                            })?;
+                            let n = uvs.len() as i64;
+                            let index = if k > 0 { k - 1 } else { n + k };
+                            if k == 0 || index < 0 || index >= n {
+                                return Err(parse(
+                                    line_no,
+                                    format!("texture coordinate {k} does not exist ({n} are defined above this line)"),
+                                ));
+                            }
+                            Some(index as u32)
+                        }
+                    };
+                    corner_vt.push(vt);
                     let k: i64 = first.parse().map_err(|_| {
                         parse(
                             line_no,
@@ -97,6 +143,7 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                                 ..Default::default()
                             });
                             local.push(HashMap::new());
+                            corner_uvs.push(Vec::new());
                             meshes.len() - 1
                         });
                         current = Some(m);
@@ -116,6 +163,11 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                     .collect();
                 for j in 1..ids.len() - 1 {
                     mesh.triangles.push([ids[0], ids[j], ids[j + 1]]);
+                }
+                for (id, vt) in ids.iter().zip(&corner_vt) {
+                    if let Some(t) = vt {
+                        corner_uvs[m].push((*id, *t));
+                    }
                 }
                 triangles += ids.len() - 2;
                 if triangles > MAX_TRIANGLES {
@@ -144,7 +196,7 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                     for lib in words {
                         // A missing MTL leaves the meshes uncoloured; it does not stop the import.
                         if let Ok(mtl) = std::fs::read_to_string(dir.join(lib)) {
-                            read_mtl(&mtl, &mut colors);
+                            read_mtl(&mtl, &mut colors, &mut maps);
                         }
                     }
                 }
@@ -152,8 +204,46 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
             _ => {}
         }
     }
-    for m in &mut meshes {
+    let mut decoded: HashMap<String, Result<crate::texture::Texture, String>> = HashMap::new();
+    for (m, corners) in meshes.iter_mut().zip(&corner_uvs) {
         m.color = m.material.as_ref().and_then(|k| colors.get(k)).copied();
+        let Some(map) = m.material.as_ref().and_then(|k| maps.get(k)) else {
+            continue;
+        };
+        let texture = decoded.entry(map.clone()).or_insert_with(|| {
+            let path = dir.map(|d| d.join(map));
+            let bytes = path
+                .as_ref()
+                .ok_or_else(|| "no folder to read it from".to_string())
+                .and_then(|p| std::fs::read(p).map_err(|e| e.to_string()))?;
+            crate::texture::Texture::decode(&bytes)
+        });
+        match texture {
+            Ok(t) if !corners.is_empty() => {
+                let mut sum = vec![([0f32; 3], 0u32); m.positions.len()];
+                for &(v, k) in corners {
+                    let [u, w] = uvs[k as usize];
+                    // OBJ's v runs up from the image's bottom; the texture's rows run down from its top.
+                    let c = t.sample(glam::Vec2::new(u, 1.0 - w));
+                    let s = &mut sum[v as usize];
+                    for (a, b) in s.0.iter_mut().zip(c) {
+                        *a += b;
+                    }
+                    s.1 += 1;
+                }
+                let fallback = m.color.unwrap_or([1.0; 3]);
+                m.vertex_colors = sum
+                    .iter()
+                    .map(|(c, n)| if *n == 0 { fallback } else { c.map(|x| x / *n as f32) })
+                    .collect();
+                m.texture = Some(format!(
+                    "{}×{} {} map_Kd texture ({map}), baked into the vertex colours",
+                    t.width, t.height, t.format
+                ));
+            }
+            Ok(_) => m.texture = Some(format!("map_Kd texture ({map}) not drawn: the faces give no `vt`")),
+            Err(why) => m.texture = Some(format!("map_Kd texture ({map}) not drawn: {why}")),
+        }
     }
     meshes.retain(|m| !m.triangles.is_empty());
     unique_names(&mut meshes);
@@ -163,8 +253,8 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
     })
 }
 
-/// `newmtl` names and their `Kd` colours (sRGB in the file, linear here).
-fn read_mtl(text: &str, out: &mut HashMap<String, [f32; 3]>) {
+/// `newmtl` names and their `Kd` colours (sRGB in the file, linear here) and `map_Kd` image files.
+fn read_mtl(text: &str, out: &mut HashMap<String, [f32; 3]>, maps: &mut HashMap<String, String>) {
     let mut current: Option<String> = None;
     for line in text.lines() {
         let mut words = line.split('#').next().unwrap_or("").split_ascii_whitespace();
@@ -179,9 +269,39 @@ fn read_mtl(text: &str, out: &mut HashMap<String, [f32; 3]>) {
                     out.insert(name.clone(), [lin(*r), lin(*g), lin(*b)]);
                 }
             }
+            Some("map_Kd") => {
+                if let (Some(name), Some(image)) = (&current, map_file(words)) {
+                    maps.insert(name.clone(), image.replace('\\', "/"));
+                }
+            }
             _ => {}
         }
     }
+}
+
+/// A texture statement's file name: what follows its options (`-s 1 1 1`, `-clamp on`, `-mm 0 1` …; MTL's
+/// specification), spaces kept.
+fn map_file<'a>(words: impl Iterator<Item = &'a str>) -> Option<String> {
+    let words: Vec<&str> = words.collect();
+    let mut i = 0;
+    while i < words.len() {
+        let skip = match words[i] {
+            "-o" | "-s" | "-t" => {
+                // One to three numbers.
+                let mut k = 1;
+                while k <= 3 && words.get(i + k).is_some_and(|w| w.parse::<f32>().is_ok()) {
+                    k += 1;
+                }
+                k
+            }
+            "-mm" => 3,
+            "-blendu" | "-blendv" | "-cc" | "-clamp" | "-texres" | "-bm" | "-boost" | "-imfchan" | "-type" => 2,
+            _ => break,
+        };
+        i += skip;
+    }
+    let name = words.get(i..)?.join(" ");
+    (!name.is_empty()).then_some(name)
 }
 
 #[cfg(test)]
@@ -200,6 +320,15 @@ mod tests {
             vec![Vec3::new(0., 1., 0.), Vec3::new(1., 1., 0.), Vec3::new(1., 0., 0.)]
         );
         assert_eq!(s.meshes[1].material.as_deref(), Some("red"));
+    }
+
+    #[test]
+    fn a_texture_statement_names_its_file_after_the_options() {
+        let f = |l: &str| map_file(l.split_ascii_whitespace());
+        assert_eq!(f("skin.png").as_deref(), Some("skin.png"));
+        assert_eq!(f("-s 1 1 1 -o 0 0 skin tone.png").as_deref(), Some("skin tone.png"));
+        assert_eq!(f("-clamp on -mm 0 1 -s 2 a.jpg").as_deref(), Some("a.jpg"));
+        assert_eq!(f("-bm 0.5"), None);
     }
 
     #[test]

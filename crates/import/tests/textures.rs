@@ -196,3 +196,79 @@ fn a_texture_that_cannot_be_drawn_is_reported_and_the_base_colour_used() {
         }
     }
 }
+
+/// The same head as OBJ with `vt` per vertex, an MTL naming a PNG `map_Kd` (with an option before the file name, as
+/// exporters write) beside it: the vertex colours are the texture's.
+#[test]
+fn an_obj_map_kd_texture_colours_the_vertices() {
+    let head = variant_head(&TEXTURED);
+    let scene = Scene::read(&head.file).unwrap();
+    let dir = support::cache_dir().join("x1-textured-obj");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("skin texture.png"), halves(image::ImageFormat::Png)).unwrap();
+    std::fs::write(
+        dir.join("head.mtl"),
+        "newmtl skin\nKd 0.8 0.8 0.8\nmap_Kd -s 1 1 1 skin texture.png\n",
+    )
+    .unwrap();
+    let (lo, hi) = scene.meshes.iter().flat_map(|m| &m.positions).fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let mut obj = String::from("mtllib head.mtl\n");
+    let mut base = 1;
+    for m in &scene.meshes {
+        obj += &format!("o {}\nusemtl skin\n", m.name);
+        for p in &m.positions {
+            // OBJ's v runs up the image; a margin keeps the top and bottom vertices off the image's edge, where
+            // MTL's default (repeating) wrap blends in the opposite row.
+            obj += &format!(
+                "v {} {} {}\nvt {} {}\n",
+                p.x,
+                p.y,
+                p.z,
+                0.05 + 0.9 * (p.x - lo.x) / (hi.x - lo.x),
+                0.05 + 0.9 * (p.y - lo.y) / (hi.y - lo.y)
+            );
+        }
+        for t in &m.triangles {
+            let [a, b, c] = t.map(|v| v as usize + base);
+            obj += &format!("f {a}/{a} {b}/{b} {c}/{c}\n");
+        }
+        base += m.positions.len();
+    }
+    let path = dir.join("head.obj");
+    std::fs::write(&path, obj).unwrap();
+    let imported = import_head(&path, &ImportOptions::default()).unwrap();
+    assert!(
+        imported
+            .textures
+            .iter()
+            .any(|t| t.contains("64×64 PNG map_Kd texture (skin texture.png)")),
+        "{:?}",
+        imported.textures
+    );
+    // No factor on OBJ (Kd is not multiplied in): compare against the plain halves.
+    let upper = UPPER.map(linear);
+    let lower = LOWER.map(linear);
+    let mut n = 0;
+    for (i, p) in imported.positions.iter().enumerate() {
+        if imported.meshes[imported.mesh_of_vertex[i] as usize].role != MeshRole::Skin {
+            continue;
+        }
+        let want = if p.y > 40.0 {
+            upper
+        } else if p.y < -75.0 {
+            lower
+        } else {
+            continue;
+        };
+        let c = imported.colors[i];
+        assert!(
+            (0..3).all(|k| (c[k] - want[k]).abs() < 1e-4),
+            "vertex {i}: {c:?} for {want:?}"
+        );
+        n += 1;
+    }
+    assert!(n > 500, "{n}");
+}
