@@ -1,7 +1,8 @@
 //! glTF 2.0 (`.gltf` with its buffers, `.glb`): the default scene's node tree with its transforms, every triangle
 //! primitive's positions and indices (float or `KHR_mesh_quantization`'s normalized and integer positions, sparse
 //! accessors), base colours, vertex colours (`COLOR_0`, base-colour textures sampled at `TEXCOORD_n`), morph
-//! targets' positions and whether a skin drives a mesh.
+//! targets' positions, and skins: a skinned primitive is posed by its joints at the file's pose (linear blend of
+//! joint world × inverse bind matrices by `JOINTS_0`/`WEIGHTS_0`), as a viewer shows it.
 //!
 //! Reference: the glTF 2.0 specification (Khronos), sections 3.6 (binary data), 3.7 (geometry), 4.4 (GLB).
 
@@ -699,6 +700,7 @@ impl Reader<'_> {
             1 => "SCALAR",
             2 => "VEC2",
             3 => "VEC3",
+            16 => "MAT4",
             _ => "VEC4",
         };
         if kind != expected {
@@ -933,7 +935,11 @@ impl Reader<'_> {
                 let mesh_name = self.array("meshes")[m].get("name").and_then(Value::as_str);
                 let name = node.get("name").and_then(Value::as_str).or(mesh_name).unwrap_or("mesh");
                 let first = meshes.len();
-                self.mesh(m, name, world, node.get("skin").is_some(), &mut meshes)?;
+                let skin = match self.index(node.get("skin"), &at, "skins", self.array("skins").len())? {
+                    Some(k) => Some(self.joint_matrices(k)?),
+                    None => None,
+                };
+                self.mesh(m, name, world, skin.as_deref(), &mut meshes)?;
                 let mut full = path.clone();
                 full.extend(mesh_name.map(String::from));
                 for added in &mut meshes[first..] {
@@ -985,14 +991,141 @@ impl Reader<'_> {
         ))
     }
 
+    /// Node `n`'s world transform, found through its parents (the node tree read as a whole, so that a skin's
+    /// joints outside the default scene are placed too).
+    fn node_world(&self, n: usize) -> Result<Mat4, ImportError> {
+        let nodes = self.array("nodes");
+        let mut parent = vec![usize::MAX; nodes.len()];
+        for (i, node) in nodes.iter().enumerate() {
+            for c in node.get("children").and_then(Value::as_array).into_iter().flatten() {
+                if let Some(c) = c.as_u64().filter(|&c| (c as usize) < nodes.len()) {
+                    parent[c as usize] = i;
+                }
+            }
+        }
+        let mut world = Mat4::IDENTITY;
+        let mut at = n;
+        for _ in 0..=256 {
+            world = self.local_transform(&nodes[at], &format!("nodes[{at}]"))? * world;
+            at = parent[at];
+            if at == usize::MAX {
+                return Ok(world);
+            }
+        }
+        Err(err(
+            self.file,
+            format!("nodes[{n}]"),
+            "the node tree has a cycle or is too deep",
+        ))
+    }
+
+    /// Skin `k`'s joint matrices at the file's pose: each joint's world transform times its inverse bind matrix.
+    fn joint_matrices(&self, k: usize) -> Result<Vec<Mat4>, ImportError> {
+        let at = format!("skins[{k}]");
+        let skin = &self.array("skins")[k];
+        let nodes = self.array("nodes").len();
+        let joints: Vec<usize> = skin
+            .get("joints")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+            .enumerate()
+            .map(|(i, j)| {
+                self.index(Some(j), &format!("{at}.joints[{i}]"), "nodes", nodes)?
+                    .ok_or_else(|| err(self.file, &at, "a joint that is no node"))
+            })
+            .collect::<Result<_, _>>()?;
+        if joints.len() > 1 << 16 {
+            return Err(err(
+                self.file,
+                &at,
+                format!("{} joints; at most 65536 are read", joints.len()),
+            ));
+        }
+        let inverse_bind = match self.index(
+            skin.get("inverseBindMatrices"),
+            &at,
+            "accessors",
+            self.array("accessors").len(),
+        )? {
+            Some(a) => {
+                let m = self.read_floats(a, 16)?;
+                if m.len() != joints.len() * 16 {
+                    return Err(err(self.file, &at, "not one inverse bind matrix per joint"));
+                }
+                m.chunks_exact(16)
+                    .map(|c| {
+                        let mut a = [0f32; 16];
+                        a.copy_from_slice(c);
+                        Mat4::from_cols_array(&a)
+                    })
+                    .collect()
+            }
+            None => vec![Mat4::IDENTITY; joints.len()],
+        };
+        joints
+            .iter()
+            .zip(&inverse_bind)
+            .map(|(&j, ibm)| Ok(self.node_world(j)? * *ibm))
+            .collect()
+    }
+
+    /// Each vertex's skinning matrix: Σ weight · joint matrix over its four joints (weights renormalised; a vertex
+    /// without weight keeps `fallback`, its node's transform).
+    fn skinning(
+        &self,
+        prim: &Value,
+        joints: &[Mat4],
+        count: usize,
+        fallback: Mat4,
+        at: &str,
+    ) -> Result<Option<Vec<Mat4>>, ImportError> {
+        let accessors = self.array("accessors").len();
+        let (Some(ja), Some(wa)) = (
+            self.index(prim.pointer("/attributes/JOINTS_0"), at, "accessors", accessors)?,
+            self.index(prim.pointer("/attributes/WEIGHTS_0"), at, "accessors", accessors)?,
+        ) else {
+            return Ok(None);
+        };
+        let (j, w) = (self.read_floats(ja, 4)?, self.read_floats(wa, 4)?);
+        if j.len() != count * 4 || w.len() != count * 4 {
+            return Err(err(self.file, at, "JOINTS_0 and WEIGHTS_0 need one entry per vertex"));
+        }
+        let mut out = Vec::with_capacity(count);
+        for (v, (jv, wv)) in j.chunks_exact(4).zip(w.chunks_exact(4)).enumerate() {
+            let total: f32 = wv.iter().filter(|x| x.is_finite() && **x > 0.0).sum();
+            if total <= 0.0 {
+                out.push(fallback);
+                continue;
+            }
+            let mut m = Mat4::ZERO;
+            for (&ji, &wi) in jv.iter().zip(wv) {
+                if !(wi.is_finite() && wi > 0.0) {
+                    continue;
+                }
+                let joint = joints.get(ji as usize).ok_or_else(|| {
+                    err(
+                        self.file,
+                        format!("{at}.attributes.JOINTS_0"),
+                        format!("vertex {v} names joint {ji}; the skin has {}", joints.len()),
+                    )
+                })?;
+                m += *joint * (wi / total);
+            }
+            out.push(m);
+        }
+        Ok(Some(out))
+    }
+
     fn mesh(
         &self,
         m: usize,
         name: &str,
         world: Mat4,
-        skinned: bool,
+        skin: Option<&[Mat4]>,
         out: &mut Vec<SceneMesh>,
     ) -> Result<(), ImportError> {
+        let skinned = skin.is_some();
         let mesh = &self.array("meshes")[m];
         let target_names = target_names(mesh);
         let accessors = self.array("accessors").len();
@@ -1021,9 +1154,17 @@ impl Reader<'_> {
                 continue;
             };
             let raw = self.read_floats(pa, 3)?;
+            // A skinned primitive is placed by its joints at the file's pose (its node's transform does not apply,
+            // as the glTF specification says); others by their node.
+            let per_vertex = match skin {
+                Some(joints) => self.skinning(prim, joints, raw.len() / 3, world, &at)?,
+                None => None,
+            };
+            let transform = |v: usize| per_vertex.as_ref().and_then(|m| m.get(v).copied()).unwrap_or(world);
             let positions: Vec<Vec3> = raw
                 .chunks_exact(3)
-                .map(|c| world.transform_point3(Vec3::new(c[0], c[1], c[2])))
+                .enumerate()
+                .map(|(v, c)| transform(v).transform_point3(Vec3::new(c[0], c[1], c[2])))
                 .collect();
             if let Some(i) = positions.iter().position(|p| !p.is_finite()) {
                 return Err(err(
@@ -1056,7 +1197,7 @@ impl Reader<'_> {
                 .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
                 .collect();
             // A mirroring node transform turns the winding.
-            let triangles = if world.determinant() < 0.0 {
+            let triangles = if transform(0).determinant() < 0.0 {
                 triangles.into_iter().map(|[a, b, c]| [a, c, b]).collect()
             } else {
                 triangles
@@ -1085,7 +1226,8 @@ impl Reader<'_> {
                     }
                     let offsets = d
                         .chunks_exact(3)
-                        .map(|c| world.transform_vector3(Vec3::new(c[0], c[1], c[2])))
+                        .enumerate()
+                        .map(|(v, c)| transform(v).transform_vector3(Vec3::new(c[0], c[1], c[2])))
                         .collect();
                     let name = target_names.get(t).cloned().unwrap_or_else(|| format!("target{t}"));
                     morph_targets.push((name, offsets));
