@@ -138,7 +138,8 @@ const HELD_OUT: &[Variant] = &[
         body_vertices: 0,
     },
     // Added in stop 27 while the midline profile was being developed on h2 and h4 (re-meshed coarsely enough that
-    // their lips are welded: no slit), before they were run: two more with welded lips, only measured.
+    // their lips are welded: no slit), before they were run: two more re-meshed coarsely to weld their lips (h9 kept
+    // its slit after all), only measured.
     Variant {
         name: "h9-long-chin-welded-mm",
         settings: &["lips_to_chin=51", "upper_lip_height=9", "nose_protrusion=22"],
