@@ -23,26 +23,16 @@ fn skinned_glb(
     ibm: &[Mat4],
     skin: &dyn Fn(usize) -> ([u16; 4], [f32; 4]),
 ) -> Vec<u8> {
-    let mut bin: Vec<u8> = Vec::new();
-    let (mut views, mut accessors, mut gl_meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut view = |bin: &mut Vec<u8>, bytes: &[u8]| {
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
-        }
-        let start = bin.len();
-        bin.extend_from_slice(bytes);
-        views.push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bytes.len()}));
-        views.len() - 1
-    };
+    let mut b = support::GlbBin::default();
+    let (mut accessors, mut gl_meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new());
     let first_joint = meshes.len();
     for (positions, triangles) in meshes {
         let n = positions.len();
-        let vp = view(&mut bin, &f32s(positions.iter().flat_map(|p| p.to_array())));
+        let vp = b.view(&f32s(positions.iter().flat_map(|p| p.to_array())));
         let joints_bytes: Vec<u8> = (0..n).flat_map(|v| skin(v).0).flat_map(u16::to_le_bytes).collect();
-        let vj = view(&mut bin, &joints_bytes);
-        let vw = view(&mut bin, &f32s((0..n).flat_map(|v| skin(v).1)));
-        let vi = view(
-            &mut bin,
+        let vj = b.view(&joints_bytes);
+        let vw = b.view(&f32s((0..n).flat_map(|v| skin(v).1)));
+        let vi = b.view(
             &triangles
                 .iter()
                 .flatten()
@@ -67,7 +57,7 @@ fn skinned_glb(
             "skin": 0, "translation": [100.0, 0.0, 0.0], "scale": [3.0, 3.0, 3.0]}),
         );
     }
-    let vibm = view(&mut bin, &f32s(ibm.iter().flat_map(|m| m.to_cols_array())));
+    let vibm = b.view(&f32s(ibm.iter().flat_map(|m| m.to_cols_array())));
     accessors.push(serde_json::json!({"bufferView": vibm, "componentType": 5126, "count": ibm.len(), "type": "MAT4"}));
     for (k, j) in joints.iter().enumerate() {
         let mut node = serde_json::json!({"name": format!("joint{k}"), "matrix": j.to_cols_array()});
@@ -86,10 +76,10 @@ fn skinned_glb(
         "meshes": gl_meshes,
         "skins": [{"joints": (first_joint..first_joint + joints.len()).collect::<Vec<_>>(), "inverseBindMatrices": accessors.len() - 1}],
         "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
     });
-    glb_bytes(&serde_json::to_vec(&json).unwrap(), &bin)
+    glb_bytes(&serde_json::to_vec(&json).unwrap(), &b.bin)
 }
 
 #[test]

@@ -45,17 +45,8 @@ fn textured_glb(scene: &Scene, image: &[u8], mime: &str) -> Vec<u8> {
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
-    let mut bin: Vec<u8> = Vec::new();
-    let (mut views, mut accessors, mut meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut view = |bin: &mut Vec<u8>, bytes: &[u8]| {
-        while !bin.len().is_multiple_of(4) {
-            bin.push(0);
-        }
-        let start = bin.len();
-        bin.extend_from_slice(bytes);
-        views.push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bytes.len()}));
-        views.len() - 1
-    };
+    let mut b = support::GlbBin::default();
+    let (mut accessors, mut meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new());
     for m in &scene.meshes {
         let pos: Vec<u8> = m
             .positions
@@ -70,7 +61,7 @@ fn textured_glb(scene: &Scene, image: &[u8], mime: &str) -> Vec<u8> {
             .flat_map(f32::to_le_bytes)
             .collect();
         let idx: Vec<u8> = m.triangles.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
-        let (vp, vu, vi) = (view(&mut bin, &pos), view(&mut bin, &uv), view(&mut bin, &idx));
+        let (vp, vu, vi) = (b.view(&pos), b.view(&uv), b.view(&idx));
         let mn = m.positions.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
         let mx = m
             .positions
@@ -89,7 +80,7 @@ fn textured_glb(scene: &Scene, image: &[u8], mime: &str) -> Vec<u8> {
             "attributes": {"POSITION": a - 3, "TEXCOORD_0": a - 2}, "indices": a - 1, "material": 0}]}));
         nodes.push(serde_json::json!({"name": m.name, "mesh": meshes.len() - 1}));
     }
-    let vimg = view(&mut bin, image);
+    let vimg = b.view(image);
     let json = serde_json::json!({
         "asset": {"version": "2.0", "generator": "hypoface tests"},
         "scene": 0,
@@ -102,10 +93,10 @@ fn textured_glb(scene: &Scene, image: &[u8], mime: &str) -> Vec<u8> {
         "samplers": [{"wrapS": 33071, "wrapT": 33071}],
         "images": [{"bufferView": vimg, "mimeType": mime}],
         "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
     });
-    glb_bytes(&serde_json::to_vec(&json).unwrap(), &bin)
+    glb_bytes(&serde_json::to_vec(&json).unwrap(), &b.bin)
 }
 
 fn halves(format: image::ImageFormat) -> Vec<u8> {
@@ -115,9 +106,9 @@ fn halves(format: image::ImageFormat) -> Vec<u8> {
     bytes
 }
 
-/// The imported skin's colours above the brows (the texture's upper half) and below the lips (its lower half):
-/// (vertices checked, largest difference from the expected linear colour).
-fn check_colours(head: &ImportedHead, tolerance: f32) -> (usize, f32) {
+/// The imported skin's colours above the brows (the texture's upper half) and below the lips (its lower half), times
+/// `factor`: (vertices checked, largest difference from the expected linear colour).
+fn check_colours(head: &ImportedHead, factor: [f32; 3], tolerance: f32) -> (usize, f32) {
     let upper = UPPER.map(linear);
     let lower = LOWER.map(linear);
     let mut worst = 0f32;
@@ -136,7 +127,7 @@ fn check_colours(head: &ImportedHead, tolerance: f32) -> (usize, f32) {
         };
         let c = head.colors[i];
         for k in 0..3 {
-            worst = worst.max((c[k] - want[k] * FACTOR[k]).abs());
+            worst = worst.max((c[k] - want[k] * factor[k]).abs());
         }
         n += 1;
     }
@@ -156,7 +147,7 @@ fn a_png_or_jpeg_base_colour_texture_colours_the_vertices() {
         let path = support::cache_dir().join(format!("x1-textured-{}.glb", mime.replace('/', "-")));
         std::fs::write(&path, textured_glb(&scene, &halves(format), mime)).unwrap();
         let imported = import_head(&path, &ImportOptions::default()).unwrap();
-        let (n, worst) = check_colours(&imported, tolerance);
+        let (n, worst) = check_colours(&imported, FACTOR, tolerance);
         println!("{mime}: {n} vertices checked, worst colour difference {worst:.4}");
         assert!(
             imported
@@ -170,7 +161,7 @@ fn a_png_or_jpeg_base_colour_texture_colours_the_vertices() {
         let dir = support::cache_dir().join(format!("x1-textured-{}", mime.replace('/', "-")));
         imported.write_dir(&dir).unwrap();
         let back = ImportedHead::read_dir(&dir).unwrap();
-        check_colours(&back, tolerance + 2e-3);
+        check_colours(&back, FACTOR, tolerance + 2e-3);
         assert_eq!(back.textures, imported.textures);
     }
 }
@@ -248,27 +239,6 @@ fn an_obj_map_kd_texture_colours_the_vertices() {
         "{:?}",
         imported.textures
     );
-    // No factor on OBJ (Kd is not multiplied in): compare against the plain halves.
-    let upper = UPPER.map(linear);
-    let lower = LOWER.map(linear);
-    let mut n = 0;
-    for (i, p) in imported.positions.iter().enumerate() {
-        if imported.meshes[imported.mesh_of_vertex[i] as usize].role != MeshRole::Skin {
-            continue;
-        }
-        let want = if p.y > 40.0 {
-            upper
-        } else if p.y < -75.0 {
-            lower
-        } else {
-            continue;
-        };
-        let c = imported.colors[i];
-        assert!(
-            (0..3).all(|k| (c[k] - want[k]).abs() < 1e-4),
-            "vertex {i}: {c:?} for {want:?}"
-        );
-        n += 1;
-    }
-    assert!(n > 500, "{n}");
+    // No factor on OBJ (Kd is not multiplied in): the plain halves.
+    check_colours(&imported, [1.0; 3], 1e-4);
 }

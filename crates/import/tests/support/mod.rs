@@ -395,3 +395,24 @@ pub fn gltfpack(input: &Path, output: &Path, args: &[&str]) {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// A GLB's binary chunk being built: each `view` appends bytes (4-byte aligned) and its bufferView.
+#[derive(Default)]
+pub struct GlbBin {
+    pub bin: Vec<u8>,
+    pub views: Vec<serde_json::Value>,
+}
+
+impl GlbBin {
+    /// Appends `bytes` as a bufferView; returns its index.
+    pub fn view(&mut self, bytes: &[u8]) -> usize {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
+        }
+        let start = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        self.views
+            .push(serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bytes.len()}));
+        self.views.len() - 1
+    }
+}
