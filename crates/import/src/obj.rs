@@ -49,15 +49,12 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
         let Some(tag) = words.next() else { continue };
         match tag {
             "v" => {
-                let mut xyz = [0f32; 3];
-                for c in &mut xyz {
-                    let w = words
-                        .next()
-                        .ok_or_else(|| parse(line_no, "a vertex needs three coordinates (`v x y z`)".into()))?;
-                    *c = w
-                        .parse()
-                        .map_err(|_| parse(line_no, format!("`{w}` is not a number (a vertex coordinate)")))?;
-                }
+                let xyz: [f32; 3] = numbers(
+                    &mut words,
+                    "a vertex needs three coordinates (`v x y z`)",
+                    "a vertex coordinate",
+                )
+                .map_err(|m| parse(line_no, m))?;
                 let p = Vec3::from_array(xyz);
                 if !p.is_finite() {
                     return Err(parse(line_no, "the vertex is not finite (NaN or infinity)".into()));
@@ -71,15 +68,12 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                 positions.push(p);
             }
             "vt" => {
-                let mut uv = [0f32; 2];
-                for c in &mut uv {
-                    let w = words
-                        .next()
-                        .ok_or_else(|| parse(line_no, "a texture coordinate needs u and v (`vt u v`)".into()))?;
-                    *c = w
-                        .parse()
-                        .map_err(|_| parse(line_no, format!("`{w}` is not a number (a texture coordinate)")))?;
-                }
+                let uv: [f32; 2] = numbers(
+                    &mut words,
+                    "a texture coordinate needs u and v (`vt u v`)",
+                    "a texture coordinate",
+                )
+                .map_err(|m| parse(line_no, m))?;
                 if uvs.len() >= MAX_VERTICES {
                     return Err(ImportError::Limit {
                         file: file.into(),
@@ -251,6 +245,20 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
         file: file.into(),
         meshes,
     })
+}
+
+/// The next `N` words as numbers; the message says what is missing (`short`) or what a word should have been.
+fn numbers<'a, const N: usize>(
+    words: &mut impl Iterator<Item = &'a str>,
+    short: &str,
+    what: &str,
+) -> Result<[f32; N], String> {
+    let mut out = [0f32; N];
+    for c in &mut out {
+        let w = words.next().ok_or_else(|| short.to_string())?;
+        *c = w.parse().map_err(|_| format!("`{w}` is not a number ({what})"))?;
+    }
+    Ok(out)
 }
 
 /// `newmtl` names and their `Kd` colours (sRGB in the file, linear here) and `map_Kd` image files.
