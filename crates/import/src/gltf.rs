@@ -28,6 +28,8 @@ const UNDERSTOOD: &[&str] = &[
     "KHR_materials_sheen",
     "KHR_texture_transform",
     "KHR_texture_basisu",
+    "EXT_texture_webp",
+    "EXT_texture_avif",
 ];
 
 struct Reader<'a> {

@@ -1,4 +1,4 @@
-//! Base-colour textures: a PNG or JPEG image decoded (within size limits), sampled bilinearly at texture
+//! Base-colour textures: a PNG, JPEG or WebP image decoded (within size limits), sampled bilinearly at texture
 //! coordinates with the sampler's wrap modes, in linear RGB. The importer bakes a mesh's texture into its vertex
 //! colours, so an imported avatar keeps its skin, lip and eye colours at the mesh's resolution.
 //!
@@ -73,8 +73,8 @@ fn linear(c: u8) -> f32 {
 }
 
 impl Texture {
-    /// Decodes a PNG or JPEG image (told by its bytes); `Err` says why it is not drawn (another format such as KTX2
-    /// or WebP, a damaged file, one too large).
+    /// Decodes a PNG, JPEG or WebP image (told by its bytes); `Err` says why it is not drawn (another format such as
+    /// KTX2, a damaged file, one too large).
     pub fn decode(bytes: &[u8]) -> Result<Texture, String> {
         if bytes.starts_with(&[0xAB, b'K', b'T', b'X', b' ', b'2', b'0']) {
             return Err("KTX2 (KHR_texture_basisu) is not decoded".into());
@@ -85,8 +85,9 @@ impl Texture {
         let format = match reader.format() {
             Some(image::ImageFormat::Png) => "PNG",
             Some(image::ImageFormat::Jpeg) => "JPEG",
-            Some(f) => return Err(format!("{f:?} images are not decoded (PNG and JPEG are)")),
-            None => return Err("not a PNG or JPEG image".into()),
+            Some(image::ImageFormat::WebP) => "WebP",
+            Some(f) => return Err(format!("{f:?} images are not decoded (PNG, JPEG and WebP are)")),
+            None => return Err("not a PNG, JPEG or WebP image".into()),
         };
         let mut reader = reader;
         let mut limits = image::Limits::default();

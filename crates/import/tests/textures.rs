@@ -1,4 +1,4 @@
-//! A textured avatar keeps its colours: the base-colour texture (PNG or JPEG, in the GLB) is sampled at each vertex's
+//! A textured avatar keeps its colours: the base-colour texture (PNG, JPEG or WebP, in the GLB) is sampled at each vertex's
 //! texture coordinate, in linear RGB, times the material's base colour, and becomes the imported head's vertex
 //! colours (saved in head.glb); a texture that cannot be drawn (KTX2) is reported and the base colour used.
 
@@ -89,7 +89,14 @@ fn textured_glb(scene: &Scene, image: &[u8], mime: &str) -> Vec<u8> {
         "meshes": meshes,
         "materials": [{"name": "skin", "pbrMetallicRoughness": {
             "baseColorFactor": [FACTOR[0], FACTOR[1], FACTOR[2], 1.0], "baseColorTexture": {"index": 0}}}],
-        "textures": [{"source": 0, "sampler": 0}],
+        "textures": [if mime == "image/webp" {
+            serde_json::json!({"sampler": 0, "extensions": {"EXT_texture_webp": {"source": 0}}})
+        } else {
+            serde_json::json!({"source": 0, "sampler": 0})
+        }],
+        // A viewer without WebP cannot draw the file: the extension is required, and the reader must take it.
+        "extensionsUsed": if mime == "image/webp" { vec!["EXT_texture_webp"] } else { vec![] },
+        "extensionsRequired": if mime == "image/webp" { vec!["EXT_texture_webp"] } else { vec![] },
         "samplers": [{"wrapS": 33071, "wrapT": 33071}],
         "images": [{"bufferView": vimg, "mimeType": mime}],
         "accessors": accessors,
@@ -137,12 +144,14 @@ fn check_colours(head: &ImportedHead, factor: [f32; 3], tolerance: f32) -> (usiz
 }
 
 #[test]
-fn a_png_or_jpeg_base_colour_texture_colours_the_vertices() {
+fn a_png_jpeg_or_webp_base_colour_texture_colours_the_vertices() {
     let head = variant_head(&TEXTURED);
     let scene = Scene::read(&head.file).unwrap();
     for (format, mime, tolerance) in [
         (image::ImageFormat::Png, "image/png", 1e-4),
         (image::ImageFormat::Jpeg, "image/jpeg", 0.03),
+        // WebP (EXT_texture_webp), lossless as the image crate writes it.
+        (image::ImageFormat::WebP, "image/webp", 1e-4),
     ] {
         let path = support::cache_dir().join(format!("x1-textured-{}.glb", mime.replace('/', "-")));
         std::fs::write(&path, textured_glb(&scene, &halves(format), mime)).unwrap();
