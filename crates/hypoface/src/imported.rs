@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use hypoface_import::{ImportOptions, ImportedHead, import_head};
+use hypoface_import::ImportedHead;
 
 use hypoface_core::{BindOptions, Binding, FaceNet, FeaturePointId, PartLabel, Vec3};
 
@@ -13,12 +13,7 @@ impl Face {
     /// Imports a glTF (`.glb`/`.gltf`) or OBJ head, finds its feature points ([`hypoface_import::import_head`]) and
     /// binds it; or, given a folder, loads the head `hypoface head import` saved there.
     pub fn import(path: &Path) -> Result<Face, Error> {
-        let head = if path.is_dir() {
-            ImportedHead::read_dir(path)?
-        } else {
-            import_head(path, &ImportOptions::default())?
-        };
-        Face::from_imported(&head)
+        Face::from_imported(&ImportedHead::open(path)?)
     }
 
     /// Loads the head saved in a folder by `hypoface head import` (`head.json` and `head.glb`).

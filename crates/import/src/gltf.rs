@@ -40,6 +40,9 @@ struct Reader<'a> {
     buffers: Vec<Vec<u8>>,
     /// bufferViews decoded from `EXT_meshopt_compression` (by view index), with their element stride.
     decoded: Vec<Option<(Vec<u8>, usize)>>,
+    /// Images decoded so far (by image index), or why one cannot be drawn: each is decoded once however many
+    /// primitives' materials use it.
+    images: std::cell::RefCell<std::collections::HashMap<usize, Result<std::rc::Rc<crate::texture::Image>, String>>>,
 }
 
 /// The most bytes all meshopt-compressed bufferViews of a file may decode to.
@@ -106,8 +109,9 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
         json,
         buffers: Vec::new(),
         decoded: Vec::new(),
+        images: Default::default(),
     };
-    reader.load_buffers(bin, dir)?;
+    reader.load_buffers(bin)?;
     reader.decode_meshopt()?;
     reader.scene()
 }
@@ -141,8 +145,9 @@ pub(crate) fn read_head_glb(file: &str, bytes: &[u8]) -> Result<HeadGlb, ImportE
         json,
         buffers: Vec::new(),
         decoded: Vec::new(),
+        images: Default::default(),
     };
-    reader.load_buffers(bin, None)?;
+    reader.load_buffers(bin)?;
     let prims = reader
         .json
         .pointer("/meshes/0/primitives")
@@ -350,7 +355,7 @@ impl Reader<'_> {
         }
     }
 
-    fn load_buffers(&mut self, bin: Option<&[u8]>, dir: Option<&Path>) -> Result<(), ImportError> {
+    fn load_buffers(&mut self, bin: Option<&[u8]>) -> Result<(), ImportError> {
         let defs = self.array("buffers").to_vec();
         for (i, b) in defs.iter().enumerate() {
             let at = format!("buffers[{i}]");
@@ -370,27 +375,13 @@ impl Reader<'_> {
                     .ok_or_else(|| err(self.file, &at, "no uri and no GLB binary chunk"))?
                     .to_vec(),
                 None => return Err(err(self.file, &at, "a buffer without uri that is not the GLB's first")),
-                Some(uri) if uri.starts_with("data:") => {
-                    let payload = uri
-                        .split_once(";base64,")
-                        .map(|(_, p)| p)
-                        .ok_or_else(|| err(self.file, &at, "a data: URI that is not base64"))?;
-                    decode_base64(payload).ok_or_else(|| err(self.file, &at, "the data: URI is not valid base64"))?
-                }
-                Some(uri) => {
-                    let dir = dir.ok_or_else(|| {
-                        err(
-                            self.file,
-                            &at,
-                            format!("refers to the external file {uri:?}, which cannot be read here"),
-                        )
-                    })?;
-                    let path = dir.join(percent_decode(uri));
-                    std::fs::read(&path).map_err(|source| ImportError::Io {
+                Some(uri) => match resolve_uri(uri, self.dir).map_err(|m| err(self.file, &at, m))? {
+                    UriTarget::Data(bytes) => bytes,
+                    UriTarget::File(path) => std::fs::read(&path).map_err(|source| ImportError::Io {
                         path: path.display().to_string(),
                         source,
-                    })?
-                }
+                    })?,
+                },
             };
             if data.len() < declared {
                 return Err(err(
@@ -549,7 +540,7 @@ impl Reader<'_> {
                             };
                             note = Some(format!(
                                 "{}×{} {} base-colour texture, baked into the vertex colours",
-                                texture.width, texture.height, texture.format
+                                texture.image.width, texture.image.height, texture.image.format
                             ));
                         }
                         _ => note = Some(format!("base-colour texture not drawn: no TEXCOORD_{set}")),
@@ -589,40 +580,11 @@ impl Reader<'_> {
         let Some(i) = self.index(source, &format!("textures[{t}]"), "images", images.len())? else {
             return Ok(Err(format!("textures[{t}] has no image this reader knows")));
         };
-        let image = &images[i];
-        let bytes: Vec<u8> = if let Some(v) = self.index(
-            image.get("bufferView"),
-            &format!("images[{i}]"),
-            "bufferViews",
-            self.array("bufferViews").len(),
-        )? {
-            self.view(v)?.0.to_vec()
-        } else {
-            match image.get("uri").and_then(Value::as_str) {
-                Some(uri) if uri.starts_with("data:") => {
-                    match uri.split_once(";base64,").and_then(|(_, p)| decode_base64(p)) {
-                        Some(b) => b,
-                        None => return Ok(Err(format!("images[{i}]: a data: URI that is not base64"))),
-                    }
-                }
-                Some(uri) => match self.dir.map(|d| d.join(percent_decode(uri))) {
-                    Some(path) => match std::fs::read(&path) {
-                        Ok(b) => b,
-                        Err(e) => return Ok(Err(format!("images[{i}]: {}: {e}", path.display()))),
-                    },
-                    None => {
-                        return Ok(Err(format!(
-                            "images[{i}] is the external file {uri:?}, not readable here"
-                        )));
-                    }
-                },
-                None => return Ok(Err(format!("images[{i}] has neither bufferView nor uri"))),
-            }
-        };
-        let mut texture = match crate::texture::Texture::decode(&bytes) {
-            Ok(t) => t,
+        let image = match self.image(i)? {
+            Ok(image) => image,
             Err(why) => return Ok(Err(why)),
         };
+        let mut texture = crate::texture::Texture::new(image);
         let samplers = self.array("samplers");
         if let Some(s) = self.index(
             tex.get("sampler"),
@@ -652,6 +614,37 @@ impl Reader<'_> {
             set = tt.get("texCoord").and_then(Value::as_u64).unwrap_or(set);
         }
         Ok(Ok((texture, set.min(7))))
+    }
+
+    /// Image `i` decoded (once; later calls share it), or why it cannot be drawn.
+    fn image(&self, i: usize) -> Result<Result<std::rc::Rc<crate::texture::Image>, String>, ImportError> {
+        if let Some(done) = self.images.borrow().get(&i) {
+            return Ok(done.clone());
+        }
+        let image = &self.array("images")[i];
+        let bytes: Result<Vec<u8>, String> = if let Some(v) = self.index(
+            image.get("bufferView"),
+            &format!("images[{i}]"),
+            "bufferViews",
+            self.array("bufferViews").len(),
+        )? {
+            Ok(self.view(v)?.0.to_vec())
+        } else {
+            match image.get("uri").and_then(Value::as_str) {
+                Some(uri) => match resolve_uri(uri, self.dir) {
+                    Ok(UriTarget::Data(bytes)) => Ok(bytes),
+                    Ok(UriTarget::File(path)) => std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display())),
+                    Err(why) => Err(why),
+                },
+                None => Err("it has neither bufferView nor uri".into()),
+            }
+        };
+        let decoded = bytes
+            .map_err(|why| format!("images[{i}]: {why}"))
+            .and_then(|b| crate::texture::Image::decode(&b))
+            .map(std::rc::Rc::new);
+        self.images.borrow_mut().insert(i, decoded.clone());
+        Ok(decoded)
     }
 
     /// The bytes of bufferView `v`, and its stride (0: tightly packed).
@@ -914,6 +907,8 @@ impl Reader<'_> {
             }
         };
         let mut meshes = Vec::new();
+        // Each skin's joint matrices, once however many meshes it drives.
+        let mut skins: std::collections::HashMap<usize, Vec<Mat4>> = std::collections::HashMap::new();
         // Each node with its world transform, depth and the names of its ancestors and itself (root first).
         let mut stack: Vec<(usize, Mat4, usize, Vec<String>)> =
             roots.into_iter().map(|r| (r, Mat4::IDENTITY, 0, Vec::new())).collect();
@@ -938,10 +933,15 @@ impl Reader<'_> {
                 let name = node.get("name").and_then(Value::as_str).or(mesh_name).unwrap_or("mesh");
                 let first = meshes.len();
                 let skin = match self.index(node.get("skin"), &at, "skins", self.array("skins").len())? {
-                    Some(k) => Some(self.joint_matrices(k)?),
+                    Some(k) => {
+                        if let std::collections::hash_map::Entry::Vacant(e) = skins.entry(k) {
+                            e.insert(self.joint_matrices(k)?);
+                        }
+                        skins.get(&k).map(Vec::as_slice)
+                    }
                     None => None,
                 };
-                self.mesh(m, name, world, skin.as_deref(), &mut meshes)?;
+                self.mesh(m, name, world, skin, &mut meshes)?;
                 let mut full = path.clone();
                 full.extend(mesh_name.map(String::from));
                 for added in &mut meshes[first..] {
@@ -993,18 +993,10 @@ impl Reader<'_> {
         ))
     }
 
-    /// Node `n`'s world transform, found through its parents (the node tree read as a whole, so that a skin's
-    /// joints outside the default scene are placed too).
-    fn node_world(&self, n: usize) -> Result<Mat4, ImportError> {
+    /// Node `n`'s world transform, found through its parents (`parent`: each node's, `usize::MAX` for roots; the
+    /// node tree read as a whole, so that a skin's joints outside the default scene are placed too).
+    fn node_world(&self, n: usize, parent: &[usize]) -> Result<Mat4, ImportError> {
         let nodes = self.array("nodes");
-        let mut parent = vec![usize::MAX; nodes.len()];
-        for (i, node) in nodes.iter().enumerate() {
-            for c in node.get("children").and_then(Value::as_array).into_iter().flatten() {
-                if let Some(c) = c.as_u64().filter(|&c| (c as usize) < nodes.len()) {
-                    parent[c as usize] = i;
-                }
-            }
-        }
         let mut world = Mat4::IDENTITY;
         let mut at = n;
         for _ in 0..=256 {
@@ -1065,10 +1057,19 @@ impl Reader<'_> {
             }
             None => vec![Mat4::IDENTITY; joints.len()],
         };
+        let all = self.array("nodes");
+        let mut parent = vec![usize::MAX; all.len()];
+        for (i, node) in all.iter().enumerate() {
+            for c in node.get("children").and_then(Value::as_array).into_iter().flatten() {
+                if let Some(c) = c.as_u64().filter(|&c| (c as usize) < all.len()) {
+                    parent[c as usize] = i;
+                }
+            }
+        }
         joints
             .iter()
             .zip(&inverse_bind)
-            .map(|(&j, ibm)| Ok(self.node_world(j)? * *ibm))
+            .map(|(&j, ibm)| Ok(self.node_world(j, &parent)? * *ibm))
             .collect()
     }
 
@@ -1330,6 +1331,26 @@ fn compact(v: Vertices) -> Vertices {
             keep(&v.colors, &used)
         },
     }
+}
+
+/// Where a glTF `uri` points: its bytes (a base64 `data:` URI, decoded) or a file in the glTF's folder.
+enum UriTarget {
+    Data(Vec<u8>),
+    File(std::path::PathBuf),
+}
+
+fn resolve_uri(uri: &str, dir: Option<&Path>) -> Result<UriTarget, String> {
+    if uri.starts_with("data:") {
+        let payload = uri
+            .split_once(";base64,")
+            .map(|(_, p)| p)
+            .ok_or("a data: URI that is not base64")?;
+        return decode_base64(payload)
+            .map(UriTarget::Data)
+            .ok_or_else(|| "the data: URI is not valid base64".into());
+    }
+    let dir = dir.ok_or_else(|| format!("refers to the external file {uri:?}, which cannot be read here"))?;
+    Ok(UriTarget::File(dir.join(percent_decode(uri))))
 }
 
 fn percent_decode(uri: &str) -> String {

@@ -257,6 +257,16 @@ impl ImportedHead {
         crate::gltf::glb_container(&serde_json::to_vec(&json).unwrap_or_default(), &bin)
     }
 
+    /// A head given as a folder [`ImportedHead::write_dir`] wrote (read back) or as a glTF/OBJ file (imported with
+    /// the default options): what every `--head DIR|FILE` takes.
+    pub fn open(path: &Path) -> Result<ImportedHead, ImportError> {
+        if path.is_dir() {
+            ImportedHead::read_dir(path)
+        } else {
+            crate::import_head(path, &crate::ImportOptions::default())
+        }
+    }
+
     /// Reads a head written by [`ImportedHead::write_dir`].
     pub fn read_dir(dir: &Path) -> Result<ImportedHead, ImportError> {
         let path = dir.join(HEAD_JSON);

@@ -95,7 +95,7 @@ fn landmark(template: &Template, name: &str, target: Vec3, axes: Vec3) -> Option
 /// The mouth's corners where the lips end at a slit (a boundary loop across the fitted lip line about as wide as
 /// the fitted mouth), in width and height.
 pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec3]) -> Vec<Landmark> {
-    let (Some((left_s, left)), Some((right_s, right)), Some((_, mid))) = (
+    let (Some((_, left)), Some((_, right)), Some((_, mid))) = (
         fitted(template, points, "2.4"),
         fitted(template, points, "2.5"),
         fitted(template, points, "2.2"),
@@ -113,18 +113,10 @@ pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec
         return Vec::new();
     };
     let axes = Vec3::new(1.0, 1.0, 0.0);
-    vec![
-        Landmark {
-            sample: left_s,
-            target: slit.hi,
-            axes,
-        },
-        Landmark {
-            sample: right_s,
-            target: slit.lo,
-            axes,
-        },
-    ]
+    [("2.4", slit.hi), ("2.5", slit.lo)]
+        .iter()
+        .filter_map(|(n, p)| landmark(template, n, *p, axes))
+        .collect()
 }
 
 /// Each eye's corners (width and height) and the middles of its lids (height) where the lids end at an opening:
@@ -189,6 +181,11 @@ impl Profile {
         bottom: f32,
         step: f32,
     ) -> Profile {
+        // A fit gone wrong (non-finite points) or a step too fine gives no profile rather than a huge one.
+        let span = ((top - bottom) / step.max(1e-6)).ceil();
+        if !span.is_finite() || !(0.0..=MAX_PROFILE_SAMPLES).contains(&span) {
+            return Profile { samples: Vec::new() };
+        }
         // Where the plane cuts each triangle: a segment in (y, z).
         let mut segments: Vec<(Vec3, Vec3)> = Vec::new();
         for t in triangles {
@@ -206,11 +203,6 @@ impl Profile {
                     segments.push((p, q));
                 }
             }
-        }
-        // A fit gone wrong (non-finite points) or a step too fine gives no profile rather than a huge one.
-        let span = ((top - bottom) / step.max(1e-6)).ceil();
-        if !span.is_finite() || !(0.0..=MAX_PROFILE_SAMPLES).contains(&span) {
-            return Profile { samples: Vec::new() };
         }
         let n = span as usize + 1;
         let mut front = vec![None::<f32>; n];

@@ -210,7 +210,7 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                 .as_ref()
                 .ok_or_else(|| "no folder to read it from".to_string())
                 .and_then(|p| std::fs::read(p).map_err(|e| e.to_string()))?;
-            crate::texture::Texture::decode(&bytes)
+            crate::texture::Image::decode(&bytes).map(|i| crate::texture::Texture::new(std::rc::Rc::new(i)))
         });
         match texture {
             Ok(t) if !corners.is_empty() => {
@@ -232,7 +232,7 @@ pub(crate) fn read_obj(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<S
                     .collect();
                 m.texture = Some(format!(
                     "{}×{} {} map_Kd texture ({map}), baked into the vertex colours",
-                    t.width, t.height, t.format
+                    t.image.width, t.image.height, t.image.format
                 ));
             }
             Ok(_) => m.texture = Some(format!("map_Kd texture ({map}) not drawn: the faces give no `vt`")),

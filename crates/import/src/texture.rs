@@ -48,18 +48,25 @@ impl Wrap {
     }
 }
 
-/// A decoded image in linear RGB, top row first.
+/// A decoded image: its 8-bit sRGB texels, top row first (turned into linear light when sampled, through a table).
 #[derive(Clone, Debug)]
-pub(crate) struct Texture {
+pub(crate) struct Image {
     pub width: u32,
     pub height: u32,
-    texels: Vec<[f32; 3]>,
+    texels: Vec<[u8; 3]>,
+    /// What the image was (for the import's report): "PNG", "JPEG", "WebP".
+    pub format: &'static str,
+}
+
+/// An image as a material samples it: wrap modes and `KHR_texture_transform`. Shares its image with every other
+/// use of it (an atlas under several primitives is decoded once).
+#[derive(Clone, Debug)]
+pub(crate) struct Texture {
+    pub image: std::rc::Rc<Image>,
     pub wrap_s: Wrap,
     pub wrap_t: Wrap,
     /// `KHR_texture_transform`, applied to coordinates before sampling.
     pub transform: Mat3,
-    /// What the image was (for the import's report): "PNG", "JPEG".
-    pub format: &'static str,
 }
 
 /// The sRGB transfer function inverted: an 8-bit sRGB value as linear light.
@@ -72,10 +79,16 @@ fn linear(c: u8) -> f32 {
     }
 }
 
-impl Texture {
+/// [`linear`] of every 8-bit value.
+fn linear_table() -> &'static [f32; 256] {
+    static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(|c| linear(c as u8)))
+}
+
+impl Image {
     /// Decodes a PNG, JPEG or WebP image (told by its bytes); `Err` says why it is not drawn (another format such as
     /// KTX2, a damaged file, one too large).
-    pub fn decode(bytes: &[u8]) -> Result<Texture, String> {
+    pub fn decode(bytes: &[u8]) -> Result<Image, String> {
         if bytes.starts_with(&[0xAB, b'K', b'T', b'X', b' ', b'2', b'0']) {
             return Err("KTX2 (KHR_texture_basisu) is not decoded".into());
         }
@@ -103,20 +116,24 @@ impl Texture {
         if width == 0 || height == 0 {
             return Err(format!("the {format} image is empty"));
         }
-        let lut: Vec<f32> = (0..=255u8).map(linear).collect();
-        let texels = rgb
-            .pixels()
-            .map(|p| [lut[p[0] as usize], lut[p[1] as usize], lut[p[2] as usize]])
-            .collect();
-        Ok(Texture {
+        Ok(Image {
             width,
             height,
-            texels,
+            texels: rgb.pixels().map(|p| p.0).collect(),
+            format,
+        })
+    }
+}
+
+impl Texture {
+    /// `image` sampled with repeating wrap and no transform (glTF's defaults and OBJ's).
+    pub fn new(image: std::rc::Rc<Image>) -> Texture {
+        Texture {
+            image,
             wrap_s: Wrap::Repeat,
             wrap_t: Wrap::Repeat,
             transform: Mat3::IDENTITY,
-            format,
-        })
+        }
     }
 
     /// The colour at texture coordinate `uv` (after the transform), bilinear between texel centres.
@@ -126,15 +143,17 @@ impl Texture {
             return [0.0; 3];
         }
         // Coordinates a billion texels out are held there (no integer overflow below; they mean nothing anyway).
-        let x = (uv.x * self.width as f32 - 0.5).clamp(-1e9, 1e9);
-        let y = (uv.y * self.height as f32 - 0.5).clamp(-1e9, 1e9);
+        let img = &*self.image;
+        let x = (uv.x * img.width as f32 - 0.5).clamp(-1e9, 1e9);
+        let y = (uv.y * img.height as f32 - 0.5).clamp(-1e9, 1e9);
         let (x0, y0) = (x.floor(), y.floor());
         let (fx, fy) = (x - x0, y - y0);
         let (x0, y0) = (x0 as i64, y0 as i64);
+        let lut = linear_table();
         let at = |i: i64, j: i64| {
-            let c = self.wrap_s.index(i, self.width);
-            let r = self.wrap_t.index(j, self.height);
-            self.texels[r * self.width as usize + c]
+            let c = self.wrap_s.index(i, img.width);
+            let r = self.wrap_t.index(j, img.height);
+            img.texels[r * img.width as usize + c].map(|v| lut[v as usize])
         };
         let (a, b, c, d) = (at(x0, y0), at(x0 + 1, y0), at(x0, y0 + 1), at(x0 + 1, y0 + 1));
         let mut out = [0.0; 3];
@@ -174,8 +193,9 @@ mod tests {
     #[test]
     fn texels_are_linear_and_sampled_between_their_centres() {
         // Two texels: black and sRGB 188 (linear 0.5029).
-        let t = Texture::decode(&png(2, 1, |x, _| if x == 0 { [0, 0, 0] } else { [188, 188, 188] })).unwrap();
-        assert_eq!((t.width, t.height, t.format), (2, 1, "PNG"));
+        let image = Image::decode(&png(2, 1, |x, _| if x == 0 { [0, 0, 0] } else { [188, 188, 188] })).unwrap();
+        assert_eq!((image.width, image.height, image.format), (2, 1, "PNG"));
+        let t = Texture::new(std::rc::Rc::new(image));
         let full = linear(188);
         assert!((full - 0.5029).abs() < 1e-3, "{full}");
         // At the texel centres, the texels; halfway between, the mean; past the last centre, clamped or wrapped.
@@ -206,15 +226,15 @@ mod tests {
     #[test]
     fn other_formats_and_damaged_images_say_why_they_are_not_drawn() {
         let ktx = [0xAB, b'K', b'T', b'X', b' ', b'2', b'0', 0xBB, b'\r', b'\n'];
-        assert!(Texture::decode(&ktx).unwrap_err().contains("KTX2"));
+        assert!(Image::decode(&ktx).unwrap_err().contains("KTX2"));
         let mut bad = png(4, 4, |_, _| [1, 2, 3]);
         bad.truncate(bad.len() / 2);
-        assert!(Texture::decode(&bad).unwrap_err().contains("PNG"));
-        assert!(Texture::decode(b"not an image").is_err());
+        assert!(Image::decode(&bad).unwrap_err().contains("PNG"));
+        assert!(Image::decode(b"not an image").is_err());
         // A header claiming a huge image is refused by the limits, not allocated.
         let mut huge = png(1, 1, |_, _| [0, 0, 0]);
         huge[16..20].copy_from_slice(&100_000u32.to_be_bytes());
         huge[20..24].copy_from_slice(&100_000u32.to_be_bytes());
-        assert!(Texture::decode(&huge).is_err());
+        assert!(Image::decode(&huge).is_err());
     }
 }

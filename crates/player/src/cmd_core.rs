@@ -78,11 +78,7 @@ pub struct BenchDeformArgs {
 fn load_head(path: Option<&PathBuf>, synthetic: Option<usize>) -> anyhow::Result<(SyntheticHead, &'static str)> {
     Ok(match (path, synthetic) {
         (Some(p), _) if p.is_dir() || is_mesh_file(p) => {
-            let head = if p.is_dir() {
-                hypoface::import::ImportedHead::read_dir(p)?
-            } else {
-                hypoface::import::import_head(p, &Default::default())?
-            };
+            let head = hypoface::import::ImportedHead::open(p)?;
             let net = hypoface::core::FaceNet::standard()?;
             let map: std::collections::HashMap<_, _> = head.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
             (

@@ -131,12 +131,8 @@ pub fn say(a: &SayArgs) -> anyhow::Result<ExitCode> {
     // An imported head's own morph targets go into `--gltf` beside the generated shapes.
     let (face, own_shapes) = match &a.head {
         Some(path) => {
-            let head = if path.is_dir() {
-                hypoface::import::ImportedHead::read_dir(path)
-            } else {
-                hypoface::import::import_head(path, &hypoface::import::ImportOptions::default())
-            }
-            .with_context(|| format!("--head {}", path.display()))?;
+            let head =
+                hypoface::import::ImportedHead::open(path).with_context(|| format!("--head {}", path.display()))?;
             let face = Face::from_imported(&head).with_context(|| format!("--head {}", path.display()))?;
             (face, head.morph_targets)
         }
