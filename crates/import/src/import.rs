@@ -315,6 +315,13 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             &to_template,
             &points,
         ));
+        held.extend(landmarks::mouth_corner_pits(
+            &template,
+            &positions,
+            &triangles,
+            &to_template,
+            &points,
+        ));
     }
     held.extend(landmarks::eye_openings(&template, &openings, &points));
     held.extend(options.points.iter().filter_map(|(id, p)| {

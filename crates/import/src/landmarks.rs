@@ -6,6 +6,7 @@
 use glam::Vec3;
 use hypoface_core::FeaturePointId;
 
+use crate::depth_map::DepthMap;
 use crate::fit::Landmark;
 use crate::similarity::Similarity;
 use crate::template::{Sample, Template, deformed};
@@ -159,9 +160,58 @@ pub(crate) fn eye_openings(template: &Template, openings: &Openings, points: &[V
     out
 }
 
+/// The depth map's step around a mouth corner, a pit's least prominence and its reach, in ENS0.
+const PIT_STEP_ENS0: f32 = 0.01;
+const PIT_PROMINENCE_ENS0: f32 = 0.015;
+const PIT_REACH_ENS0: f32 = 0.15;
+
+/// The mouth's corners where the lips are joined and end in a fold (a mask's or a scan's mouth corners, folded in
+/// deeper than the lips and cheeks beside them): the deepest pit of the depth map around each fitted corner
+/// (between 0.7 and 1.3 times its distance from the midline, within 0.15 ENS0 of its height), in all three axes;
+/// the outer lip contour's corners (8.3, 8.4) move as far with them.
+/// A mouth whose lips meet without a fold (the surface going smoothly back past the corners) gives none.
+pub(crate) fn mouth_corner_pits(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+) -> Vec<Landmark> {
+    let e = template.ens0_mm;
+    let mut out = Vec::new();
+    for (name, outer) in [("2.4", "8.3"), ("2.5", "8.4")] {
+        let Some((_, corner)) = fitted(template, points, name) else {
+            continue;
+        };
+        let (near, far) = (corner.x * 0.7, corner.x * 1.3);
+        let map = DepthMap::new(
+            positions,
+            triangles,
+            to_template,
+            (near.min(far), corner.y - 0.15 * e),
+            (near.max(far), corner.y + 0.15 * e),
+            PIT_STEP_ENS0 * e,
+        );
+        let deepest = map
+            .row_pits(PIT_PROMINENCE_ENS0 * e, PIT_REACH_ENS0 * e)
+            .into_iter()
+            .min_by(|a, b| a.z.total_cmp(&b.z));
+        let Some(pit) = deepest else { continue };
+        out.extend(landmark(template, name, pit, Vec3::ONE));
+        // The outer lip contour's corner goes into the fold with it.
+        if let Some((_, o)) = fitted(template, points, outer) {
+            out.extend(landmark(template, outer, o + (pit - corner), Vec3::ONE));
+        }
+    }
+    out
+}
+
 /// The profile's sampling step and the smallest extremum it tells apart, in ENS0.
 const PROFILE_STEP_ENS0: f32 = 0.004;
 const PROMINENCE_ENS0: f32 = 0.005;
+/// A filled mouth's membrane: straight within this (ENS0) for longer than that below the cleft.
+const FLAT_TOLERANCE_ENS0: f32 = 0.002;
+const FILL_MIN_ENS0: f32 = 0.08;
 /// The most samples a profile takes.
 const MAX_PROFILE_SAMPLES: f32 = 100_000.0;
 
@@ -272,6 +322,29 @@ impl Profile {
         out
     }
 
+    /// The end of the straight stretch of profile below `from` (a point on it) and above `above_y`: the last sample
+    /// such that every sample between lies within `tol` of the chord from `from` to it (a filled mouth's membrane
+    /// is flat; a lip curves away from its cleft at once).
+    pub fn straight_run_end(&self, from: Vec3, above_y: f32, tol: f32) -> Vec3 {
+        let mut run: Vec<Vec3> = Vec::new();
+        let mut end = from;
+        for &(y, z) in self.samples.iter().filter(|s| s.0 < from.y && s.0 > above_y) {
+            let Some(z) = z else { break };
+            let p = Vec3::new(0.0, y, z);
+            let d = (p - from).normalize_or_zero();
+            let straight = run.iter().all(|q| {
+                let r = *q - from;
+                (r - d * r.dot(d)).length() <= tol
+            });
+            if !straight {
+                break;
+            }
+            run.push(p);
+            end = p;
+        }
+        end
+    }
+
     /// The last height before the profile ends or drops back by more than `drop` from one sample to the next (the
     /// chin's bottom, where the surface below turns under it).
     pub fn lowest(&self, from_y: f32, drop: f32) -> Option<Vec3> {
@@ -337,13 +410,33 @@ pub(crate) fn midline_profile(
     };
     let axes = Vec3::new(0.0, 1.0, 1.0);
     let mut out: Vec<Landmark> = landmark(template, "2.10", chin, axes).into_iter().collect();
-    // The cleft places the inner lips' middles; the rest of the inner contours and the corners move with them in
-    // height, so that the lip line keeps the fitted shape (one point pulled alone notches it).
-    out.extend(["2.2", "2.3"].iter().filter_map(|n| landmark(template, n, cleft, axes)));
-    let dy = Vec3::new(0.0, cleft.y - mid.y, 0.0);
-    for n in ["2.4", "2.5", "2.6", "2.7", "2.8", "2.9"] {
-        if let Some(p) = f(n) {
-            out.extend(landmark(template, n, p + dy, Vec3::Y));
+    // The cleft places the upper inner lip's middle, and the lower's where the lips are joined; a filled mouth open
+    // at rest (a flat membrane below the cleft, longer than a lip's facet) has the lower inner lip where the
+    // membrane ends. The rest of the inner contours move with their middles in height and the corners with both,
+    // so that the lip line keeps the fitted shape (one point pulled alone notches it).
+    let run_end = profile.straight_run_end(cleft, lower_lip_y, FLAT_TOLERANCE_ENS0 * e);
+    let lower = if cleft.y - run_end.y > FILL_MIN_ENS0 * e {
+        run_end
+    } else {
+        cleft
+    };
+    out.extend(landmark(template, "2.2", cleft, axes));
+    out.extend(landmark(template, "2.3", lower, axes));
+    let dy_upper = cleft.y - mid.y;
+    let dy_lower = if lower == cleft {
+        dy_upper
+    } else {
+        f("2.3").map_or(dy_upper, |p| lower.y - p.y)
+    };
+    for (names, dy) in [
+        (&["2.6", "2.7"][..], dy_upper),
+        (&["2.8", "2.9"][..], dy_lower),
+        (&["2.4", "2.5"][..], (dy_upper + dy_lower) * 0.5),
+    ] {
+        for n in names {
+            if let Some(p) = f(n) {
+                out.extend(landmark(template, n, p + Vec3::new(0.0, dy, 0.0), Vec3::Y));
+            }
         }
     }
     out.extend(

@@ -39,6 +39,7 @@
 //! # Ok::<(), hypoface_import::ImportError>(())
 //! ```
 
+mod depth_map;
 mod edit;
 mod error;
 mod field;

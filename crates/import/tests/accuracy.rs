@@ -194,6 +194,19 @@ fn measure(mut head: TestHead) -> (f32, f32) {
             .collect::<Vec<_>>()
             .join(" ")
     );
+    // HYPOFACE_ACCURACY_DETAIL=1: each point's offset from its truth (file axes, ENS0), to see which way it misses.
+    if std::env::var_os("HYPOFACE_ACCURACY_DETAIL").is_some() {
+        for (k, _) in per.iter().take(12) {
+            let id: hypoface_core::FeaturePointId = k.parse().unwrap();
+            if let (Some(f), Some(t)) = (found.get(&id), head.truth.get(&id)) {
+                let d = (*f - *t) / head.ens0;
+                println!(
+                    "      {k:5} off ({:+.3}, {:+.3}, {:+.3}) truth {t:.3} found {f:.3}",
+                    d.x, d.y, d.z
+                );
+            }
+        }
+    }
     assert_eq!(
         format!("{:?}", imported.units).to_lowercase(),
         head.units,

@@ -151,6 +151,23 @@ fn render_imported(a: &RenderArgs) -> anyhow::Result<ExitCode> {
     for p in hypoface_render::render_mesh_views(&views, &a.out, a.overlay)? {
         println!("{}", p.display());
     }
+    if let Some(y_mm) = a.zoom {
+        // Aimed as on the default head (80 mm deep there: 27 mm behind its nose tip).
+        let nose_tip_z = "9.3"
+            .parse()
+            .ok()
+            .and_then(|id| face.feature_points.get(&id))
+            .map_or(106.9, |p| p.z);
+        let view = hypoface_render::View {
+            target: glam::Vec3::new(0.0, y_mm, nose_tip_z - 27.0),
+            distance: 160.0,
+            ..hypoface_render::View::head(20.0, (640, 480))
+        };
+        let (img, _) = hypoface_render::render(&view, &face.mesh.positions, &normals, &colors, &face.mesh.triangles);
+        let path = a.out.join("zoom.png");
+        img.save(&path).with_context(|| path.display().to_string())?;
+        println!("{}", path.display());
+    }
     Ok(ExitCode::SUCCESS)
 }
 
