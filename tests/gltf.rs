@@ -415,6 +415,7 @@ fn import_variant_with_shapes(dir: &Path) -> PathBuf {
         eyes: true,
         body_vertices: 0,
         levels: 2,
+        filled_mouth_open_jaw: None,
     })
     .unwrap();
     let scene = hypoface::import::Scene::from_bytes("variant.obj", built.obj.as_bytes()).unwrap();

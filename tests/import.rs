@@ -46,6 +46,7 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
         eyes: true,
         body_vertices: 0,
         levels: 2,
+        filled_mouth_open_jaw: None,
     })
     .unwrap();
     let file = dir.join("avatar.obj");

@@ -24,6 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 eyes: true,
                 body_vertices: 0,
                 levels: 2,
+                filled_mouth_open_jaw: None,
             })?;
             let path = std::env::temp_dir().join("hypoface-example-head.obj");
             std::fs::write(&path, built.obj)?;

@@ -101,6 +101,21 @@ impl DepthMap {
         self.depth.get(i * self.columns + j).copied().flatten()
     }
 
+    /// The depth at the cell nearest (x, y); None outside the window or where there is no surface.
+    pub fn depth_at(&self, x: f32, y: f32) -> Option<f32> {
+        let j = ((x - self.x0) / self.step).round();
+        let i = ((self.y_top - y) / self.step).round();
+        if !(0.0..self.columns as f32).contains(&j) || !(0.0..self.rows as f32).contains(&i) {
+            return None;
+        }
+        self.at(i as usize, j as usize)
+    }
+
+    /// Whether every cell has surface, none of it deeper than `min_z`.
+    pub fn covered_within(&self, min_z: f32) -> bool {
+        !self.depth.is_empty() && self.depth.iter().all(|d| d.is_some_and(|z| z >= min_z))
+    }
+
     /// The pits: cells deeper than their row neighbours from which the surface comes forward by at least
     /// `prominence` on both sides within `reach` (along the row, before any gap), as template-frame points.
     pub fn row_pits(&self, prominence: f32, reach: f32) -> Vec<Vec3> {
@@ -172,6 +187,8 @@ mod tests {
         // Depth at x = 1 (a fold's bottom): −0.5, interpolated within the facets' sag.
         let j = (1.0f32 / 0.05).round() as usize;
         assert!((map.at(3, j).unwrap() + 0.5).abs() < 2e-3);
+        assert_eq!(map.depth_at(1.01, 0.76), map.at(3, j));
+        assert!(map.depth_at(-1.0, 0.0).is_none() && map.depth_at(1.0, 5.0).is_none());
         // The folds rise by 0.5 both ways (to the front at x = 0 or 4 and at the middle); the middle is no pit.
         let pits = map.row_pits(0.3, 1.5);
         assert!(!pits.is_empty());
@@ -181,6 +198,10 @@ mod tests {
         // Within a reach too short to see the surface come back, or with a prominence too high, there is none.
         assert!(map.row_pits(0.3, 0.2).is_empty());
         assert!(map.row_pits(0.6, 1.5).is_empty());
+        assert!(map.covered_within(-0.51) && !map.covered_within(-0.4));
+        // A window reaching past the sheet has cells with no surface.
+        let wider = DepthMap::new(&positions, &triangles, &identity, (0.0, -0.9), (4.5, 0.9), 0.05);
+        assert!(!wider.covered_within(-1.0));
         // An absurd window gives an empty map, not a huge one.
         let none = DepthMap::new(
             &positions,
@@ -190,6 +211,6 @@ mod tests {
             (f32::INFINITY, 1.0),
             0.05,
         );
-        assert!(none.row_pits(0.0, 1.0).is_empty());
+        assert!(none.row_pits(0.0, 1.0).is_empty() && !none.covered_within(f32::NEG_INFINITY));
     }
 }

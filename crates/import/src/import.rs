@@ -323,7 +323,23 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             &points,
         ));
     }
-    held.extend(landmarks::eye_openings(&template, &openings, &points));
+    let eyes = landmarks::eye_openings(&template, &openings, &points);
+    // The face's own piece of the mesh: the one under the fitted nose tip.
+    let face_piece = template
+        .feature_samples
+        .get(&FeaturePointId::new(9, 3)?)
+        .and_then(|s| grid.closest(to_file.apply(deformed(s, &points))))
+        .map(|c| crate::loops::connected_triangles(&triangles, c.triangle as usize))
+        .unwrap_or_default();
+    held.extend(landmarks::eye_corner_pits(
+        &template,
+        &positions,
+        &face_piece,
+        &to_template,
+        &points,
+        &eyes,
+    ));
+    held.extend(eyes);
     held.extend(options.points.iter().filter_map(|(id, p)| {
         template.feature_samples.get(id).map(|s| Landmark {
             sample: s.clone(),
@@ -349,10 +365,16 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let fit_median_mm = dist.get(dist.len() / 2).copied().unwrap_or(f32::INFINITY);
     let p90 = dist.get(dist.len() * 9 / 10).copied().unwrap_or(f32::INFINITY);
     let ens0 = template.ens0_mm;
-    // How far the fit had to bend the template's face: a cube or a sphere flattens its nose and brows.
+    // How far the fit had to bend the template's face: a cube or a sphere flattens its nose and brows. Measured
+    // above the mouth: an open jaw moves the lower lip and the chin far from the template's, and bends nothing.
+    let lip_line_y = template
+        .feature_samples
+        .get(&FeaturePointId::new(2, 2)?)
+        .map_or(f32::NEG_INFINITY, |s| s.position.y);
     let mut bend: Vec<f32> = template
         .feature_samples
         .values()
+        .filter(|s| s.position.y > lip_line_y)
         .map(|s| (deformed(s, &points) - s.position).length())
         .collect();
     bend.sort_by(f32::total_cmp);

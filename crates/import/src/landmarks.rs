@@ -184,23 +184,78 @@ pub(crate) fn mouth_corner_pits(
             continue;
         };
         let (near, far) = (corner.x * 0.7, corner.x * 1.3);
-        let map = DepthMap::new(
-            positions,
-            triangles,
-            to_template,
+        let window = (
             (near.min(far), corner.y - 0.15 * e),
             (near.max(far), corner.y + 0.15 * e),
-            PIT_STEP_ENS0 * e,
         );
-        let deepest = map
-            .row_pits(PIT_PROMINENCE_ENS0 * e, PIT_REACH_ENS0 * e)
-            .into_iter()
-            .min_by(|a, b| a.z.total_cmp(&b.z));
-        let Some(pit) = deepest else { continue };
+        let Some(pit) = deepest_pit(template, positions, triangles, to_template, window) else {
+            continue;
+        };
         out.extend(landmark(template, name, pit, Vec3::ONE));
         // The outer lip contour's corner goes into the fold with it.
         if let Some((_, o)) = fitted(template, points, outer) {
             out.extend(landmark(template, outer, o + (pit - corner), Vec3::ONE));
+        }
+    }
+    out
+}
+
+/// The deepest pit of the depth map over a window ((x, y) low and high corners, template frame).
+fn deepest_pit(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    (lo, hi): ((f32, f32), (f32, f32)),
+) -> Option<Vec3> {
+    let e = template.ens0_mm;
+    DepthMap::new(positions, triangles, to_template, lo, hi, PIT_STEP_ENS0 * e)
+        .row_pits(PIT_PROMINENCE_ENS0 * e, PIT_REACH_ENS0 * e)
+        .into_iter()
+        .min_by(|a, b| a.z.total_cmp(&b.z))
+}
+
+/// The inner eye corners of filled eyes (a mask's or a scan's: the face's own surface runs between the lids, with no
+/// hole and no eyeball seen there): the deepest pit of the face's depth map between the nose and the fitted eye's
+/// middle (from 0.3 eye widths inside the fitted inner corner to the eye's centre, within 0.15 ENS0 of the corner's
+/// height), where the nose's side meets the eye, in all three axes. `face` is the face's connected piece of the mesh
+/// (eyeballs are pieces of their own); eyes with an opening (in `found`) are left alone.
+pub(crate) fn eye_corner_pits(
+    template: &Template,
+    positions: &[Vec3],
+    face: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+    found: &[Landmark],
+) -> Vec<Landmark> {
+    let e = template.ens0_mm;
+    let mut out = Vec::new();
+    for (outer, inner) in [("3.7", "3.11"), ("3.12", "3.8")] {
+        let (Some((_, o)), Some((sample, i))) = (fitted(template, points, outer), fitted(template, points, inner))
+        else {
+            continue;
+        };
+        if found.iter().any(|l| l.sample.vertex == sample.vertex) {
+            continue;
+        }
+        // Filled: across the whole fitted eye the face's surface is there, no deeper than 0.3 ENS0 behind its
+        // corners (an opening shows a hole, or the inside of the head through it).
+        let (lo, hi) = (o.min(i), o.max(i));
+        let eye = DepthMap::new(
+            positions,
+            face,
+            to_template,
+            (lo.x, lo.y - 0.1 * e),
+            (hi.x, hi.y + 0.1 * e),
+            PIT_STEP_ENS0 * e,
+        );
+        if !eye.covered_within(lo.z - 0.3 * e) {
+            continue;
+        }
+        let (from, to) = (i.x - (o.x - i.x) * 0.3, (o.x + i.x) * 0.5);
+        let window = ((from.min(to), i.y - 0.15 * e), (from.max(to), i.y + 0.15 * e));
+        if let Some(pit) = deepest_pit(template, positions, face, to_template, window) {
+            out.extend(landmark(template, inner, pit, Vec3::ONE));
         }
     }
     out

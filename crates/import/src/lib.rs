@@ -29,6 +29,7 @@
 //!     eyes: true,
 //!     body_vertices: 0,
 //!     levels: 2,
+//!     filled_mouth_open_jaw: None,
 //! })?;
 //! let scene = Scene::from_bytes("variant.obj", built.obj.as_bytes())?;
 //! let head = import_scene(&scene, &ImportOptions::default())?;

@@ -1,5 +1,6 @@
 //! Boundary loops of a triangle mesh (edges with one triangle, chained in their triangles' direction): the mouth
-//! slit and the eye openings of an avatar, where the file has them.
+//! slit and the eye openings of an avatar, where the file has them; and the connected piece of the mesh a triangle
+//! belongs to (the face's skin without eyeballs, teeth or clothes beside it).
 
 use std::collections::HashMap;
 
@@ -49,9 +50,46 @@ pub(crate) fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     out
 }
 
+/// The triangles connected to `seed` (sharing vertices, transitively): its connected piece of the mesh.
+pub(crate) fn connected_triangles(triangles: &[[u32; 3]], seed: usize) -> Vec<[u32; 3]> {
+    let Some(first) = triangles.get(seed) else {
+        return Vec::new();
+    };
+    let vertices = triangles.iter().flatten().map(|&v| v as usize + 1).max().unwrap_or(0);
+    let mut parent: Vec<usize> = (0..vertices).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for t in triangles {
+        let a = root(&mut parent, t[0] as usize);
+        for &v in &t[1..] {
+            let b = root(&mut parent, v as usize);
+            parent[b] = a;
+        }
+    }
+    let piece = root(&mut parent, first[0] as usize);
+    triangles
+        .iter()
+        .filter(|t| root(&mut parent, t[0] as usize) == piece)
+        .copied()
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_triangles_piece_is_what_shares_vertices_with_it() {
+        let triangles = [[0, 1, 2], [5, 6, 7], [2, 3, 4], [6, 8, 9]];
+        assert_eq!(connected_triangles(&triangles, 2), vec![[0, 1, 2], [2, 3, 4]]);
+        assert_eq!(connected_triangles(&triangles, 3), vec![[5, 6, 7], [6, 8, 9]]);
+        assert!(connected_triangles(&triangles, 4).is_empty());
+    }
 
     #[test]
     fn a_square_with_a_square_hole_has_two_loops() {

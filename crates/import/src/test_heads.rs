@@ -32,6 +32,9 @@ pub struct VariantSpec {
     /// Catmull–Clark levels of the generated head before re-meshing (2 is the default head's; 3 for a denser
     /// source when `cell_mm` is small).
     pub levels: usize,
+    /// A mask's mouth: the jaw opened by this much (FAP 3, `open_jaw`, in MNS/1024) and the opening between the
+    /// lips filled flat, as a scan or a face mask fills it; the truth is the posed head's. `None`: as generated.
+    pub filled_mouth_open_jaw: Option<f32>,
 }
 
 /// A test head: OBJ text, the true feature points (file coordinates) and ENS0 (file units).
@@ -51,6 +54,16 @@ pub struct VariantHead {
 pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
     let params = HeadParams::default().with_settings(&spec.settings)?;
     let head = generate_with_levels(&params, spec.levels)?;
+    // Posed (a mask's open mouth) or as generated; the feature points on vertices move with them.
+    let (positions, fill) = match spec.filled_mouth_open_jaw {
+        Some(open_jaw) => {
+            let mut frame = fap_codec::FapFrame::new();
+            frame.set(fap_codec::FapId::OPEN_JAW, open_jaw)?;
+            (hypoface_head_gen::HeadRig::new(head.clone())?.deform(&frame)?, true)
+        }
+        None => (head.mesh.positions.clone(), false),
+    };
+    let posed = |p: &hypoface_head_gen::FeaturePoint| p.vertex.and_then(|v| positions.get(v as usize)).copied();
     let mm = spec.units.mm();
     let to_file =
         Mat4::from_translation(spec.offset) * Mat4::from_quat(spec.turn) * Mat4::from_scale(Vec3::splat(1.0 / mm));
@@ -71,13 +84,17 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         groups.push(("Eye_R_viewer", vec![PartLabel::LeftEye]));
         groups.push(("Eye_L_viewer", vec![PartLabel::RightEye]));
     }
-    for (name, labels) in &groups {
-        let keep: Vec<[u32; 3]> = tris
+    for (k, (name, labels)) in groups.iter().enumerate() {
+        let mut keep: Vec<[u32; 3]> = tris
             .iter()
             .copied()
             .filter(|t| t.iter().all(|&i| labels.contains(&head.mesh.parts[i as usize])))
             .collect();
-        let (pos, faces) = cluster(&head.mesh.positions, &keep, spec.cell_mm);
+        let mut pos = positions.clone();
+        if fill && k == 0 {
+            fill_mouth(&head, &mut pos, &mut keep, &posed);
+        }
+        let (pos, faces) = cluster(&pos, &keep, spec.cell_mm);
         base += write_group(&mut text, name, &pos, &faces, &to_file, base);
     }
     if spec.body_vertices > 0 {
@@ -88,7 +105,7 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
     let truth = head
         .feature_points
         .iter()
-        .map(|(k, p)| (*k, to_file.transform_point3(p.position)))
+        .map(|(k, p)| (*k, to_file.transform_point3(posed(p).unwrap_or(p.position))))
         .collect();
     let fp = |n: &str| -> Vec3 {
         n.parse::<FeaturePointId>()
@@ -103,6 +120,69 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         ens0,
         vertices: base - 1,
     })
+}
+
+/// Fills the skin's boundary loop nearest the inner lips' middle (the mouth's opening) with a fan about its centre.
+fn fill_mouth(
+    head: &hypoface_head_gen::Head,
+    positions: &mut Vec<Vec3>,
+    triangles: &mut Vec<[u32; 3]>,
+    posed: &dyn Fn(&hypoface_head_gen::FeaturePoint) -> Option<Vec3>,
+) {
+    let at = |n: &str| {
+        n.parse::<FeaturePointId>()
+            .ok()
+            .and_then(|id| head.feature_points.get(&id))
+            .and_then(posed)
+    };
+    let (Some(upper), Some(lower)) = (at("2.2"), at("2.3")) else {
+        return;
+    };
+    // A scanner sees the lips only from the front: what lies behind the front-most surface in the mouth's window
+    // (the lips' inner faces, the margins tucked under them) goes, and the opening's rim runs along what is left.
+    let (Some(left), Some(right)) = (at("2.4"), at("2.5")) else {
+        return;
+    };
+    let half_width = (left.x - right.x).abs() * 0.5 + 3.0;
+    let mid = (upper + lower) * 0.5;
+    let (lo, hi) = ((mid.x - half_width, lower.y - 8.0), (mid.x + half_width, upper.y + 8.0));
+    let identity = crate::similarity::Similarity {
+        scale: 1.0,
+        rotation: Quat::IDENTITY,
+        translation: Vec3::ZERO,
+    };
+    let front = crate::depth_map::DepthMap::new(positions, triangles, &identity, lo, hi, 0.25);
+    let hidden = |v: u32| {
+        let p = positions[v as usize];
+        p.x > lo.0 && p.x < hi.0 && p.y > lo.1 && p.y < hi.1 && front.depth_at(p.x, p.y).is_some_and(|z| p.z < z - 1.0)
+    };
+    triangles.retain(|t| !t.iter().any(|&v| hidden(v)));
+    // The opening's rim: the boundary edges between the lips (in their triangles' direction), fanned to its centre.
+    let mut count: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+    for t in triangles.iter() {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+    }
+    let in_mouth =
+        |p: Vec3| (p.x - mid.x).abs() < half_width && p.y < upper.y + 8.0 && p.y > lower.y - 8.0 && p.z > mid.z - 15.0;
+    let rim: Vec<(u32, u32)> = triangles
+        .iter()
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .filter(|(a, b)| {
+            count.get(&(*a.min(b), *a.max(b))) == Some(&1)
+                && in_mouth(positions[*a as usize])
+                && in_mouth(positions[*b as usize])
+        })
+        .collect();
+    if rim.is_empty() {
+        return;
+    }
+    let centre = rim.iter().map(|(a, _)| positions[*a as usize]).sum::<Vec3>() / rim.len() as f32;
+    let c = positions.len() as u32;
+    positions.push(centre);
+    // Against the rim's direction, so that the fill faces as the skin does.
+    triangles.extend(rim.iter().map(|(a, b)| [*b, *a, c]));
 }
 
 fn write_group(text: &mut String, name: &str, pos: &[Vec3], faces: &[[u32; 3]], to_file: &Mat4, base: usize) -> usize {

@@ -250,15 +250,75 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
     assert!(failed.is_empty(), "{failed:?}");
 }
 
+/// Masks (stop 28): re-meshed variants whose jaw is open at rest and whose mouth opening is filled flat, as a scan's
+/// or a mask's is (MediaPipe's is the one real example; these were made before they were first run, and only
+/// measured): the filled mouth's membrane gives the lower lip.
+#[test]
+fn feature_points_on_masks_with_filled_open_mouths() {
+    const MASKS: &[(Variant, f32)] = &[
+        (
+            Variant {
+                name: "m2-mask-open-cm",
+                settings: &["mouth_width=52", "lips_to_chin=47"],
+                cell_mm: 1.8,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, 0.087_156, 0.0, 0.996_195), // 10° about y
+                offset: Vec3::new(0.0, 2.0, 1.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            260.0,
+        ),
+        (
+            Variant {
+                name: "m3-mask-ajar-mm",
+                settings: &["mouth_width=48", "upper_lip_height=9", "nose_protrusion=21"],
+                cell_mm: 1.6,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
+                offset: Vec3::new(0.0, 0.0, 0.0),
+                eyes: true,
+                body_vertices: 0,
+            },
+            160.0,
+        ),
+    ];
+    // m2 (its jaw opened wider, 0.14 ENS0): its corners, which the generator leaves at the upper lip's height, are
+    // put between the lips (as MediaPipe's lie): 0.102 ENS0 — not met, held at what was measured.
+    const MISSED: &[(&str, f32, f32)] = &[("m2-mask-open-cm", 0.03, 0.105)];
+    let mut failed = Vec::new();
+    for (v, open_jaw) in MASKS {
+        let mut head = support::variant_head_with(v, Some(*open_jaw));
+        head.truth
+            .retain(|k, _| !NOT_TRUE_ON_VARIANTS.contains(&k.to_string().as_str()));
+        let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
+        let gap = (head.truth[&id("2.2")] - head.truth[&id("2.3")]).length() / head.ens0;
+        print!("[held out] (lips {gap:.2} ENS0 apart) ");
+        let file = head.file.clone();
+        let (median, max) = measure(head);
+        let imported = import_head(&file, &ImportOptions::default()).unwrap();
+        assert_eq!(imported.mouth, hypoface_import::Mouth::Cut, "{}", v.name);
+        let (median_bound, max_bound) = MISSED
+            .iter()
+            .find(|m| m.0 == v.name)
+            .map_or((0.03, 0.08), |m| (m.1, m.2));
+        if !(median <= median_bound && max <= max_bound) {
+            failed.push(format!("{}: median {median:.3}, max {max:.3} ENS0", v.name));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:?}");
+}
+
 /// MediaPipe's canonical face: a real third-party mask (filled mouth open by 5.5 mm at rest, mouth corners folded
-/// 12 mm deep, no eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
-/// figures measured at this version (0.141 / 0.248 until stop 27's midline profile) so that they can only get better.
+/// 12 mm deep, filled eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
+/// figures measured at this version (0.141 / 0.248 until stop 27's midline profile, 0.111 / 0.223 until stop 28's
+/// membrane, corner pits and filled eyes' inner corners: 0.056 / 0.108) so that they can only get better.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
     let file = head.file.clone();
     let (median, max) = measure(head);
-    assert!(median <= 0.115 && max <= 0.23, "median {median:.3}, max {max:.3} ENS0");
+    assert!(median <= 0.06 && max <= 0.11, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();

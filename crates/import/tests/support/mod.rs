@@ -233,6 +233,11 @@ pub struct Variant {
 }
 
 pub fn variant_head(v: &Variant) -> TestHead {
+    variant_head_with(v, None)
+}
+
+/// [`variant_head`] as a mask whose mouth is open by `filled_mouth_open_jaw` (FAP 3) and filled flat.
+pub fn variant_head_with(v: &Variant, filled_mouth_open_jaw: Option<f32>) -> TestHead {
     let units = match v.units {
         "m" => hypoface_import::Units::M,
         "dm" => hypoface_import::Units::Dm,
@@ -248,6 +253,7 @@ pub fn variant_head(v: &Variant) -> TestHead {
         eyes: v.eyes,
         body_vertices: v.body_vertices,
         levels: 2,
+        filled_mouth_open_jaw,
     })
     .expect("variant head");
     let file = cache_dir().join(format!("variant-{}.obj", v.name));
