@@ -114,10 +114,45 @@ pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec
         return Vec::new();
     };
     let axes = Vec3::new(1.0, 1.0, 0.0);
-    [("2.4", slit.hi), ("2.5", slit.lo)]
+    let mut out: Vec<Landmark> = [("2.4", slit.hi), ("2.5", slit.lo)]
         .iter()
         .filter_map(|(n, p)| landmark(template, n, *p, axes))
-        .collect()
+        .collect();
+    out.extend(contour_midpoints(template, points, slit.hi, slit.lo));
+    out
+}
+
+/// The lip contours' midpoints (ISO/IEC 14496-2 Annex C: 2.6 lies between the inner upper contour's middle 2.2 and
+/// its corner 2.4, and so on) held in width where the corners were found: each keeps its fitted share of the way
+/// from its middle to its corner, so that a wide mouth's contour widens with its corners, which the template's
+/// stiffness alone would not do. The outer contour's corners (8.3, 8.4) move in width as far as the inner ones.
+fn contour_midpoints(template: &Template, points: &[Vec3], left: Vec3, right: Vec3) -> Vec<Landmark> {
+    let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
+    let mut out = Vec::new();
+    for (corner, found, outer_corner, [inner_up, inner_down, outer_up, outer_down]) in [
+        ("2.4", left, "8.3", ["2.6", "2.8", "8.5", "8.7"]),
+        ("2.5", right, "8.4", ["2.7", "2.9", "8.6", "8.8"]),
+    ] {
+        let (Some(c), Some(oc)) = (f(corner), f(outer_corner)) else {
+            continue;
+        };
+        let outer_x = oc.x + (found.x - c.x);
+        for (name, middle, (fitted_x, found_x)) in [
+            (inner_up, "2.2", (c.x, found.x)),
+            (inner_down, "2.3", (c.x, found.x)),
+            (outer_up, "8.1", (oc.x, outer_x)),
+            (outer_down, "8.2", (oc.x, outer_x)),
+        ] {
+            if let (Some(p), Some(m)) = (f(name), f(middle)) {
+                let share = (p.x - m.x) / (fitted_x - m.x);
+                if share.is_finite() {
+                    let x = m.x + (found_x - m.x) * share;
+                    out.extend(landmark(template, name, Vec3::new(x, p.y, p.z), Vec3::X));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Each eye's corners (width and height) and the middles of its lids (height) where the lids end at an opening:
