@@ -78,7 +78,9 @@ impl DepthMap {
                     let l1 = ((b.y - c.y) * (x - c.x) + (c.x - b.x) * (y - c.y)) / det;
                     let l2 = ((c.y - a.y) * (x - c.x) + (a.x - c.x) * (y - c.y)) / det;
                     let l3 = 1.0 - l1 - l2;
-                    if l1 < -1e-6 || l2 < -1e-6 || l3 < -1e-6 {
+                    // A little past the edges, so that a cell centre on an edge shared by two triangles is not
+                    // missed by both through rounding.
+                    if l1 < -1e-4 || l2 < -1e-4 || l3 < -1e-4 {
                         continue;
                     }
                     let z = l1 * a.z + l2 * b.z + l3 * c.z;
