@@ -113,6 +113,33 @@ impl DepthMap {
         self.at(i as usize, j as usize)
     }
 
+    /// The bottom of a groove running across the column nearest `x`: the deepest cell within `half_height` of
+    /// `y`, from which the surface comes forward by at least `prominence` both above and below within `reach`.
+    pub fn groove_at(&self, x: f32, y: f32, half_height: f32, prominence: f32, reach: f32) -> Option<Vec3> {
+        let j = ((x - self.x0) / self.step).round();
+        if !(0.0..self.columns as f32).contains(&j) {
+            return None;
+        }
+        let j = j as usize;
+        let row = |y: f32| {
+            ((self.y_top - y) / self.step)
+                .round()
+                .clamp(0.0, self.rows as f32 - 1.0) as usize
+        };
+        let (top, bottom) = (row(y + half_height), row(y - half_height));
+        let (i, z) = (top..=bottom)
+            .filter_map(|i| self.at(i, j).map(|z| (i, z)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let span = (reach / self.step).ceil().max(1.0) as usize;
+        let rise = |rows: &mut dyn Iterator<Item = usize>| {
+            rows.map_while(|k| self.at(k, j)).fold(f32::NEG_INFINITY, f32::max) - z
+        };
+        let above = rise(&mut (i.saturating_sub(span)..i).rev());
+        let below = rise(&mut (i + 1..(i + 1 + span).min(self.rows)));
+        (above >= prominence && below >= prominence)
+            .then(|| Vec3::new(self.x0 + j as f32 * self.step, self.y_top - i as f32 * self.step, z))
+    }
+
     /// Whether every cell has surface, none of it deeper than `min_z`.
     pub fn covered_within(&self, min_z: f32) -> bool {
         !self.depth.is_empty() && self.depth.iter().all(|d| d.is_some_and(|z| z >= min_z))
@@ -201,6 +228,26 @@ mod tests {
         assert!(map.row_pits(0.3, 0.2).is_empty());
         assert!(map.row_pits(0.6, 1.5).is_empty());
         assert!(map.covered_within(-0.51) && !map.covered_within(-0.4));
+        // The sheet turned a quarter about z: its folds run across the columns, at y = 1 and y = 3.
+        let quarter = Similarity {
+            scale: 1.0,
+            rotation: glam::Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+            translation: Vec3::ZERO,
+        };
+        let turned = DepthMap::new(&positions, &triangles, &quarter, (-0.9, 0.0), (0.9, 4.0), 0.05);
+        let groove = turned.groove_at(0.3, 1.2, 0.5, 0.3, 1.5).unwrap();
+        assert!(
+            (groove.y - 1.0).abs() < 0.06 && (groove.z + 0.5).abs() < 2e-3,
+            "{groove}"
+        );
+        assert!(
+            turned.groove_at(0.3, 2.0, 0.1, 0.3, 1.5).is_none(),
+            "the middle is no groove"
+        );
+        assert!(
+            turned.groove_at(5.0, 1.0, 0.5, 0.0, 1.5).is_none(),
+            "outside the window"
+        );
         // A window reaching past the sheet has cells with no surface.
         let wider = DepthMap::new(&positions, &triangles, &identity, (0.0, -0.9), (4.5, 0.9), 0.05);
         assert!(!wider.covered_within(-1.0));

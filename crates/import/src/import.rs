@@ -339,6 +339,15 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         &points,
         &eyes,
     ));
+    held.extend(landmarks::eye_creases(
+        &template,
+        &openings,
+        &positions,
+        &triangles,
+        &to_template,
+        &points,
+        &eyes,
+    ));
     held.extend(eyes);
     held.extend(options.points.iter().filter_map(|(id, p)| {
         template.feature_samples.get(id).map(|s| Landmark {

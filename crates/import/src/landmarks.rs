@@ -296,6 +296,90 @@ pub(crate) fn eye_corner_pits(
     out
 }
 
+/// A welded fissure's groove: its least prominence, how far above and below it is looked for and the surface's
+/// rise measured (ENS0), and how far past the opening's end it may run (eye widths).
+const GROOVE_PROMINENCE_ENS0: f32 = 0.008;
+const GROOVE_HALF_HEIGHT_ENS0: f32 = 0.03;
+const GROOVE_REACH_ENS0: f32 = 0.08;
+const GROOVE_MAX_RUN: f32 = 0.45;
+const GROOVE_DRIFT_ENS0: f32 = 0.06;
+
+/// The outer eye corners of eyes whose opening is welded shut towards its corners (a re-meshed or decimated head:
+/// the lids meet in a groove there): where the lids still part, a boundary loop around the fitted eye narrower than
+/// an opening (a fifth to 0.6 of the fitted corners' distance); from its outer end the fissure's groove is followed
+/// outwards across the depth map's columns for as long as it stays a groove near that height (not up into the
+/// lid's fold), and its end is the corner (in width). Eyes with an opening (in `found`) are left alone.
+pub(crate) fn eye_creases(
+    template: &Template,
+    openings: &Openings,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+    found: &[Landmark],
+) -> Vec<Landmark> {
+    let e = template.ens0_mm;
+    let mut out = Vec::new();
+    for (outer, inner, left) in [("3.7", "3.11", true), ("3.12", "3.8", false)] {
+        let (Some((sample, o)), Some((_, i))) = (fitted(template, points, outer), fitted(template, points, inner))
+        else {
+            continue;
+        };
+        if found.iter().any(|l| l.sample.vertex == sample.vertex) {
+            continue;
+        }
+        let width = (o.x - i.x).abs();
+        let centre = (o + i) * 0.5;
+        let accept = |c: Vec3, lo: Vec3, hi: Vec3, height: f32| {
+            let w = hi.x - lo.x;
+            let near = (c.x - centre.x).abs() < 0.25 * width
+                && (c.y - centre.y).abs() < 0.25 * width
+                && (c.z - centre.z).abs() < 0.5 * width;
+            near && w > 0.2 * width && w <= 0.6 * width && height < 0.9 * w
+        };
+        let Some(eye) = openings.nearest(centre, &accept) else {
+            continue;
+        };
+        let step = PIT_STEP_ENS0 * e * 0.5;
+        let map = DepthMap::new(
+            positions,
+            triangles,
+            to_template,
+            (eye.lo.x - GROOVE_MAX_RUN * width, centre.y - 0.3 * e),
+            (eye.hi.x + GROOVE_MAX_RUN * width, centre.y + 0.3 * e),
+            step,
+        );
+        for (end, direction) in [(eye.lo, -1.0f32), (eye.hi, 1.0)] {
+            let mut at = end;
+            let mut x = end.x;
+            while (x - end.x).abs() < GROOVE_MAX_RUN * width {
+                x += direction * step;
+                match map.groove_at(
+                    x,
+                    at.y,
+                    GROOVE_HALF_HEIGHT_ENS0 * e,
+                    GROOVE_PROMINENCE_ENS0 * e,
+                    GROOVE_REACH_ENS0 * e,
+                ) {
+                    // Not up into the lid's fold.
+                    Some(g) if (g.y - end.y).abs() <= GROOVE_DRIFT_ENS0 * e => at = g,
+                    _ => break,
+                }
+            }
+            // The outer corner only: at the inner one the lids meet round a recess, not in a groove.
+            if (direction > 0.0) != left {
+                continue;
+            }
+            let name = outer;
+            if at == end {
+                continue;
+            }
+            out.extend(landmark(template, name, at, Vec3::X));
+        }
+    }
+    out
+}
+
 /// The profile's sampling step and the smallest extremum it tells apart, in ENS0.
 const PROFILE_STEP_ENS0: f32 = 0.004;
 const PROMINENCE_ENS0: f32 = 0.005;

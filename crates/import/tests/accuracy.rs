@@ -160,6 +160,28 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Added in stop 28 after the welded fissure's groove was written (on h9, t1 and h8), before they were first
+    // run, and only measured: eyes narrower and wider again, re-meshed so that their openings weld at the corners.
+    Variant {
+        name: "h11-narrow-eyes-cm",
+        settings: &["eye_width=28", "pupil_distance=62", "nose_width=33"],
+        cell_mm: 1.9,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, -0.104_528, 0.0, 0.994_522), // −12° about y
+        offset: Vec3::new(-1.0, 3.0, 0.5),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "h12-wide-eyes-mm",
+        settings: &["eye_width=31.5", "eye_to_nose_base=50", "mouth_width=49"],
+        cell_mm: 1.7,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.069_756, 0.997_564), // 8° about z
+        offset: Vec3::new(5.0, -3.0, 2.0),
+        eyes: true,
+        body_vertices: 0,
+    },
     // A head on a simple body (torso, arms, legs): 100k vertices in all, in metres, standing.
     Variant {
         name: "h6-on-a-body-m",
@@ -228,11 +250,10 @@ fn variant_truth(v: &Variant) -> TestHead {
 #[test]
 fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // (name, median bound, max bound). h7 and h8 (stop 27): their eye corners (narrower and wider eyes than the
-    // template's, closed surfaces with no eye opening to hold them) and h7's lips (a longer lower face) miss.
-    const MISSED: &[(&str, f32, f32)] = &[
-        ("h7-long-lower-face-cm", 0.042, 0.092),
-        ("h8-short-face-mm", 0.03, 0.09),
-    ];
+    // template's, closed surfaces with no eye opening to hold them) and h7's lips (a longer lower face) miss; since
+    // stop 28's welded fissure, h7's eye corners are within the target (0.088 → under 0.077), its median is not,
+    // and h8's eyes lie 2 mm high (0.086).
+    const MISSED: &[(&str, f32, f32)] = &[("h7-long-lower-face-cm", 0.04, 0.08), ("h8-short-face-mm", 0.03, 0.088)];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
