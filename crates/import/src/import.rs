@@ -325,12 +325,32 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     }
     let eyes = landmarks::eye_openings(&template, &openings, &points);
     // The face's own piece of the mesh: the one under the fitted nose tip.
-    let face_piece = template
+    let piece = crate::loops::pieces(&triangles, positions.len());
+    let face = template
         .feature_samples
         .get(&FeaturePointId::new(9, 3)?)
         .and_then(|s| grid.closest(to_file.apply(deformed(s, &points))))
-        .map(|c| crate::loops::connected_triangles(&triangles, c.triangle as usize))
-        .unwrap_or_default();
+        .and_then(|c| triangles.get(c.triangle as usize))
+        .map(|t| piece[t[0] as usize]);
+    let face_piece: Vec<[u32; 3]> = match face {
+        Some(f) => triangles
+            .iter()
+            .filter(|t| piece[t[0] as usize] == f)
+            .copied()
+            .collect(),
+        None => Vec::new(),
+    };
+    if let Some(f) = face {
+        held.extend(landmarks::eyeball_heights(
+            &template,
+            &positions,
+            &piece,
+            f,
+            &to_template,
+            &points,
+            &eyes,
+        ));
+    }
     held.extend(landmarks::eye_corner_pits(
         &template,
         &positions,

@@ -296,6 +296,89 @@ pub(crate) fn eye_corner_pits(
     out
 }
 
+/// The height of eyes that have eyeballs but no opening to show where the lids part (a re-meshed head whose
+/// openings are welded towards the corners): the eyeball (the largest piece of the mesh other than the face's near
+/// the fitted eye, about an eyeball's size: between 0.4 and 1.1 of the fitted corners' distance across) is fitted
+/// with a sphere, and the eye's corners and lids move in height with the template's pupil onto its centre, keeping
+/// their fitted shape. `piece` is each vertex's piece, `face` the face's.
+pub(crate) fn eyeball_heights(
+    template: &Template,
+    positions: &[Vec3],
+    piece: &[u32],
+    face: u32,
+    to_template: &Similarity,
+    points: &[Vec3],
+    found: &[Landmark],
+) -> Vec<Landmark> {
+    let mut out = Vec::new();
+    for (pupil, names) in [
+        ("3.5", ["3.7", "3.11", "3.1", "3.3"]),
+        ("3.6", ["3.12", "3.8", "3.2", "3.4"]),
+    ] {
+        let (Some((sample, o)), Some((_, i))) =
+            (fitted(template, points, names[0]), fitted(template, points, names[1]))
+        else {
+            continue;
+        };
+        if found.iter().any(|l| l.sample.vertex == sample.vertex) {
+            continue;
+        }
+        let (Some(t_pupil), Some(t_outer), Some(t_inner)) = (
+            neutral(template, pupil),
+            neutral(template, names[0]),
+            neutral(template, names[1]),
+        ) else {
+            continue;
+        };
+        let width = (o.x - i.x).abs();
+        let centre = (o + i) * 0.5;
+        // The pieces near the eye, by how many of their vertices lie there.
+        let mut near: std::collections::BTreeMap<u32, usize> = std::collections::BTreeMap::new();
+        let moved: Vec<Vec3> = positions.iter().map(|p| to_template.apply(*p)).collect();
+        for (v, p) in moved.iter().enumerate() {
+            if let Some(&k) = piece.get(v)
+                && k != face
+                && (*p - centre).length() < 0.5 * width
+            {
+                *near.entry(k).or_insert(0) += 1;
+            }
+        }
+        let Some((&ball, _)) = near.iter().max_by_key(|(_, n)| **n) else {
+            continue;
+        };
+        let pts: Vec<Vec3> = moved
+            .iter()
+            .zip(piece)
+            .filter(|(_, k)| **k == ball)
+            .map(|(p, _)| *p)
+            .collect();
+        let (lo, hi) = pts.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| {
+            (lo.min(*p), hi.max(*p))
+        });
+        let across = (hi - lo).max_element();
+        if !(across > 0.4 * width && across < 1.1 * width) {
+            continue;
+        }
+        let Some(c) = hypoface_core::sphere_center(&pts, &vec![0; pts.len()], 0) else {
+            continue;
+        };
+        // Where the template's pupil would be, given the fitted corners; then all four move by as much.
+        let pupil_from_corners = t_pupil.y - (t_outer.y + t_inner.y) * 0.5;
+        let dy = c.y - ((o.y + i.y) * 0.5 + pupil_from_corners);
+        for n in names {
+            if let Some((_, p)) = fitted(template, points, n) {
+                out.extend(landmark(template, n, p + Vec3::new(0.0, dy, 0.0), Vec3::Y));
+            }
+        }
+    }
+    out
+}
+
+fn neutral(template: &Template, name: &str) -> Option<Vec3> {
+    let id: FeaturePointId = name.parse().ok()?;
+    template.feature_points.get(&id).copied()
+}
+
 /// A welded fissure's groove: its least prominence, how far above and below it is looked for and the surface's
 /// rise measured (ENS0), and how far past the opening's end it may run (eye widths).
 const GROOVE_PROMINENCE_ENS0: f32 = 0.008;

@@ -1,6 +1,6 @@
 //! Boundary loops of a triangle mesh (edges with one triangle, chained in their triangles' direction): the mouth
-//! slit and the eye openings of an avatar, where the file has them; and the connected piece of the mesh a triangle
-//! belongs to (the face's skin without eyeballs, teeth or clothes beside it).
+//! slit and the eye openings of an avatar, where the file has them; and the connected piece of the mesh each vertex
+//! belongs to (the face's skin apart from eyeballs, teeth or clothes beside it).
 
 use std::collections::HashMap;
 
@@ -50,12 +50,16 @@ pub(crate) fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
     out
 }
 
-/// The triangles connected to `seed` (sharing vertices, transitively): its connected piece of the mesh.
-pub(crate) fn connected_triangles(triangles: &[[u32; 3]], seed: usize) -> Vec<[u32; 3]> {
-    let Some(first) = triangles.get(seed) else {
-        return Vec::new();
-    };
-    let vertices = triangles.iter().flatten().map(|&v| v as usize + 1).max().unwrap_or(0);
+/// The connected piece of the mesh each vertex is in (vertices sharing triangles, transitively), as the piece's
+/// representative vertex; a vertex in no triangle is its own piece.
+pub(crate) fn pieces(triangles: &[[u32; 3]], vertices: usize) -> Vec<u32> {
+    let vertices = triangles
+        .iter()
+        .flatten()
+        .map(|&v| v as usize + 1)
+        .max()
+        .unwrap_or(0)
+        .max(vertices);
     let mut parent: Vec<usize> = (0..vertices).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
         while parent[i] != i {
@@ -71,12 +75,7 @@ pub(crate) fn connected_triangles(triangles: &[[u32; 3]], seed: usize) -> Vec<[u
             parent[b] = a;
         }
     }
-    let piece = root(&mut parent, first[0] as usize);
-    triangles
-        .iter()
-        .filter(|t| root(&mut parent, t[0] as usize) == piece)
-        .copied()
-        .collect()
+    (0..vertices).map(|v| root(&mut parent, v) as u32).collect()
 }
 
 #[cfg(test)]
@@ -84,11 +83,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_triangles_piece_is_what_shares_vertices_with_it() {
+    fn a_vertexs_piece_is_what_shares_triangles_with_it() {
         let triangles = [[0, 1, 2], [5, 6, 7], [2, 3, 4], [6, 8, 9]];
-        assert_eq!(connected_triangles(&triangles, 2), vec![[0, 1, 2], [2, 3, 4]]);
-        assert_eq!(connected_triangles(&triangles, 3), vec![[5, 6, 7], [6, 8, 9]]);
-        assert!(connected_triangles(&triangles, 4).is_empty());
+        let p = pieces(&triangles, 11);
+        assert!(p[0] == p[4] && p[5] == p[9] && p[0] != p[5] && p[10] == 10);
     }
 
     #[test]
