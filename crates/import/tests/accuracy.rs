@@ -251,9 +251,9 @@ fn variant_truth(v: &Variant) -> TestHead {
 fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // (name, median bound, max bound). h7 and h8 (stop 27): their eye corners (narrower and wider eyes than the
     // template's, closed surfaces with no eye opening to hold them) and h7's lips (a longer lower face) miss; since
-    // stop 28's welded fissure, h7's eye corners are within the target (0.088 → under 0.077), its median is not,
-    // and h8's eyes lie 2 mm high (0.086).
-    const MISSED: &[(&str, f32, f32)] = &[("h7-long-lower-face-cm", 0.04, 0.08), ("h8-short-face-mm", 0.03, 0.088)];
+    // stop 28's welded fissure, h7's eye corners are within the target (0.088 → under 0.077), its median is not;
+    // h8's eyes, 2 mm high, are put at its eyeballs' height (0.087 → 0.063).
+    const MISSED: &[(&str, f32, f32)] = &[("h7-long-lower-face-cm", 0.04, 0.08)];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
