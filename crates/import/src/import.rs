@@ -303,23 +303,27 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let to_template = to_file.inverse();
     let points = fit_net(&template, &grid, &placement);
     // Landmarks from the mesh's own cues: the mouth's corners where the lips end at a boundary loop (a slit), or,
-    // where they are joined, the midline profile's cleft, chin and subnasale; the eye openings' corners and lids;
-    // points the user gave, in full. All are held in a second fit, so that their neighbours follow them.
-    let openings = Openings::new(&positions, &triangles, &to_template);
+    // where they are joined, the midline profile's cleft, a filled mouth's membrane, chin and subnasale, and the
+    // pits of folded corners; the eye openings' corners and lids, or the outer corners where a welded fissure's
+    // groove ends, the eyeballs' height, filled eyes' inner corners; points the user gave, in full. All are held in
+    // a second fit, so that their neighbours follow them. The mesh in the template frame, once, for every cue.
+    let positions_t: Vec<Vec3> = positions.par_iter().map(|p| to_template.apply(*p)).collect();
+    let same = crate::similarity::Similarity::IDENTITY;
+    let openings = Openings::new(&positions_t, &triangles, &same);
     let mut held = landmarks::mouth_slit(&template, &openings, &points);
     if held.is_empty() {
         held.extend(landmarks::midline_profile(
             &template,
-            &positions,
+            &positions_t,
             &triangles,
-            &to_template,
+            &same,
             &points,
         ));
         held.extend(landmarks::mouth_corner_pits(
             &template,
-            &positions,
+            &positions_t,
             &triangles,
-            &to_template,
+            &same,
             &points,
         ));
     }
@@ -343,28 +347,28 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     if let Some(f) = face {
         held.extend(landmarks::eyeball_heights(
             &template,
-            &positions,
+            &positions_t,
             &piece,
             f,
-            &to_template,
+            &same,
             &points,
             &eyes,
         ));
     }
     held.extend(landmarks::eye_corner_pits(
         &template,
-        &positions,
+        &positions_t,
         &face_piece,
-        &to_template,
+        &same,
         &points,
         &eyes,
     ));
     held.extend(landmarks::eye_creases(
         &template,
         &openings,
-        &positions,
+        &positions_t,
         &triangles,
-        &to_template,
+        &same,
         &points,
         &eyes,
     ));

@@ -13,6 +13,13 @@ pub(crate) struct Similarity {
 }
 
 impl Similarity {
+    /// The similarity that changes nothing.
+    pub const IDENTITY: Similarity = Similarity {
+        scale: 1.0,
+        rotation: Quat::IDENTITY,
+        translation: Vec3::ZERO,
+    };
+
     pub fn apply(&self, x: Vec3) -> Vec3 {
         self.rotation * x * self.scale + self.translation
     }

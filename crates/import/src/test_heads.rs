@@ -146,11 +146,7 @@ fn fill_mouth(
     let half_width = (left.x - right.x).abs() * 0.5 + 3.0;
     let mid = (upper + lower) * 0.5;
     let (lo, hi) = ((mid.x - half_width, lower.y - 8.0), (mid.x + half_width, upper.y + 8.0));
-    let identity = crate::similarity::Similarity {
-        scale: 1.0,
-        rotation: Quat::IDENTITY,
-        translation: Vec3::ZERO,
-    };
+    let identity = crate::similarity::Similarity::IDENTITY;
     let front = crate::depth_map::DepthMap::new(positions, triangles, &identity, lo, hi, 0.25);
     let hidden = |v: u32| {
         let p = positions[v as usize];
