@@ -780,6 +780,40 @@ mod tests {
         );
     }
 
+    /// A strip across x = 0 whose depth is z = 0.3·(−y) (a flat membrane) from y = 0 down to y = −2, then curves
+    /// forward as z = 0.6 + 0.3·(−y − 2) + (−y − 2)² (a lip) down to y = −4.
+    fn membrane_strip() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let mut positions = Vec::new();
+        let mut triangles = Vec::new();
+        let rows = 201;
+        for k in 0..rows {
+            let y = -4.0 * k as f32 / (rows - 1) as f32;
+            let d = (-y - 2.0).max(0.0);
+            let z = 0.3 * -y + d * d;
+            for x in [-1.0, 1.0] {
+                positions.push(Vec3::new(x, y, z));
+            }
+            if k > 0 {
+                let (a, b, c, d) = (2 * k as u32 - 2, 2 * k as u32 - 1, 2 * k as u32, 2 * k as u32 + 1);
+                triangles.push([a, b, c]);
+                triangles.push([b, d, c]);
+            }
+        }
+        (positions, triangles)
+    }
+
+    #[test]
+    fn a_flat_stretch_ends_where_the_surface_curves_away() {
+        let (positions, triangles) = membrane_strip();
+        let profile = Profile::new(&positions, &triangles, &Similarity::IDENTITY, 0.0, -4.0, 0.01);
+        let end = profile.straight_run_end(Vec3::ZERO, -4.0, 0.002);
+        // Off the line by 0.002 where (−y − 2)² = 0.002·√(1 + 0.09): 0.047 past y = −2, within a sample.
+        assert!((end.y + 2.047).abs() < 0.015, "{end}");
+        // Bounded above `above_y`, and a tolerance wide enough takes all of it.
+        assert!((profile.straight_run_end(Vec3::ZERO, -1.0, 0.002).y + 0.99).abs() < 0.015);
+        assert!(profile.straight_run_end(Vec3::ZERO, -4.0, 10.0).y < -3.98);
+    }
+
     #[test]
     fn an_openings_crossings_lie_on_its_upper_and_lower_edges() {
         let pts = ellipse();
