@@ -136,6 +136,8 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
         "--head",
         out_s,
         "--overlay",
+        "--zoom",
+        "-69",
         "--out",
         render.to_str().unwrap(),
     ]);
@@ -143,6 +145,18 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     for view in ["front", "three_quarter", "side"] {
         assert!(render.join(format!("{view}.png")).exists());
     }
+    // The close-up is aimed at the imported head's mouth: its middle is the head, not the background.
+    let zoom = image::open(render.join("zoom.png")).unwrap().to_rgba8();
+    let (w, h) = zoom.dimensions();
+    let background = *zoom.get_pixel(0, 0);
+    let centre = (w / 4..3 * w / 4)
+        .flat_map(|x| (h / 4..3 * h / 4).map(move |y| (x, y)))
+        .filter(|&(x, y)| *zoom.get_pixel(x, y) != background)
+        .count();
+    assert!(
+        centre * 10 > (w as usize / 2) * (h as usize / 2) * 9,
+        "{centre} of the close-up's middle is the head"
+    );
     let (code, stdout, err) = hypoface(&["bind", "--head", out_s, "--json"]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("\"head\":\"imported\""), "{stdout}");
