@@ -1,7 +1,9 @@
 //! Landmarks from the mesh's own cues, held in a second fit so that their neighbours follow them: where the lips end
 //! at a boundary loop (a mouth slit) and where the lids end at one (an eye opening), the loop's corners and the
 //! middles of its upper and lower edges; where the lips are joined, the midline profile's extrema (the mouth's cleft,
-//! the chin) and the subnasale.
+//! the chin), a filled mouth's flat membrane and the subnasale, and the pits that folded mouth corners make in a
+//! depth map; where an eye opening is welded towards its corners, the fissure's groove and the eyeball's height;
+//! where the eyes are filled, the pits of their inner corners.
 
 use glam::Vec3;
 use hypoface_core::FeaturePointId;
@@ -311,6 +313,7 @@ pub(crate) fn eyeball_heights(
     found: &[Landmark],
 ) -> Vec<Landmark> {
     let mut out = Vec::new();
+    let moved: Vec<Vec3> = positions.iter().map(|p| to_template.apply(*p)).collect();
     for (pupil, names) in [
         ("3.5", ["3.7", "3.11", "3.1", "3.3"]),
         ("3.6", ["3.12", "3.8", "3.2", "3.4"]),
@@ -334,7 +337,6 @@ pub(crate) fn eyeball_heights(
         let centre = (o + i) * 0.5;
         // The pieces near the eye, by how many of their vertices lie there.
         let mut near: std::collections::BTreeMap<u32, usize> = std::collections::BTreeMap::new();
-        let moved: Vec<Vec3> = positions.iter().map(|p| to_template.apply(*p)).collect();
         for (v, p) in moved.iter().enumerate() {
             if let Some(&k) = piece.get(v)
                 && k != face
@@ -432,32 +434,27 @@ pub(crate) fn eye_creases(
             (eye.hi.x + GROOVE_MAX_RUN * width, centre.y + 0.3 * e),
             step,
         );
-        for (end, direction) in [(eye.lo, -1.0f32), (eye.hi, 1.0)] {
-            let mut at = end;
-            let mut x = end.x;
-            while (x - end.x).abs() < GROOVE_MAX_RUN * width {
-                x += direction * step;
-                match map.groove_at(
-                    x,
-                    at.y,
-                    GROOVE_HALF_HEIGHT_ENS0 * e,
-                    GROOVE_PROMINENCE_ENS0 * e,
-                    GROOVE_REACH_ENS0 * e,
-                ) {
-                    // Not up into the lid's fold.
-                    Some(g) if (g.y - end.y).abs() <= GROOVE_DRIFT_ENS0 * e => at = g,
-                    _ => break,
-                }
+        // The outer end only: at the inner corner the lids meet round a recess, not in a groove. The left eye
+        // (x > 0) has its outer corner at larger x.
+        let (end, direction) = if left { (eye.hi, 1.0f32) } else { (eye.lo, -1.0) };
+        let mut at = end;
+        let mut x = end.x;
+        while (x - end.x).abs() < GROOVE_MAX_RUN * width {
+            x += direction * step;
+            match map.groove_at(
+                x,
+                at.y,
+                GROOVE_HALF_HEIGHT_ENS0 * e,
+                GROOVE_PROMINENCE_ENS0 * e,
+                GROOVE_REACH_ENS0 * e,
+            ) {
+                // Not up into the lid's fold.
+                Some(g) if (g.y - end.y).abs() <= GROOVE_DRIFT_ENS0 * e => at = g,
+                _ => break,
             }
-            // The outer corner only: at the inner one the lids meet round a recess, not in a groove.
-            if (direction > 0.0) != left {
-                continue;
-            }
-            let name = outer;
-            if at == end {
-                continue;
-            }
-            out.extend(landmark(template, name, at, Vec3::X));
+        }
+        if at != end {
+            out.extend(landmark(template, outer, at, Vec3::X));
         }
     }
     out

@@ -314,7 +314,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             .retain(|k, _| !NOT_TRUE_ON_VARIANTS.contains(&k.to_string().as_str()));
         let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
         let gap = (head.truth[&id("2.2")] - head.truth[&id("2.3")]).length() / head.ens0;
-        print!("[held out] (lips {gap:.2} ENS0 apart) ");
+        head.name = format!("[held out] {} (lips {gap:.2} ENS0 apart)", head.name);
         let file = head.file.clone();
         let (median, max) = measure(head);
         let imported = import_head(&file, &ImportOptions::default()).unwrap();
