@@ -75,6 +75,8 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     // The eye meshes are named from the viewer's side; roles come from the geometry.
     assert_eq!(&eyes[1..3], ["left_eye", "right_eye"], "{eyes:?}");
     assert!(v["bound"].as_u64().unwrap() > 10_000);
+    // What placed the points is reported: this head's mouth corners came from its slit.
+    assert_eq!(v["cues"]["2.4"], serde_json::json!(["mouth slit"]), "{}", v["cues"]);
     assert!((v["fapu"]["MW0"].as_f64().unwrap() - 53.0).abs() < 4.0, "{}", v["fapu"]);
     for (id, truth) in &head.truth {
         if ["2.2", "2.3", "8.3", "8.4", "3.7", "3.12", "9.3"].contains(&id.to_string().as_str()) {
@@ -227,6 +229,7 @@ fn the_window_edits_a_point_and_saves_it(dir: &Path, head: &Path) {
     assert!(now.z < was.z && (now.x - was.x).abs() < 1.0, "{was} → {now}");
     assert_eq!(after["edited"], serde_json::json!(["9.3"]));
     assert_eq!(after["confidence"]["9.3"], 1.0);
+    assert_eq!(after["cues"]["9.3"], serde_json::json!(["edited"]));
     for (id, _) in before["feature_points_mpeg4"].as_object().unwrap() {
         if id != "9.3" {
             assert_eq!(

@@ -37,6 +37,7 @@ impl ImportedHead {
         self.feature_points.insert(id, position);
         self.found_points.insert(id, position);
         self.confidence.insert(id, 1.0);
+        self.cues.insert(id, vec!["edited".into()]);
         self.missing.retain(|m| *m != id);
         if !self.edited.contains(&id) {
             self.edited.push(id);

@@ -139,12 +139,14 @@ pub(crate) fn fit_net_from(
     points
 }
 
-/// A template sample that should land on a point (template frame), on the axes whose weight is 1.
+/// A template sample that should land on a point (template frame), on the axes whose weight is 1; `cue` names what
+/// in the mesh placed it.
 #[derive(Clone, Debug)]
 pub(crate) struct Landmark {
     pub sample: Sample,
     pub target: Vec3,
     pub axes: Vec3,
+    pub cue: &'static str,
 }
 
 /// Solves M·X = B for a symmetric positive definite M (n×n, row-major, overwritten) and three right-hand sides.

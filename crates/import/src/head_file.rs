@@ -31,6 +31,9 @@ struct HeadJson {
     feature_points: BTreeMap<String, [f32; 3]>,
     feature_points_mpeg4: BTreeMap<String, [f32; 3]>,
     confidence: BTreeMap<String, f32>,
+    /// What in the mesh placed each point; absent in heads saved before it was recorded.
+    #[serde(default)]
+    cues: BTreeMap<String, Vec<String>>,
     missing: Vec<String>,
     /// Points placed by hand (`--points`, the editor); absent in heads saved before the editor existed.
     #[serde(default)]
@@ -96,6 +99,7 @@ impl ImportedHead {
             "to_mpeg4": self.to_mpeg4.to_cols_array(),
             "feature_points": file_points,
             "confidence": self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect::<BTreeMap<_, _>>(),
+            "cues": self.cues.iter().map(|(k, c)| (k.to_string(), c)).collect::<BTreeMap<_, _>>(),
             "missing": self.missing.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "edited": self.edited.iter().map(|k| k.to_string()).collect::<Vec<_>>(),
             "left_out": self.left_out,
@@ -142,6 +146,7 @@ impl ImportedHead {
                 .map(|(k, p)| (k.to_string(), p.to_array()))
                 .collect(),
             confidence: self.confidence.iter().map(|(k, c)| (k.to_string(), *c)).collect(),
+            cues: self.cues.iter().map(|(k, c)| (k.to_string(), c.clone())).collect(),
             missing: self.missing.iter().map(|k| k.to_string()).collect(),
             edited: self.edited.iter().map(|k| k.to_string()).collect(),
             left_out: self.left_out.clone(),
@@ -389,6 +394,11 @@ impl ImportedHead {
                 .confidence
                 .iter()
                 .map(|(k, c)| Ok((id(k)?, *c)))
+                .collect::<Result<_, ImportError>>()?,
+            cues: json
+                .cues
+                .iter()
+                .map(|(k, c)| Ok((id(k)?, c.clone())))
                 .collect::<Result<_, ImportError>>()?,
             missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
             edited: json.edited.iter().map(id).collect::<Result<_, _>>()?,

@@ -105,6 +105,10 @@ pub struct ImportedHead {
     pub feature_points: BTreeMap<FeaturePointId, Vec3>,
     /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
     pub confidence: BTreeMap<FeaturePointId, f32>,
+    /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
+    /// "fold pit", "eyeball", "filled eye pit", "fissure groove"; "given" by `--points`, "edited" in the window);
+    /// the others were placed by fitting the template's surface alone.
+    pub cues: BTreeMap<FeaturePointId, Vec<String>>,
     /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
     pub found_points: BTreeMap<FeaturePointId, Vec3>,
     /// Points the mesh does not have (no surface there): they come from the template's fit alone.
@@ -310,24 +314,19 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let positions_t: Vec<Vec3> = positions.par_iter().map(|p| to_template.apply(*p)).collect();
     let same = crate::similarity::Similarity::IDENTITY;
     let openings = Openings::new(&positions_t, &triangles, &same);
-    let mut held = landmarks::mouth_slit(&template, &openings, &points);
+    use landmarks::cue;
+    let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
     if held.is_empty() {
-        held.extend(landmarks::midline_profile(
-            &template,
-            &positions_t,
-            &triangles,
-            &same,
-            &points,
+        held.extend(cue(
+            "midline profile",
+            landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points),
         ));
-        held.extend(landmarks::mouth_corner_pits(
-            &template,
-            &positions_t,
-            &triangles,
-            &same,
-            &points,
+        held.extend(cue(
+            "fold pit",
+            landmarks::mouth_corner_pits(&template, &positions_t, &triangles, &same, &points),
         ));
     }
-    let eyes = landmarks::eye_openings(&template, &openings, &points);
+    let eyes = cue("eye opening", landmarks::eye_openings(&template, &openings, &points));
     // The face's own piece of the mesh: the one under the fitted nose tip.
     let piece = crate::loops::pieces(&triangles, positions.len());
     let face = template
@@ -345,32 +344,18 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         None => Vec::new(),
     };
     if let Some(f) = face {
-        held.extend(landmarks::eyeball_heights(
-            &template,
-            &positions_t,
-            &piece,
-            f,
-            &same,
-            &points,
-            &eyes,
+        held.extend(cue(
+            "eyeball",
+            landmarks::eyeball_heights(&template, &positions_t, &piece, f, &same, &points, &eyes),
         ));
     }
-    held.extend(landmarks::eye_corner_pits(
-        &template,
-        &positions_t,
-        &face_piece,
-        &same,
-        &points,
-        &eyes,
+    held.extend(cue(
+        "filled eye pit",
+        landmarks::eye_corner_pits(&template, &positions_t, &face_piece, &same, &points, &eyes),
     ));
-    held.extend(landmarks::eye_creases(
-        &template,
-        &openings,
-        &positions_t,
-        &triangles,
-        &same,
-        &points,
-        &eyes,
+    held.extend(cue(
+        "fissure groove",
+        landmarks::eye_creases(&template, &openings, &positions_t, &triangles, &same, &points, &eyes),
     ));
     held.extend(eyes);
     held.extend(options.points.iter().filter_map(|(id, p)| {
@@ -378,8 +363,21 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             sample: s.clone(),
             target: to_template.apply(*p),
             axes: Vec3::ONE,
+            cue: "given",
         })
     }));
+    // Which cues placed each point (the rest were placed by the fit of the template's surface alone).
+    let vertex_id: BTreeMap<u32, FeaturePointId> =
+        template.feature_samples.iter().map(|(id, s)| (s.vertex, *id)).collect();
+    let mut cues: BTreeMap<FeaturePointId, Vec<String>> = BTreeMap::new();
+    for l in &held {
+        if let Some(id) = vertex_id.get(&l.sample.vertex) {
+            let list = cues.entry(*id).or_default();
+            if !list.iter().any(|c| c == l.cue) {
+                list.push(l.cue.to_string());
+            }
+        }
+    }
     let points = if held.is_empty() {
         points
     } else {
@@ -730,6 +728,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         feature_points,
         found_points,
         confidence,
+        cues,
         missing,
         positions: positions_mpeg4,
         triangles,

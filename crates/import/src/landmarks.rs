@@ -92,7 +92,13 @@ fn landmark(template: &Template, name: &str, target: Vec3, axes: Vec3) -> Option
         sample: template.feature_samples.get(&id)?.clone(),
         target,
         axes,
+        cue: "",
     })
+}
+
+/// The landmarks, each marked as placed by `cue`.
+pub(crate) fn cue(cue: &'static str, landmarks: Vec<Landmark>) -> Vec<Landmark> {
+    landmarks.into_iter().map(|l| Landmark { cue, ..l }).collect()
 }
 
 /// The mouth's corners where the lips end at a slit (a boundary loop across the fitted lip line about as wide as

@@ -345,6 +345,22 @@ fn feature_points_on_mediapipes_canonical_face() {
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
     assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
     assert!(!imported.added.iter().any(|a| a == "eyes"), "{:?}", imported.added);
+    // What placed its points: the fold's pits its mouth corners, the membrane's end (the midline profile) its lower
+    // inner lip, its filled eyes' pits their inner corners.
+    for (point, cue) in [
+        ("2.4", "fold pit"),
+        ("2.5", "fold pit"),
+        ("2.3", "midline profile"),
+        ("3.8", "filled eye pit"),
+        ("3.11", "filled eye pit"),
+    ] {
+        let id: hypoface_core::FeaturePointId = point.parse().unwrap();
+        assert!(
+            imported.cues.get(&id).is_some_and(|c| c.iter().any(|c| c == cue)),
+            "{point}: {cue} in {:?}",
+            imported.cues.get(&id)
+        );
+    }
     for want in ["teeth", "no eyes", "lip edges met at rest"] {
         assert!(
             imported.added.iter().any(|a| a.starts_with(want)),
@@ -405,6 +421,17 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
         ens0,
         units: "m",
     };
+    // Its slit placed the mouth's corners and its eye openings the eye corners; the nose tip only the fit.
+    for (point, cue) in [
+        ("2.4", "mouth slit"),
+        ("2.5", "mouth slit"),
+        ("3.7", "eye opening"),
+        ("3.8", "eye opening"),
+    ] {
+        let id: hypoface_core::FeaturePointId = point.parse().unwrap();
+        assert_eq!(imported.cues.get(&id), Some(&vec![cue.to_string()]), "{point}");
+    }
+    assert!(!imported.cues.contains_key(&id("9.3")));
     let (median, max, worst, _) = errors(&head, &imported.feature_points_in_file());
     println!("assets/head.glb: median {median:.3} ENS0, max {max:.3} at {worst}");
     assert!(

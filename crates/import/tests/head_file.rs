@@ -32,6 +32,8 @@ fn a_saved_head_reads_back_the_same_and_a_damaged_one_is_refused() {
     assert_eq!(back.mesh_of_vertex, imported.mesh_of_vertex);
     assert_eq!(back.units, imported.units);
     assert_eq!(back.mouth, imported.mouth);
+    assert!(!imported.cues.is_empty(), "the mesh's own cues placed some points");
+    assert_eq!(back.cues, imported.cues);
     for (k, p) in &imported.feature_points {
         assert!((back.feature_points[k] - *p).length() < 1e-3, "{k}");
     }
@@ -69,6 +71,7 @@ fn a_saved_head_reads_back_the_same_and_a_damaged_one_is_refused() {
     let again = ImportedHead::read_dir(&dir).unwrap();
     assert_eq!(again.edited, vec![tip]);
     assert_eq!(again.confidence[&tip], 1.0);
+    assert_eq!(again.cues[&tip], vec!["edited".to_string()]);
     assert!((again.feature_points[&tip] - hit).length() < 1e-3);
     assert!((again.found_points[&tip] - hit).length() < 1e-2);
     imported.write_dir(&dir).unwrap();
