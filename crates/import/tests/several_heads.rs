@@ -111,11 +111,10 @@ fn two_heads_are_named_and_node_picks_one() {
                 from_file[&id]
             );
         }
-        // Bob (mouth 57 mm, the widest of the test heads, no eyes) misses the 0.08 target by a hair at 8.10; the
-        // bound holds the figure measured when this test was written.
-        let worst = if name == "bob" { 0.085 } else { 0.08 };
+        // Bob (mouth 57 mm, the widest of the test heads, no eyes) missed the 0.08 target at 8.10 (0.080) until his
+        // lip contours widened with the corners his slit gives (stop 28: 0.074).
         assert!(
-            median <= 0.03 && max <= worst,
+            median <= 0.03 && max <= 0.08,
             "{name}: median {median:.3}, max {max:.3}"
         );
     }
