@@ -207,11 +207,7 @@ mod tests {
     #[test]
     fn a_fold_gives_pits_along_its_line_and_a_depth_map_matches_the_surface() {
         let (positions, triangles) = folded_sheet();
-        let identity = Similarity {
-            scale: 1.0,
-            rotation: glam::Quat::IDENTITY,
-            translation: Vec3::ZERO,
-        };
+        let identity = Similarity::IDENTITY;
         let map = DepthMap::new(&positions, &triangles, &identity, (0.0, -0.9), (4.0, 0.9), 0.05);
         // Depth at x = 1 (a fold's bottom): −0.5, interpolated within the facets' sag.
         let j = (1.0f32 / 0.05).round() as usize;

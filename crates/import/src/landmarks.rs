@@ -354,20 +354,19 @@ pub(crate) fn eyeball_heights(
         let Some((&ball, _)) = near.iter().max_by_key(|(_, n)| **n) else {
             continue;
         };
-        let pts: Vec<Vec3> = moved
+        let (lo, hi) = moved
             .iter()
             .zip(piece)
             .filter(|(_, k)| **k == ball)
-            .map(|(p, _)| *p)
-            .collect();
-        let (lo, hi) = pts.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
+            .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), (p, _)| {
+                (lo.min(*p), hi.max(*p))
+            });
         let across = (hi - lo).max_element();
         if !(across > 0.4 * width && across < 1.1 * width) {
             continue;
         }
-        let Some(c) = hypoface_core::sphere_center(&pts, &vec![0; pts.len()], 0) else {
+        // The pieces serve as the sphere fit's groups.
+        let Some(c) = hypoface_core::sphere_center(&moved, piece, ball) else {
             continue;
         };
         // Where the template's pupil would be, given the fitted corners; then all four move by as much.
@@ -738,15 +737,15 @@ mod tests {
             .collect()
     }
 
-    /// A strip across the plane x = 0 whose depth is z = cos(y) for y from 1 down to −10, then a step back.
-    fn wavy_strip() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    /// A strip across the plane x = 0 (x from −1 to 1) with `rows` rows from y = `top` down to `bottom`, at depth
+    /// `z(y)`.
+    fn strip(rows: usize, top: f32, bottom: f32, z: impl Fn(f32) -> f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let mut positions = Vec::new();
         let mut triangles = Vec::new();
-        let rows = 221;
         for k in 0..rows {
-            let y = 1.0 - 11.0 * k as f32 / (rows - 1) as f32;
+            let y = top + (bottom - top) * k as f32 / (rows - 1) as f32;
             for x in [-1.0, 1.0] {
-                positions.push(Vec3::new(x, y, y.cos()));
+                positions.push(Vec3::new(x, y, z(y)));
             }
             if k > 0 {
                 let (a, b, c, d) = (2 * k as u32 - 2, 2 * k as u32 - 1, 2 * k as u32, 2 * k as u32 + 1);
@@ -757,15 +756,15 @@ mod tests {
         (positions, triangles)
     }
 
+    /// A strip whose depth is z = cos(y) for y from 1 down to −10.
+    fn wavy_strip() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        strip(221, 1.0, -10.0, f32::cos)
+    }
+
     #[test]
     fn a_profiles_extrema_and_bottom_are_where_the_surface_turns_and_ends() {
         let (positions, triangles) = wavy_strip();
-        let identity = Similarity {
-            scale: 1.0,
-            rotation: glam::Quat::IDENTITY,
-            translation: Vec3::ZERO,
-        };
-        let profile = Profile::new(&positions, &triangles, &identity, 1.0, -12.0, 0.01);
+        let profile = Profile::new(&positions, &triangles, &Similarity::IDENTITY, 1.0, -12.0, 0.01);
         let ex = profile.extrema(1.0, 0.05);
         let pi = std::f32::consts::PI;
         let want = [(0.0, true), (-pi, false), (-2.0 * pi, true), (-3.0 * pi, false)];
@@ -783,26 +782,13 @@ mod tests {
         );
     }
 
-    /// A strip across x = 0 whose depth is z = 0.3·(−y) (a flat membrane) from y = 0 down to y = −2, then curves
-    /// forward as z = 0.6 + 0.3·(−y − 2) + (−y − 2)² (a lip) down to y = −4.
+    /// A strip whose depth is z = 0.3·(−y) (a flat membrane) from y = 0 down to y = −2, then curves forward as
+    /// z = 0.6 + 0.3·(−y − 2) + (−y − 2)² (a lip) down to y = −4.
     fn membrane_strip() -> (Vec<Vec3>, Vec<[u32; 3]>) {
-        let mut positions = Vec::new();
-        let mut triangles = Vec::new();
-        let rows = 201;
-        for k in 0..rows {
-            let y = -4.0 * k as f32 / (rows - 1) as f32;
+        strip(201, 0.0, -4.0, |y| {
             let d = (-y - 2.0).max(0.0);
-            let z = 0.3 * -y + d * d;
-            for x in [-1.0, 1.0] {
-                positions.push(Vec3::new(x, y, z));
-            }
-            if k > 0 {
-                let (a, b, c, d) = (2 * k as u32 - 2, 2 * k as u32 - 1, 2 * k as u32, 2 * k as u32 + 1);
-                triangles.push([a, b, c]);
-                triangles.push([b, d, c]);
-            }
-        }
-        (positions, triangles)
+            0.3 * -y + d * d
+        })
     }
 
     #[test]

@@ -4,21 +4,28 @@
 
 use std::collections::HashMap;
 
+/// The boundary edges of `triangles` (edges only one triangle has), each in its triangle's direction, in the
+/// triangles' order.
+pub(crate) fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
+    let edges = |t: &[u32; 3]| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])];
+    let mut count: HashMap<(u32, u32), u32> = HashMap::new();
+    for (a, b) in triangles.iter().flat_map(edges) {
+        *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+    }
+    triangles
+        .iter()
+        .flat_map(edges)
+        .filter(|(a, b)| count.get(&(*a.min(b), *a.max(b))) == Some(&1))
+        .collect()
+}
+
 /// Every closed boundary loop of `triangles` (vertex indices in order); open chains (non-manifold rims) are left out.
 pub(crate) fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let mut count: HashMap<(u32, u32), u32> = HashMap::new();
-    for t in triangles {
-        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-        }
-    }
     let mut next: HashMap<u32, u32> = HashMap::new();
     let mut bad: std::collections::HashSet<u32> = std::collections::HashSet::new();
-    for t in triangles {
-        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            if count.get(&(a.min(b), a.max(b))) == Some(&1) && next.insert(a, b).is_some() {
-                bad.insert(a);
-            }
+    for (a, b) in boundary_edges(triangles) {
+        if next.insert(a, b).is_some() {
+            bad.insert(a);
         }
     }
     let mut starts: Vec<u32> = next.keys().copied().collect();

@@ -154,22 +154,11 @@ fn fill_mouth(
     };
     triangles.retain(|t| !t.iter().any(|&v| hidden(v)));
     // The opening's rim: the boundary edges between the lips (in their triangles' direction), fanned to its centre.
-    let mut count: BTreeMap<(u32, u32), u32> = BTreeMap::new();
-    for t in triangles.iter() {
-        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
-        }
-    }
     let in_mouth =
         |p: Vec3| (p.x - mid.x).abs() < half_width && p.y < upper.y + 8.0 && p.y > lower.y - 8.0 && p.z > mid.z - 15.0;
-    let rim: Vec<(u32, u32)> = triangles
-        .iter()
-        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
-        .filter(|(a, b)| {
-            count.get(&(*a.min(b), *a.max(b))) == Some(&1)
-                && in_mouth(positions[*a as usize])
-                && in_mouth(positions[*b as usize])
-        })
+    let rim: Vec<(u32, u32)> = crate::loops::boundary_edges(triangles)
+        .into_iter()
+        .filter(|(a, b)| in_mouth(positions[*a as usize]) && in_mouth(positions[*b as usize]))
         .collect();
     if rim.is_empty() {
         return;
