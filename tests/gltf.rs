@@ -416,6 +416,7 @@ fn import_variant_with_shapes(dir: &Path) -> PathBuf {
         body_vertices: 0,
         levels: 2,
         filled_mouth_open_jaw: None,
+        filled_eyes: false,
     })
     .unwrap();
     let scene = hypoface::import::Scene::from_bytes("variant.obj", built.obj.as_bytes()).unwrap();

@@ -47,6 +47,7 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
         body_vertices: 0,
         levels: 2,
         filled_mouth_open_jaw: None,
+        filled_eyes: false,
     })
     .unwrap();
     let file = dir.join("avatar.obj");

@@ -25,6 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 body_vertices: 0,
                 levels: 2,
                 filled_mouth_open_jaw: None,
+                filled_eyes: false,
             })?;
             let path = std::env::temp_dir().join("hypoface-example-head.obj");
             std::fs::write(&path, built.obj)?;

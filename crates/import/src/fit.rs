@@ -18,6 +18,21 @@ const ROUNDS_PER_STAGE: usize = 3;
 pub(crate) const LANDMARK_STAGES: [f32; 3] = [0.6, 0.2, 0.06];
 /// A landmark's weight against one surface sample, per net point.
 const LANDMARK_WEIGHT: f64 = 0.5;
+/// The weight of a landmark the mesh shows itself (a loop's corner, a pit, a groove's end) or a person gave: four
+/// times that of one found less directly (the midline profile's extrema and the points moved with them to keep the
+/// fitted shape, an eyeball's height, a filled eye's creases), so that it is met where the template's shape
+/// disagrees (on MediaPipe's face the fold pits were met only within 2–6 mm at the single weight).
+const FIRM_LANDMARK_WEIGHT: f64 = 2.0;
+
+/// A landmark's weight, by what placed it.
+fn weight(cue: &str) -> f64 {
+    match cue {
+        "mouth slit" | "eye opening" | "fissure groove" | "fold pit" | "filled eye pit" | "given" => {
+            FIRM_LANDMARK_WEIGHT
+        }
+        _ => LANDMARK_WEIGHT,
+    }
+}
 
 /// The fitted net points in the template frame (MPEG-4 axes, template millimetres).
 pub(crate) fn fit_net(template: &Template, grid: &TriangleGrid, placement: &Placement) -> Vec<Vec3> {
@@ -25,7 +40,7 @@ pub(crate) fn fit_net(template: &Template, grid: &TriangleGrid, placement: &Plac
 }
 
 /// [`fit_net`] from `start`, over the stiffness stages given, with landmarks: template samples that must land on
-/// given points (template frame), weighted [`LANDMARK_WEIGHT`] times a surface sample.
+/// given points (template frame), weighted [`LANDMARK_WEIGHT`] or [`FIRM_LANDMARK_WEIGHT`] times a surface sample.
 pub(crate) fn fit_net_from(
     template: &Template,
     grid: &TriangleGrid,
@@ -97,7 +112,6 @@ pub(crate) fn fit_net_from(
             }
             // Landmarks may hold some axes only (a mouth corner's height and width, not its depth): then one system
             // per axis; when every landmark holds all three (or there are none), the three axes share one system.
-            let lw = LANDMARK_WEIGHT * per_point;
             let uniform = landmarks.iter().all(|l| l.axes == Vec3::ONE);
             let systems: &[usize] = if uniform { &[0] } else { &[0, 1, 2] };
             let mut solved = vec![DVec3::ZERO; n];
@@ -105,7 +119,7 @@ pub(crate) fn fit_net_from(
                 let mut ma = m.clone();
                 let mut ra = rhs.clone();
                 for l in landmarks {
-                    let w = lw * l.axes.to_array()[axis] as f64;
+                    let w = weight(l.cue) * per_point * l.axes.to_array()[axis] as f64;
                     if w == 0.0 {
                         continue;
                     }

@@ -106,7 +106,8 @@ pub struct ImportedHead {
     /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
     pub confidence: BTreeMap<FeaturePointId, f32>,
     /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
-    /// "fold pit", "eyeball", "filled eye pit", "fissure groove"; "given" by `--points`, "edited" in the window);
+    /// "fold pit", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening"; "given" by
+    /// `--points`, "edited" in the window);
     /// the others were placed by fitting the template's surface alone.
     pub cues: BTreeMap<FeaturePointId, Vec<String>>,
     /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
@@ -309,8 +310,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     // Landmarks from the mesh's own cues: the mouth's corners where the lips end at a boundary loop (a slit), or,
     // where they are joined, the midline profile's cleft, a filled mouth's membrane, chin and subnasale, and the
     // pits of folded corners; the eye openings' corners and lids, or the outer corners where a welded fissure's
-    // groove ends, the eyeballs' height, filled eyes' inner corners; points the user gave, in full. All are held in
-    // a second fit, so that their neighbours follow them. The mesh in the template frame, once, for every cue.
+    // groove ends and the eyes' height (the eyeball's, or the narrower opening's), filled eyes' inner corners and
+    // lid creases; points the user gave, in full. All are held in a second fit, so that their neighbours follow
+    // them (the ones the mesh shows directly held firmer). The mesh in the template frame, once, for every cue.
     let positions_t: Vec<Vec3> = positions.par_iter().map(|p| to_template.apply(*p)).collect();
     let same = crate::similarity::Similarity::IDENTITY;
     let openings = Openings::new(&positions_t, &triangles, &same);
@@ -343,20 +345,34 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             .collect(),
         None => Vec::new(),
     };
-    if let Some(f) = face {
-        held.extend(cue(
+    let balls = match face {
+        Some(f) => cue(
             "eyeball",
             landmarks::eyeball_heights(&template, &positions_t, &piece, f, &same, &points, &eyes),
-        ));
-    }
-    held.extend(cue(
+        ),
+        None => Vec::new(),
+    };
+    let pits = cue(
         "filled eye pit",
         landmarks::eye_corner_pits(&template, &positions_t, &face_piece, &same, &points, &eyes),
+    );
+    held.extend(cue(
+        "filled eye margin",
+        landmarks::filled_eye_lids(&template, &positions_t, &face_piece, &same, &points, &eyes, &pits),
     ));
+    held.extend(pits);
     held.extend(cue(
         "fissure groove",
         landmarks::eye_creases(&template, &openings, &positions_t, &triangles, &same, &points, &eyes),
     ));
+    // A welded opening's rim round an eyeball lies on the eyeball, behind the lids: there the eyeball gives the
+    // height.
+    let placed: Vec<Landmark> = eyes.iter().chain(&balls).cloned().collect();
+    held.extend(cue(
+        "welded opening",
+        landmarks::welded_heights(&template, &openings, &points, &placed),
+    ));
+    held.extend(balls);
     held.extend(eyes);
     held.extend(options.points.iter().filter_map(|(id, p)| {
         template.feature_samples.get(id).map(|s| Landmark {

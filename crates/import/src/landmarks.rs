@@ -2,8 +2,9 @@
 //! at a boundary loop (a mouth slit) and where the lids end at one (an eye opening), the loop's corners and the
 //! middles of its upper and lower edges; where the lips are joined, the midline profile's extrema (the mouth's cleft,
 //! the chin), a filled mouth's flat membrane and the subnasale, and the pits that folded mouth corners make in a
-//! depth map; where an eye opening is welded towards its corners, the fissure's groove and the eyeball's height;
-//! where the eyes are filled, the pits of their inner corners.
+//! depth map; where an eye opening is welded towards its corners, the fissure's groove and the eye's height (from
+//! the eyeball, or from the narrower opening where there is no eyeball); where the eyes are filled, the pits of their
+//! inner corners and the creases where the fill meets the lids.
 
 use glam::Vec3;
 use hypoface_core::FeaturePointId;
@@ -19,11 +20,25 @@ pub(crate) struct Openings {
 }
 
 impl Openings {
+    /// The closed loops, and the open chains whose ends lie within three of their median edges of each other (a
+    /// rim broken at one edge that two triangles share, as a re-meshed file's slivers leave), closed.
     pub fn new(positions: &[Vec3], triangles: &[[u32; 3]], to_template: &Similarity) -> Openings {
-        let loops = crate::loops::boundary_loops(triangles)
+        let (closed, open) = crate::loops::boundary_walks(triangles);
+        let at = |i: &u32| positions.get(*i as usize).map(|p| to_template.apply(*p));
+        let nearly_closed = open.into_iter().filter(|chain| {
+            let pts: Vec<Vec3> = chain.iter().filter_map(at).collect();
+            let mut edges: Vec<f32> = pts.windows(2).map(|w| (w[1] - w[0]).length()).collect();
+            edges.sort_by(f32::total_cmp);
+            match (edges.get(edges.len() / 2), pts.first(), pts.last()) {
+                (Some(m), Some(a), Some(b)) => (*b - *a).length() <= 3.0 * m,
+                _ => false,
+            }
+        });
+        let loops = closed
             .into_iter()
+            .chain(nearly_closed)
             .filter(|lp| lp.len() >= 4)
-            .map(|lp| lp.iter().map(|&i| to_template.apply(positions[i as usize])).collect())
+            .map(|lp| lp.iter().filter_map(at).collect())
             .collect();
         Openings { loops }
     }
@@ -281,18 +296,7 @@ pub(crate) fn eye_corner_pits(
         if found.iter().any(|l| l.sample.vertex == sample.vertex) {
             continue;
         }
-        // Filled: across the whole fitted eye the face's surface is there, no deeper than 0.3 ENS0 behind its
-        // corners (an opening shows a hole, or the inside of the head through it).
-        let (lo, hi) = (o.min(i), o.max(i));
-        let eye = DepthMap::new(
-            positions,
-            face,
-            to_template,
-            (lo.x, lo.y - 0.1 * e),
-            (hi.x, hi.y + 0.1 * e),
-            PIT_STEP_ENS0 * e,
-        );
-        if !eye.covered_within(lo.z - 0.3 * e) {
+        if !filled(positions, face, to_template, o, i, e) {
             continue;
         }
         let (from, to) = (i.x - (o.x - i.x) * 0.3, (o.x + i.x) * 0.5);
@@ -302,6 +306,99 @@ pub(crate) fn eye_corner_pits(
         }
     }
     out
+}
+
+/// A filled eye's lid margins: the crease's least turn (slope change) and its reach (ENS0).
+const LID_CREASE_TURN: f32 = 0.1;
+const LID_CREASE_REACH_ENS0: f32 = 0.03;
+
+/// The lid margins (3.1–3.4) of filled eyes, where the face's surface runs between the lids as on a mask or a scan:
+/// on a vertical section through each fitted lid, the sharpest crease (the fill, lying back between the lids,
+/// meets each lid in a fold) between the eye's middle and a quarter of the fitted lids' distance past the fitted
+/// lid, in height and depth. Eyes with an opening (in `found`) or an eyeball are left alone.
+pub(crate) fn filled_eye_lids(
+    template: &Template,
+    positions: &[Vec3],
+    face: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+    found: &[Landmark],
+    corners: &[Landmark],
+) -> Vec<Landmark> {
+    let e = template.ens0_mm;
+    let mut out = Vec::new();
+    for (outer, inner, upper, lower) in [("3.7", "3.11", "3.1", "3.3"), ("3.12", "3.8", "3.2", "3.4")] {
+        let (Some((sample, o)), Some((_, i)), Some((_, u)), Some((_, l))) = (
+            fitted(template, points, outer),
+            fitted(template, points, inner),
+            fitted(template, points, upper),
+            fitted(template, points, lower),
+        ) else {
+            continue;
+        };
+        if found.iter().any(|l| l.sample.vertex == sample.vertex) || !filled(positions, face, to_template, o, i, e) {
+            continue;
+        }
+        let (middle, apart) = ((u.y + l.y) * 0.5, (u.y - l.y).abs());
+        // The corners as other cues found them (the inner's pit), else as fitted.
+        let corner = |name: &str, fitted_at: Vec3| {
+            let id: Option<FeaturePointId> = name.parse().ok();
+            corners
+                .iter()
+                .find(|c| {
+                    id.and_then(|id| template.feature_samples.get(&id))
+                        .is_some_and(|s| s.vertex == c.sample.vertex)
+                })
+                .map_or(fitted_at, |c| c.target)
+        };
+        let (o, i) = (corner(outer, o), corner(inner, i));
+        for (name, at, span) in [
+            (upper, u, (middle, u.y + 0.25 * apart)),
+            (lower, l, (l.y - 0.25 * apart, middle)),
+        ] {
+            // In width, the lid's middle keeps the template's share of the way between the corners (it lies over
+            // the pupil).
+            let x = match (
+                neutral(template, name),
+                neutral(template, outer),
+                neutral(template, inner),
+            ) {
+                (Some(t), Some(t_o), Some(t_i)) if (t_o.x - t_i.x).abs() > 1e-3 => {
+                    i.x + (o.x - i.x) * (t.x - t_i.x) / (t_o.x - t_i.x)
+                }
+                _ => at.x,
+            };
+            let reach = LID_CREASE_REACH_ENS0 * e;
+            let section = Profile::section(
+                positions,
+                face,
+                to_template,
+                x,
+                span.1 + 2.0 * reach,
+                span.0 - 2.0 * reach,
+                PROFILE_STEP_ENS0 * e,
+            );
+            if let Some(p) = section.crease(span, reach, LID_CREASE_TURN) {
+                out.extend(landmark(template, name, Vec3::new(x, p.y, p.z), Vec3::ONE));
+            }
+        }
+    }
+    out
+}
+
+/// Whether an eye (fitted outer and inner corners `o`, `i`) is filled: across it the face's surface is there, no
+/// deeper than 0.3 ENS0 behind its corners (an opening shows a hole, or the inside of the head through it).
+fn filled(positions: &[Vec3], face: &[[u32; 3]], to_template: &Similarity, o: Vec3, i: Vec3, e: f32) -> bool {
+    let (lo, hi) = (o.min(i), o.max(i));
+    DepthMap::new(
+        positions,
+        face,
+        to_template,
+        (lo.x, lo.y - 0.1 * e),
+        (hi.x, hi.y + 0.1 * e),
+        PIT_STEP_ENS0 * e,
+    )
+    .covered_within(lo.z - 0.3 * e)
 }
 
 /// The height of eyes that have eyeballs but no opening to show where the lids part (a re-meshed head whose
@@ -418,16 +515,8 @@ pub(crate) fn eye_creases(
         if found.iter().any(|l| l.sample.vertex == sample.vertex) {
             continue;
         }
-        let width = (o.x - i.x).abs();
-        let centre = (o + i) * 0.5;
-        let accept = |c: Vec3, lo: Vec3, hi: Vec3, height: f32| {
-            let w = hi.x - lo.x;
-            let near = (c.x - centre.x).abs() < 0.25 * width
-                && (c.y - centre.y).abs() < 0.25 * width
-                && (c.z - centre.z).abs() < 0.5 * width;
-            near && w > 0.2 * width && w <= 0.6 * width && height < 0.9 * w
-        };
-        let Some(eye) = openings.nearest(centre, &accept) else {
+        let (width, centre) = ((o.x - i.x).abs(), (o + i) * 0.5);
+        let Some(eye) = welded_opening(openings, o, i) else {
             continue;
         };
         let step = PIT_STEP_ENS0 * e * 0.5;
@@ -465,6 +554,61 @@ pub(crate) fn eye_creases(
     out
 }
 
+/// The height of eyes whose opening is welded shut towards its corners and that have no eyeball to give it (as for
+/// [`eye_creases`]): the eye's corners and lids move in height, keeping their fitted shape, so that the lids' middle
+/// lies where the narrower loop's upper and lower edges are halfway apart at its middle. Eyes with an opening or an
+/// eyeball (in `found`) are left alone.
+pub(crate) fn welded_heights(
+    template: &Template,
+    openings: &Openings,
+    points: &[Vec3],
+    found: &[Landmark],
+) -> Vec<Landmark> {
+    let mut out = Vec::new();
+    for names in [["3.7", "3.11", "3.1", "3.3"], ["3.12", "3.8", "3.2", "3.4"]] {
+        let (Some((sample, o)), Some((_, i)), Some((_, u)), Some((_, l))) = (
+            fitted(template, points, names[0]),
+            fitted(template, points, names[1]),
+            fitted(template, points, names[2]),
+            fitted(template, points, names[3]),
+        ) else {
+            continue;
+        };
+        if found.iter().any(|l| l.sample.vertex == sample.vertex) {
+            continue;
+        }
+        let Some(eye) = welded_opening(openings, o, i) else {
+            continue;
+        };
+        let x = (eye.lo.x + eye.hi.x) * 0.5;
+        let (Some(top), Some(bottom)) = (eye.crossing(x, true), eye.crossing(x, false)) else {
+            continue;
+        };
+        let dy = (top.y + bottom.y - u.y - l.y) * 0.5;
+        for n in names {
+            if let Some((_, p)) = fitted(template, points, n) {
+                out.extend(landmark(template, n, p + Vec3::new(0.0, dy, 0.0), Vec3::Y));
+            }
+        }
+    }
+    out
+}
+
+/// A welded eye's opening: a boundary loop around the fitted eye (corners `o`, `i`) narrower than an opening (a
+/// fifth to 0.6 of the fitted corners' distance).
+fn welded_opening(openings: &Openings, o: Vec3, i: Vec3) -> Option<Opening<'_>> {
+    let width = (o.x - i.x).abs();
+    let centre = (o + i) * 0.5;
+    let accept = |c: Vec3, lo: Vec3, hi: Vec3, height: f32| {
+        let w = hi.x - lo.x;
+        let near = (c.x - centre.x).abs() < 0.25 * width
+            && (c.y - centre.y).abs() < 0.25 * width
+            && (c.z - centre.z).abs() < 0.5 * width;
+        near && w > 0.2 * width && w <= 0.6 * width && height < 0.9 * w
+    };
+    openings.nearest(centre, &accept)
+}
+
 /// The profile's sampling step and the smallest extremum it tells apart, in ENS0.
 const PROFILE_STEP_ENS0: f32 = 0.004;
 const PROMINENCE_ENS0: f32 = 0.005;
@@ -490,6 +634,19 @@ impl Profile {
         bottom: f32,
         step: f32,
     ) -> Profile {
+        Profile::section(positions, triangles, to_template, 0.0, top, bottom, step)
+    }
+
+    /// The same on the plane at `x` (template frame) rather than the symmetry plane.
+    pub fn section(
+        positions: &[Vec3],
+        triangles: &[[u32; 3]],
+        to_template: &Similarity,
+        x: f32,
+        top: f32,
+        bottom: f32,
+        step: f32,
+    ) -> Profile {
         // A fit gone wrong (non-finite points) or a step too fine gives no profile rather than a huge one.
         let span = ((top - bottom) / step.max(1e-6)).ceil();
         if !span.is_finite() || !(0.0..=MAX_PROFILE_SAMPLES).contains(&span) {
@@ -501,8 +658,8 @@ impl Profile {
             let [a, b, c] = t.map(|v| to_template.apply(positions[v as usize]));
             let mut ends = Vec::with_capacity(2);
             for (p, q) in [(a, b), (b, c), (c, a)] {
-                if (p.x <= 0.0) != (q.x <= 0.0) {
-                    let s = p.x / (p.x - q.x);
+                if (p.x <= x) != (q.x <= x) {
+                    let s = (p.x - x) / (p.x - q.x);
                     ends.push(p + (q - p) * s);
                 }
             }
@@ -604,6 +761,30 @@ impl Profile {
         end
     }
 
+    /// The sharpest crease between heights `lo` and `hi`: the sample where the profile's slope (dz/dy) falls most
+    /// from above it to below it over `reach` (a fold seen from the front: the surface turns in there), if it
+    /// falls by more than `least`.
+    pub fn crease(&self, (lo, hi): (f32, f32), reach: f32, least: f32) -> Option<Vec3> {
+        let step = match self.samples.as_slice() {
+            [a, b, ..] => a.0 - b.0,
+            _ => return None,
+        };
+        let k = ((reach / step).round() as usize).max(1);
+        (k..self.samples.len().saturating_sub(k))
+            .filter_map(|i| {
+                let (y, z) = (self.samples[i].0, self.samples[i].1?);
+                if y < lo || y > hi {
+                    return None;
+                }
+                let (ya, za) = (self.samples[i - k].0, self.samples[i - k].1?);
+                let (yb, zb) = (self.samples[i + k].0, self.samples[i + k].1?);
+                let turn = (za - z) / (ya - y) - (z - zb) / (y - yb);
+                (turn > least).then_some((turn, Vec3::new(0.0, y, z)))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p)
+    }
+
     /// The last height before the profile ends or drops back by more than `drop` from one sample to the next (the
     /// chin's bottom, where the surface below turns under it).
     pub fn lowest(&self, from_y: f32, drop: f32) -> Option<Vec3> {
@@ -690,6 +871,7 @@ pub(crate) fn midline_profile(
     for (names, dy) in [
         (&["2.6", "2.7"][..], dy_upper),
         (&["2.8", "2.9"][..], dy_lower),
+        (&["8.2", "8.7", "8.8"][..], dy_lower),
         (&["2.4", "2.5"][..], (dy_upper + dy_lower) * 0.5),
     ] {
         for n in names {
@@ -801,6 +983,29 @@ mod tests {
         // Bounded above `above_y`, and a tolerance wide enough takes all of it.
         assert!((profile.straight_run_end(Vec3::ZERO, -1.0, 0.002).y + 0.99).abs() < 0.015);
         assert!(profile.straight_run_end(Vec3::ZERO, -4.0, 10.0).y < -3.98);
+    }
+
+    #[test]
+    fn a_crease_is_where_the_slope_falls_most() {
+        // Steep above y = 0.3 (a lid), shallow below (the fill), and a gentler turn at y = −0.5.
+        let (positions, triangles) = strip(401, 2.0, -2.0, |y| {
+            if y > 0.3 {
+                0.9 * (y - 0.3)
+            } else if y > -0.5 {
+                0.15 * (y - 0.3)
+            } else {
+                0.15 * -0.8 + 0.05 * (y + 0.5)
+            }
+        });
+        let section = Profile::section(&positions, &triangles, &Similarity::IDENTITY, 0.0, 2.0, -2.0, 0.01);
+        let crease = section.crease((-1.5, 1.5), 0.1, 0.1).unwrap();
+        assert!((crease.y - 0.3).abs() < 0.015, "{crease}");
+        // The gentler one where only it lies in the span; none where the surface turns by less than asked.
+        assert!((section.crease((-1.5, 0.0), 0.1, 0.05).unwrap().y + 0.5).abs() < 0.015);
+        assert!(section.crease((-1.5, 0.0), 0.1, 0.2).is_none());
+        // Off the strip (x = 5) there is no surface to crease.
+        let off = Profile::section(&positions, &triangles, &Similarity::IDENTITY, 5.0, 2.0, -2.0, 0.01);
+        assert!(off.crease((-1.5, 1.5), 0.1, 0.1).is_none());
     }
 
     #[test]

@@ -30,6 +30,7 @@
 //!     body_vertices: 0,
 //!     levels: 2,
 //!     filled_mouth_open_jaw: None,
+//!     filled_eyes: false,
 //! })?;
 //! let scene = Scene::from_bytes("variant.obj", built.obj.as_bytes())?;
 //! let head = import_scene(&scene, &ImportOptions::default())?;

@@ -1,8 +1,8 @@
-//! Boundary loops of a triangle mesh (edges with one triangle, chained in their triangles' direction): the mouth
+//! Boundary loops of a triangle mesh (edges with one triangle, chained): the mouth
 //! slit and the eye openings of an avatar, where the file has them; and the connected piece of the mesh each vertex
 //! belongs to (the face's skin apart from eyeballs, teeth or clothes beside it).
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// The boundary edges of `triangles` (edges only one triangle has), each in its triangle's direction, in the
 /// triangles' order.
@@ -20,41 +20,97 @@ pub(crate) fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
 }
 
 /// Every closed boundary loop of `triangles` (vertex indices in order); open chains (non-manifold rims) are left out.
+/// A rim that touches itself at a vertex (a re-meshed or decimated opening pinched where its sides were welded
+/// together) is one loop that passes that vertex twice, not dropped.
 pub(crate) fn boundary_loops(triangles: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let mut next: HashMap<u32, u32> = HashMap::new();
-    let mut bad: std::collections::HashSet<u32> = std::collections::HashSet::new();
+    boundary_walks(triangles).0
+}
+
+/// The closed boundary loops (as [`boundary_loops`]) and the open chains, from one end to the other: a rim broken
+/// where one of its edges has two triangles (a re-meshed file's sliver or doubled triangle).
+pub(crate) fn boundary_walks(triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, Vec<Vec<u32>>) {
+    // Each vertex's boundary edges (either way round: a re-meshed file's flipped triangles turn some), in order; the
+    // walk takes each edge once.
+    let mut around: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
     for (a, b) in boundary_edges(triangles) {
-        if next.insert(a, b).is_some() {
-            bad.insert(a);
-        }
+        around.entry(a).or_default().push(b);
+        around.entry(b).or_default().push(a);
     }
-    let mut starts: Vec<u32> = next.keys().copied().collect();
-    starts.sort_unstable();
-    let mut seen: std::collections::HashSet<u32> = std::collections::HashSet::new();
-    let mut out = Vec::new();
-    for s in starts {
-        if seen.contains(&s) || bad.contains(&s) {
-            continue;
+    let total: usize = around.values().map(Vec::len).sum::<usize>() / 2;
+    let take = |around: &mut BTreeMap<u32, Vec<u32>>, v: u32| -> Option<u32> {
+        let n = around.get_mut(&v)?.pop()?;
+        if let Some(back) = around.get_mut(&n)
+            && let Some(k) = back.iter().position(|&u| u == v)
+        {
+            back.swap_remove(k);
         }
+        Some(n)
+    };
+    // Walks from s along unused edges until back at s (closed) or stuck (open).
+    let walk = |around: &mut BTreeMap<u32, Vec<u32>>, s: u32| -> (Vec<u32>, bool) {
         let mut lp = vec![s];
-        seen.insert(s);
         let mut v = s;
-        let closed = loop {
-            let Some(&n) = next.get(&v) else { break false };
+        loop {
+            let Some(n) = take(around, v) else {
+                return (lp, false);
+            };
             if n == s {
-                break true;
+                return (lp, true);
             }
-            if !seen.insert(n) || bad.contains(&n) || lp.len() > next.len() {
-                break false;
+            if lp.len() > total {
+                return (lp, false);
             }
             lp.push(n);
             v = n;
-        };
-        if closed && lp.len() >= 3 {
-            out.push(lp);
+        }
+    };
+    // Open chains first, from their ends (the vertices with an odd number of boundary edges), so that each is walked
+    // whole; then what is left is closed rims, each of which a walk can only end where it began.
+    let ends: Vec<u32> = around
+        .iter()
+        .filter(|(_, o)| o.len() % 2 == 1)
+        .map(|(v, _)| *v)
+        .collect();
+    let mut open = Vec::new();
+    for s in ends {
+        while around.get(&s).is_some_and(|o| o.len() % 2 == 1) {
+            let (chain, _) = walk(&mut around, s);
+            if chain.len() >= 2 {
+                open.push(chain);
+            }
         }
     }
-    out
+    let starts: Vec<u32> = around.keys().copied().collect();
+    let mut cycles: Vec<Vec<u32>> = Vec::new();
+    for s in starts {
+        while around.get(&s).is_some_and(|o| !o.is_empty()) {
+            let (lp, closed) = walk(&mut around, s);
+            if closed && lp.len() >= 3 {
+                cycles.push(lp);
+            }
+        }
+    }
+    // Cycles that share a vertex are one rim: each turned to start there, one after the other.
+    let mut merged: Vec<Vec<u32>> = Vec::new();
+    for c in cycles {
+        let mut c = c;
+        while let Some((k, at)) = merged
+            .iter()
+            .enumerate()
+            .find_map(|(k, m)| m.iter().position(|v| c.contains(v)).map(|at| (k, at)))
+        {
+            let mut m = merged.swap_remove(k);
+            let v = m[at];
+            m.rotate_left(at);
+            if let Some(j) = c.iter().position(|&u| u == v) {
+                c.rotate_left(j);
+            }
+            m.extend(c);
+            c = m;
+        }
+        merged.push(c);
+    }
+    (merged, open)
 }
 
 /// The connected piece of the mesh each vertex is in (vertices sharing triangles, transitively), as the piece's
@@ -115,5 +171,43 @@ mod tests {
         assert_eq!(loops.len(), 2);
         assert_eq!(loops[0].len(), 4);
         assert_eq!(loops[1].len(), 12);
+    }
+
+    #[test]
+    fn a_hole_pinched_at_a_vertex_is_one_loop_through_it_twice() {
+        // 5×3 grid of vertices (x 0..4, y 0..2), the cells (1, 0) and (2, 1) left out: two notches, one in the
+        // bottom edge and one in the top, touching at vertex 7 (x 2, y 1), so the rim passes that vertex twice.
+        let mut tris = Vec::new();
+        for j in 0..2u32 {
+            for i in 0..4u32 {
+                if (i, j) == (1, 0) || (i, j) == (2, 1) {
+                    continue;
+                }
+                let a = j * 5 + i;
+                tris.push([a, a + 1, a + 6]);
+                tris.push([a, a + 6, a + 5]);
+            }
+        }
+        let loops = boundary_loops(&tris);
+        // Every boundary edge is in a loop, and the holes' shared vertex is passed twice by one of them.
+        assert_eq!(loops.iter().map(Vec::len).sum::<usize>(), boundary_edges(&tris).len());
+        assert!(
+            loops.iter().any(|l| l.iter().filter(|&&v| v == 7).count() == 2),
+            "{loops:?}"
+        );
+    }
+
+    #[test]
+    fn a_rim_broken_at_one_edge_is_an_open_chain_from_end_to_end() {
+        // A fan of four triangles round vertex 0 (rim 1-2-3-4-1), a fifth on the rim's edge 1-2 (the rim there now
+        // 1-5-2), and the triangle 0-3-4 doubled: its rim edge 3-4 has two triangles, so the rim breaks there.
+        let tris = [[0, 1, 2], [0, 2, 3], [0, 3, 4], [0, 4, 1], [2, 1, 5], [0, 3, 4]];
+        let (closed, open) = boundary_walks(&tris);
+        assert!(closed.is_empty(), "{closed:?}");
+        assert_eq!(open.len(), 1, "{open:?}");
+        let chain = &open[0];
+        // From one end of the broken edge (3 or 4) round to the other.
+        let ends = (chain[0], chain[chain.len() - 1]);
+        assert!(ends == (3, 4) || ends == (4, 3), "{chain:?}");
     }
 }

@@ -35,6 +35,9 @@ pub struct VariantSpec {
     /// A mask's mouth: the jaw opened by this much (FAP 3, `open_jaw`, in MNS/1024) and the opening between the
     /// lips filled flat, as a scan or a face mask fills it; the truth is the posed head's. `None`: as generated.
     pub filled_mouth_open_jaw: Option<f32>,
+    /// A mask's eyes: the skin behind the front-most surface (eyeballs included) in each eye's window removed and
+    /// the opening's rim fanned to a point on the eyeball's front, as a scan sees an eye (no hole, no eyeball).
+    pub filled_eyes: bool,
 }
 
 /// A test head: OBJ text, the true feature points (file coordinates) and ENS0 (file units).
@@ -94,6 +97,17 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         if fill && k == 0 {
             fill_mouth(&head, &mut pos, &mut keep, &posed);
         }
+        if spec.filled_eyes && k == 0 {
+            let eyeballs: Vec<[u32; 3]> = tris
+                .iter()
+                .copied()
+                .filter(|t| {
+                    t.iter()
+                        .all(|&i| matches!(head.mesh.parts[i as usize], PartLabel::LeftEye | PartLabel::RightEye))
+                })
+                .collect();
+            fill_eyes(&head, &mut pos, &mut keep, &eyeballs, &posed);
+        }
         let (pos, faces) = cluster(&pos, &keep, spec.cell_mm);
         base += write_group(&mut text, name, &pos, &faces, &to_file, base);
     }
@@ -122,7 +136,7 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
     })
 }
 
-/// Fills the skin's boundary loop nearest the inner lips' middle (the mouth's opening) with a fan about its centre.
+/// Fills the skin's opening between the lips (the mouth's) as a scanner sees it: flat, fanned about its rim's centre.
 fn fill_mouth(
     head: &hypoface_head_gen::Head,
     positions: &mut Vec<Vec3>,
@@ -135,35 +149,75 @@ fn fill_mouth(
             .and_then(|id| head.feature_points.get(&id))
             .and_then(posed)
     };
-    let (Some(upper), Some(lower)) = (at("2.2"), at("2.3")) else {
-        return;
-    };
-    // A scanner sees the lips only from the front: what lies behind the front-most surface in the mouth's window
-    // (the lips' inner faces, the margins tucked under them) goes, and the opening's rim runs along what is left.
-    let (Some(left), Some(right)) = (at("2.4"), at("2.5")) else {
+    let (Some(upper), Some(lower), Some(left), Some(right)) = (at("2.2"), at("2.3"), at("2.4"), at("2.5")) else {
         return;
     };
     let half_width = (left.x - right.x).abs() * 0.5 + 3.0;
     let mid = (upper + lower) * 0.5;
-    let (lo, hi) = ((mid.x - half_width, lower.y - 8.0), (mid.x + half_width, upper.y + 8.0));
+    let window = ((mid.x - half_width, lower.y - 8.0), (mid.x + half_width, upper.y + 8.0));
+    fill_window(positions, triangles, &[], window, mid.z - 15.0, false);
+}
+
+/// Fills each eye's opening as a scanner sees it: what the eyeball hides goes, and the rim is fanned to a point on
+/// the eyeball's front (a cone, bulging as an eye does).
+fn fill_eyes(
+    head: &hypoface_head_gen::Head,
+    positions: &mut Vec<Vec3>,
+    triangles: &mut Vec<[u32; 3]>,
+    eyeballs: &[[u32; 3]],
+    posed: &dyn Fn(&hypoface_head_gen::FeaturePoint) -> Option<Vec3>,
+) {
+    let at = |n: &str| {
+        n.parse::<FeaturePointId>()
+            .ok()
+            .and_then(|id| head.feature_points.get(&id))
+            .and_then(posed)
+    };
+    for [outer, inner, upper, lower] in [["3.7", "3.11", "3.1", "3.3"], ["3.12", "3.8", "3.2", "3.4"]] {
+        let (Some(o), Some(i), Some(u), Some(l)) = (at(outer), at(inner), at(upper), at(lower)) else {
+            continue;
+        };
+        let window = ((o.x.min(i.x) - 3.0, l.y - 5.0), (o.x.max(i.x) + 3.0, u.y + 5.0));
+        fill_window(positions, triangles, eyeballs, window, o.z.min(i.z) - 15.0, true);
+    }
+}
+
+/// Removes what lies more than 1 mm behind the front-most surface (of `triangles` and `occluders`) in a window
+/// ((x, y) low and high corners; a scanner sees only the front) and fans the boundary edges left in it (in front of
+/// `behind_z`) to their centre, or to the front-most surface there (`bulge`).
+fn fill_window(
+    positions: &mut Vec<Vec3>,
+    triangles: &mut Vec<[u32; 3]>,
+    occluders: &[[u32; 3]],
+    (lo, hi): ((f32, f32), (f32, f32)),
+    behind_z: f32,
+    bulge: bool,
+) {
     let identity = crate::similarity::Similarity::IDENTITY;
-    let front = crate::depth_map::DepthMap::new(positions, triangles, &identity, lo, hi, 0.25);
+    let seen: Vec<[u32; 3]> = triangles.iter().chain(occluders).copied().collect();
+    let front = crate::depth_map::DepthMap::new(positions, &seen, &identity, lo, hi, 0.25);
+    let inside = |p: Vec3| p.x > lo.0 && p.x < hi.0 && p.y > lo.1 && p.y < hi.1;
     let hidden = |v: u32| {
         let p = positions[v as usize];
-        p.x > lo.0 && p.x < hi.0 && p.y > lo.1 && p.y < hi.1 && front.depth_at(p.x, p.y).is_some_and(|z| p.z < z - 1.0)
+        inside(p) && front.depth_at(p.x, p.y).is_some_and(|z| p.z < z - 1.0)
     };
     triangles.retain(|t| !t.iter().any(|&v| hidden(v)));
-    // The opening's rim: the boundary edges between the lips (in their triangles' direction), fanned to its centre.
-    let in_mouth =
-        |p: Vec3| (p.x - mid.x).abs() < half_width && p.y < upper.y + 8.0 && p.y > lower.y - 8.0 && p.z > mid.z - 15.0;
+    // The opening's rim: the boundary edges in the window (in their triangles' direction), fanned to its centre.
+    let rim_point = |v: u32| {
+        let p = positions[v as usize];
+        inside(p) && p.z > behind_z
+    };
     let rim: Vec<(u32, u32)> = crate::loops::boundary_edges(triangles)
         .into_iter()
-        .filter(|(a, b)| in_mouth(positions[*a as usize]) && in_mouth(positions[*b as usize]))
+        .filter(|(a, b)| rim_point(*a) && rim_point(*b))
         .collect();
     if rim.is_empty() {
         return;
     }
-    let centre = rim.iter().map(|(a, _)| positions[*a as usize]).sum::<Vec3>() / rim.len() as f32;
+    let mut centre = rim.iter().map(|(a, _)| positions[*a as usize]).sum::<Vec3>() / rim.len() as f32;
+    if bulge && let Some(z) = front.depth_at(centre.x, centre.y) {
+        centre.z = centre.z.max(z);
+    }
     let c = positions.len() as u32;
     positions.push(centre);
     // Against the rim's direction, so that the fill faces as the skin does.

@@ -182,6 +182,38 @@ const HELD_OUT: &[Variant] = &[
         eyes: true,
         body_vertices: 0,
     },
+    // Added in stop 29 after the landmarks' firm weight was chosen (on every head above), before they were first
+    // run, and only measured: a wide mouth with a low nose, and a head re-meshed coarsely with small eyes.
+    Variant {
+        name: "h13-wide-mouth-low-nose-cm",
+        settings: &[
+            "mouth_width=54",
+            "nose_base_to_lips=19",
+            "lips_to_chin=45",
+            "nose_width=36",
+        ],
+        cell_mm: 1.6,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.199_368, 0.0, 0.979_925), // 23° about y
+        offset: Vec3::new(2.0, -1.0, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "h14-small-eyes-coarse-mm",
+        settings: &[
+            "eye_width=27.5",
+            "pupil_distance=60",
+            "eye_to_nose_base=46",
+            "lower_lip_height=8",
+        ],
+        cell_mm: 2.2,
+        units: "mm",
+        turn: Quat::from_xyzw(-0.061_049, 0.0, 0.0, 0.998_135), // −7° about x
+        offset: Vec3::new(0.0, 40.0, -12.0),
+        eyes: false,
+        body_vertices: 0,
+    },
     // A head on a simple body (torso, arms, legs): 100k vertices in all, in metres, standing.
     Variant {
         name: "h6-on-a-body-m",
@@ -218,7 +250,7 @@ fn measure(mut head: TestHead) -> (f32, f32) {
     );
     // HYPOFACE_ACCURACY_DETAIL=1: each point's offset from its truth (file axes, ENS0), to see which way it misses.
     if std::env::var_os("HYPOFACE_ACCURACY_DETAIL").is_some() {
-        for (k, _) in per.iter().take(12) {
+        for (k, _) in per.iter() {
             let id: hypoface_core::FeaturePointId = k.parse().unwrap();
             if let (Some(f), Some(t)) = (found.get(&id), head.truth.get(&id)) {
                 let d = (*f - *t) / head.ens0;
@@ -252,8 +284,10 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // (name, median bound, max bound). h7 and h8 (stop 27): their eye corners (narrower and wider eyes than the
     // template's, closed surfaces with no eye opening to hold them) and h7's lips (a longer lower face) miss; since
     // stop 28's welded fissure, h7's eye corners are within the target (0.088 → under 0.077), its median is not;
-    // h8's eyes, 2 mm high, are put at its eyeballs' height (0.087 → 0.063).
-    const MISSED: &[(&str, f32, f32)] = &[("h7-long-lower-face-cm", 0.04, 0.08)];
+    // h8's eyes, 2 mm high, are put at its eyeballs' height (0.087 → 0.063). Since stop 29's firm landmarks h7
+    // meets the target (0.038 → 0.027). h14 (held out, stop 29: small eyes, re-meshed coarsely, no eyeballs) does
+    // not: its welded fissure's groove runs on past the outer corner (3.7, 3.6 mm out: 0.110).
+    const MISSED: &[(&str, f32, f32)] = &[("h14-small-eyes-coarse-mm", 0.03, 0.115)];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
@@ -273,10 +307,11 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
 
 /// Masks (stop 28): re-meshed variants whose jaw is open at rest and whose mouth opening is filled flat, as a scan's
 /// or a mask's is (MediaPipe's is the one real example; these were made before they were first run, and only
-/// measured): the filled mouth's membrane gives the lower lip.
+/// measured): the filled mouth's membrane gives the lower lip. Stop 29's masks have filled eyes too; the filled eye
+/// cue (lid creases) was written on MediaPipe and only measured on them.
 #[test]
 fn feature_points_on_masks_with_filled_open_mouths() {
-    const MASKS: &[(Variant, f32)] = &[
+    const MASKS: &[(Variant, f32, bool)] = &[
         (
             Variant {
                 name: "m2-mask-open-cm",
@@ -289,6 +324,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
                 body_vertices: 0,
             },
             260.0,
+            false,
         ),
         (
             Variant {
@@ -302,14 +338,64 @@ fn feature_points_on_masks_with_filled_open_mouths() {
                 body_vertices: 0,
             },
             160.0,
+            false,
+        ),
+        // Filled eyes too (stop 29), as MediaPipe's: a scan's eyes, the lids' rim fanned to the eyeball's front.
+        (
+            Variant {
+                name: "m4-mask-filled-eyes-mm",
+                settings: &["eye_width=29", "mouth_width=50", "nose_protrusion=19"],
+                cell_mm: 1.7,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, -0.130_526, 0.0, 0.991_445), // -15° about y
+                offset: Vec3::new(5.0, -3.0, 10.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            200.0,
+            true,
+        ),
+        (
+            Variant {
+                name: "m5-mask-filled-eyes-cm",
+                settings: &["eye_width=31", "lips_to_chin=44", "upper_lip_height=11"],
+                cell_mm: 1.5,
+                units: "cm",
+                turn: Quat::from_xyzw(0.052_336, 0.0, 0.0, 0.998_630), // 6° about x
+                offset: Vec3::new(0.0, 0.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            120.0,
+            true,
+        ),
+        // Added in stop 29 after the firm weight was chosen, before it was first run, and only measured.
+        (
+            Variant {
+                name: "m6-mask-filled-eyes-dm",
+                settings: &[
+                    "eye_width=30.5",
+                    "mouth_width=53",
+                    "lips_to_chin=49",
+                    "nose_protrusion=23",
+                ],
+                cell_mm: 1.9,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.0, -0.043_619, 0.999_048), // −5° about z
+                offset: Vec3::new(0.1, 0.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            180.0,
+            true,
         ),
     ];
     // m2 (its jaw opened wider, 0.14 ENS0): its corners, which the generator leaves at the upper lip's height, are
     // put between the lips (as MediaPipe's lie): 0.102 ENS0 — not met, held at what was measured.
     const MISSED: &[(&str, f32, f32)] = &[("m2-mask-open-cm", 0.03, 0.105)];
     let mut failed = Vec::new();
-    for (v, open_jaw) in MASKS {
-        let mut head = support::variant_head_with(v, Some(*open_jaw));
+    for (v, open_jaw, filled_eyes) in MASKS {
+        let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
         head.truth
             .retain(|k, _| !NOT_TRUE_ON_VARIANTS.contains(&k.to_string().as_str()));
         let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
@@ -319,6 +405,19 @@ fn feature_points_on_masks_with_filled_open_mouths() {
         let (median, max) = measure(head);
         let imported = import_head(&file, &ImportOptions::default()).unwrap();
         assert_eq!(imported.mouth, hypoface_import::Mouth::Cut, "{}", v.name);
+        if *filled_eyes {
+            for lid in ["3.1", "3.2", "3.3", "3.4"] {
+                assert!(
+                    imported
+                        .cues
+                        .get(&id(lid))
+                        .is_some_and(|c| c.iter().any(|c| c == "filled eye margin")),
+                    "{}: {lid} {:?}",
+                    v.name,
+                    imported.cues.get(&id(lid))
+                );
+            }
+        }
         let (median_bound, max_bound) = MISSED
             .iter()
             .find(|m| m.0 == v.name)
@@ -333,26 +432,34 @@ fn feature_points_on_masks_with_filled_open_mouths() {
 /// MediaPipe's canonical face: a real third-party mask (filled mouth open by 5.5 mm at rest, mouth corners folded
 /// 12 mm deep, filled eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
 /// figures measured at this version (0.141 / 0.248 until stop 27's midline profile, 0.111 / 0.223 until stop 28's
-/// membrane, corner pits and filled eyes' inner corners: 0.056 / 0.108) so that they can only get better.
+/// membrane, corner pits and filled eyes' inner corners: 0.056 / 0.108 until stop 29's lid creases, lower lip
+/// contour and firm landmarks: 0.036 / 0.071, its worst point now within the target) so that they can only get
+/// better.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
     let file = head.file.clone();
     let (median, max) = measure(head);
-    assert!(median <= 0.06 && max <= 0.11, "median {median:.3}, max {max:.3} ENS0");
+    assert!(median <= 0.04 && max <= 0.075, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
     assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
     assert!(!imported.added.iter().any(|a| a == "eyes"), "{:?}", imported.added);
     // What placed its points: the fold's pits its mouth corners, the membrane's end (the midline profile) its lower
-    // inner lip, its filled eyes' pits their inner corners.
+    // inner lip and its lower outer contour, its filled eyes' pits their inner corners and the creases where the
+    // fill meets the lids their lids.
     for (point, cue) in [
         ("2.4", "fold pit"),
         ("2.5", "fold pit"),
         ("2.3", "midline profile"),
+        ("8.2", "midline profile"),
         ("3.8", "filled eye pit"),
         ("3.11", "filled eye pit"),
+        ("3.1", "filled eye margin"),
+        ("3.2", "filled eye margin"),
+        ("3.3", "filled eye margin"),
+        ("3.4", "filled eye margin"),
     ] {
         let id: hypoface_core::FeaturePointId = point.parse().unwrap();
         assert!(

@@ -248,6 +248,7 @@ pub fn bench_import(a: &BenchImportArgs) -> anyhow::Result<ExitCode> {
                 body_vertices,
                 levels: 3,
                 filled_mouth_open_jaw: None,
+                filled_eyes: false,
             })?;
             let path = dir.join(name);
             std::fs::write(&path, head.obj).with_context(|| path.display().to_string())?;

@@ -233,11 +233,12 @@ pub struct Variant {
 }
 
 pub fn variant_head(v: &Variant) -> TestHead {
-    variant_head_with(v, None)
+    variant_head_with(v, None, false)
 }
 
-/// [`variant_head`] as a mask whose mouth is open by `filled_mouth_open_jaw` (FAP 3) and filled flat.
-pub fn variant_head_with(v: &Variant, filled_mouth_open_jaw: Option<f32>) -> TestHead {
+/// [`variant_head`] as a mask whose mouth is open by `filled_mouth_open_jaw` (FAP 3) and filled flat, and whose
+/// eyes are filled as a scanner sees them (`filled_eyes`).
+pub fn variant_head_with(v: &Variant, filled_mouth_open_jaw: Option<f32>, filled_eyes: bool) -> TestHead {
     let units = match v.units {
         "m" => hypoface_import::Units::M,
         "dm" => hypoface_import::Units::Dm,
@@ -254,6 +255,7 @@ pub fn variant_head_with(v: &Variant, filled_mouth_open_jaw: Option<f32>) -> Tes
         body_vertices: v.body_vertices,
         levels: 2,
         filled_mouth_open_jaw,
+        filled_eyes,
     })
     .expect("variant head");
     let file = cache_dir().join(format!("variant-{}.obj", v.name));
