@@ -14,9 +14,9 @@ use crate::fit::Landmark;
 use crate::similarity::Similarity;
 use crate::template::{Sample, Template, deformed};
 
-/// The mesh's boundary loops in the template frame.
+/// The mesh's boundary loops in the template frame, each marked whether it was closed only across a broken edge.
 pub(crate) struct Openings {
-    loops: Vec<Vec<Vec3>>,
+    loops: Vec<(Vec<Vec3>, bool)>,
 }
 
 impl Openings {
@@ -36,19 +36,26 @@ impl Openings {
         });
         let loops = closed
             .into_iter()
-            .chain(nearly_closed)
-            .filter(|lp| lp.len() >= 4)
-            .map(|lp| lp.iter().filter_map(at).collect())
+            .map(|lp| (lp, false))
+            .chain(nearly_closed.map(|lp| (lp, true)))
+            .filter(|(lp, _)| lp.len() >= 4)
+            .map(|(lp, broken)| (lp.iter().filter_map(at).collect(), broken))
             .collect();
         Openings { loops }
     }
 
     /// The loop whose centre is nearest `centre` among those `accept` takes (given its centre, its lowest- and
-    /// highest-x points, its height).
-    fn nearest(&self, centre: Vec3, accept: &dyn Fn(Vec3, Vec3, Vec3, f32) -> bool) -> Option<Opening<'_>> {
+    /// highest-x points, its height); `whole`: only loops closed all round.
+    fn nearest(
+        &self,
+        centre: Vec3,
+        whole: bool,
+        accept: &dyn Fn(Vec3, Vec3, Vec3, f32) -> bool,
+    ) -> Option<Opening<'_>> {
         self.loops
             .iter()
-            .filter_map(|pts| {
+            .filter(|(_, broken)| !(whole && *broken))
+            .filter_map(|(pts, _)| {
                 let c = pts.iter().copied().sum::<Vec3>() / pts.len() as f32;
                 let lo = pts.iter().copied().min_by(|a, b| a.x.total_cmp(&b.x))?;
                 let hi = pts.iter().copied().max_by(|a, b| a.x.total_cmp(&b.x))?;
@@ -133,7 +140,10 @@ pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec
         let near = (c.x - mid.x).abs() < 0.1 * e && (c.y - mid.y).abs() < 0.15 * e && (c.z - mid.z).abs() < 0.3 * e;
         near && w > 0.7 * width && w < 1.4 * width && height < 0.5 * w
     };
-    let Some(slit) = openings.nearest(mid, &accept) else {
+    // A broken rim is not taken for the mouth: a welded mouth's rim behind its lips (where their inner faces meet
+    // the mouth's inside) breaks where the weld's slivers double an edge, and cutting that mouth open along its lip
+    // line seals it, where taking the broken rim for a slit did not (h10: 0/253 bilabials showing nothing).
+    let Some(slit) = openings.nearest(mid, true, &accept) else {
         return Vec::new();
     };
     let axes = Vec3::new(1.0, 1.0, 0.0);
@@ -199,7 +209,7 @@ pub(crate) fn eye_openings(template: &Template, openings: &Openings, points: &[V
                 && (c.z - centre.z).abs() < 0.5 * width;
             near && w > 0.6 * width && w < 1.5 * width && height < 0.9 * w
         };
-        let Some(eye) = openings.nearest(centre, &accept) else {
+        let Some(eye) = openings.nearest(centre, false, &accept) else {
             continue;
         };
         let (o_at, i_at) = if left { (eye.hi, eye.lo) } else { (eye.lo, eye.hi) };
@@ -606,7 +616,7 @@ fn welded_opening(openings: &Openings, o: Vec3, i: Vec3) -> Option<Opening<'_>> 
             && (c.z - centre.z).abs() < 0.5 * width;
         near && w > 0.2 * width && w <= 0.6 * width && height < 0.9 * w
     };
-    openings.nearest(centre, &accept)
+    openings.nearest(centre, false, &accept)
 }
 
 /// The profile's sampling step and the smallest extremum it tells apart, in ENS0.
@@ -1011,14 +1021,16 @@ mod tests {
     #[test]
     fn an_openings_crossings_lie_on_its_upper_and_lower_edges() {
         let pts = ellipse();
-        let o = Openings { loops: vec![pts] };
-        let eye = o.nearest(Vec3::new(30.0, 0.0, 70.0), &|_, _, _, _| true).unwrap();
+        let o = Openings {
+            loops: vec![(pts, false)],
+        };
+        let eye = o.nearest(Vec3::new(30.0, 0.0, 70.0), true, &|_, _, _, _| true).unwrap();
         assert!((eye.lo - Vec3::new(15.0, -1.0, 70.0)).length() < 1e-3, "{}", eye.lo);
         assert!((eye.hi - Vec3::new(45.0, 1.0, 70.0)).length() < 1e-3, "{}", eye.hi);
         // At the middle the polygon's edge lies within its chord's sag (0.02) of the ellipse.
         let up = eye.crossing(30.0, true).unwrap();
         let down = eye.crossing(30.0, false).unwrap();
         assert!((up.y - 5.0).abs() < 0.05 && (down.y + 5.0).abs() < 0.05, "{up} {down}");
-        assert!(o.nearest(Vec3::ZERO, &|_, _, _, h| h > 20.0).is_none());
+        assert!(o.nearest(Vec3::ZERO, false, &|_, _, _, h| h > 20.0).is_none());
     }
 }

@@ -2,20 +2,33 @@
 //! slit and the eye openings of an avatar, where the file has them; and the connected piece of the mesh each vertex
 //! belongs to (the face's skin apart from eyeballs, teeth or clothes beside it).
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 /// The boundary edges of `triangles` (edges only one triangle has), each in its triangle's direction, in the
 /// triangles' order.
 pub(crate) fn boundary_edges(triangles: &[[u32; 3]]) -> Vec<(u32, u32)> {
     let edges = |t: &[u32; 3]| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])];
-    let mut count: HashMap<(u32, u32), u32> = HashMap::new();
-    for (a, b) in triangles.iter().flat_map(edges) {
-        *count.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+    // Every edge as one key (lower vertex, higher), sorted: an edge only one triangle has is a run of one. (Sorting
+    // is several times faster than hashing the 3 × triangles edges of a 100k-vertex mesh.)
+    let key = |(a, b): (u32, u32)| (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+    let mut keys: Vec<u64> = triangles.iter().flat_map(edges).map(key).collect();
+    keys.sort_unstable();
+    let mut once: Vec<u64> = Vec::new();
+    let mut k = 0;
+    while k < keys.len() {
+        let mut j = k + 1;
+        while j < keys.len() && keys[j] == keys[k] {
+            j += 1;
+        }
+        if j == k + 1 {
+            once.push(keys[k]);
+        }
+        k = j;
     }
     triangles
         .iter()
         .flat_map(edges)
-        .filter(|(a, b)| count.get(&(*a.min(b), *a.max(b))) == Some(&1))
+        .filter(|e| once.binary_search(&key(*e)).is_ok())
         .collect()
 }
 
