@@ -813,7 +813,8 @@ impl Profile {
 
 /// Landmarks on the midline profile of a mouth with no slit (joined or filled lips): the profile's maxima and minima
 /// (in depth) give the nose tip (the first maximum), the mouth's cleft (2.2 and 2.3: the minimum nearest the fitted
-/// inner lips; the corners and the inner contours' other points move with them in height), the lower lip (the next
+/// inner lips; the corners and the inner contours' other points move with them in height, the lower outer contour
+/// (8.2, 8.7, 8.8) with the lower inner lip, as a jaw open at rest lowers the whole lower lip), the lower lip (the next
 /// maximum) and the chin's front (2.10: the maximum nearest the fitted one below it); the chin's bottom (2.1) is where
 /// the profile ends or turns under below it, the subnasale (9.15) the point between the nose tip and the cleft
 /// farthest behind their chord. Held in height and depth.
