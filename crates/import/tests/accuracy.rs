@@ -255,8 +255,12 @@ fn measure(mut head: TestHead) -> (f32, f32) {
             if let (Some(f), Some(t)) = (found.get(&id), head.truth.get(&id)) {
                 let d = (*f - *t) / head.ens0;
                 println!(
-                    "      {k:5} off ({:+.3}, {:+.3}, {:+.3}) truth {t:.3} found {f:.3}",
-                    d.x, d.y, d.z
+                    "      {k:5} off ({:+.3}, {:+.3}, {:+.3}) truth {t:.3} found {f:.3} confidence {:.2} cues {:?}",
+                    d.x,
+                    d.y,
+                    d.z,
+                    imported.confidence.get(&id).copied().unwrap_or(0.0),
+                    imported.cues.get(&id).cloned().unwrap_or_default()
                 );
             }
         }
