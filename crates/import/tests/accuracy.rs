@@ -437,14 +437,14 @@ fn feature_points_on_masks_with_filled_open_mouths() {
 /// 12 mm deep, filled eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
 /// figures measured at this version (0.141 / 0.248 until stop 27's midline profile, 0.111 / 0.223 until stop 28's
 /// membrane, corner pits and filled eyes' inner corners: 0.056 / 0.108 until stop 29's lid creases, lower lip
-/// contour and firm landmarks: 0.036 / 0.071, its worst point now within the target) so that they can only get
+/// contour and firm landmarks: 0.032 / 0.071, its worst point now within the target) so that they can only get
 /// better.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
     let file = head.file.clone();
     let (median, max) = measure(head);
-    assert!(median <= 0.04 && max <= 0.075, "median {median:.3}, max {max:.3} ENS0");
+    assert!(median <= 0.035 && max <= 0.075, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
