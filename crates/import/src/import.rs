@@ -352,13 +352,15 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         ),
         None => Vec::new(),
     };
+    // Filled eyes (the face's surface runs between the lids), tested once for both of their cues.
+    let filled = landmarks::filled_eyes(&template, &positions_t, &face_piece, &same, &points, &eyes);
     let pits = cue(
         "filled eye pit",
-        landmarks::eye_corner_pits(&template, &positions_t, &face_piece, &same, &points, &eyes),
+        landmarks::eye_corner_pits(&template, &positions_t, &face_piece, &same, &points, filled),
     );
     held.extend(cue(
         "filled eye margin",
-        landmarks::filled_eye_lids(&template, &positions_t, &face_piece, &same, &points, &eyes, &pits),
+        landmarks::filled_eye_lids(&template, &positions_t, &face_piece, &same, &points, filled, &pits),
     ));
     held.extend(pits);
     held.extend(cue(

@@ -287,28 +287,25 @@ fn deepest_pit(
 /// hole and no eyeball seen there): the deepest pit of the face's depth map between the nose and the fitted eye's
 /// middle (from 0.3 eye widths inside the fitted inner corner to the eye's centre, within 0.15 ENS0 of the corner's
 /// height), where the nose's side meets the eye, in all three axes. `face` is the face's connected piece of the mesh
-/// (eyeballs are pieces of their own); eyes with an opening (in `found`) are left alone.
+/// (eyeballs are pieces of their own); `filled` says which eyes are (left, right: [`filled_eyes`]).
 pub(crate) fn eye_corner_pits(
     template: &Template,
     positions: &[Vec3],
     face: &[[u32; 3]],
     to_template: &Similarity,
     points: &[Vec3],
-    found: &[Landmark],
+    filled: [bool; 2],
 ) -> Vec<Landmark> {
     let e = template.ens0_mm;
     let mut out = Vec::new();
-    for (outer, inner) in [("3.7", "3.11"), ("3.12", "3.8")] {
-        let (Some((_, o)), Some((sample, i))) = (fitted(template, points, outer), fitted(template, points, inner))
-        else {
+    for ((outer, inner), _) in [("3.7", "3.11"), ("3.12", "3.8")]
+        .into_iter()
+        .zip(filled)
+        .filter(|(_, f)| *f)
+    {
+        let (Some((_, o)), Some((_, i))) = (fitted(template, points, outer), fitted(template, points, inner)) else {
             continue;
         };
-        if found.iter().any(|l| l.sample.vertex == sample.vertex) {
-            continue;
-        }
-        if !filled(positions, face, to_template, o, i, e) {
-            continue;
-        }
         let (from, to) = (i.x - (o.x - i.x) * 0.3, (o.x + i.x) * 0.5);
         let window = ((from.min(to), i.y - 0.15 * e), (from.max(to), i.y + 0.15 * e));
         if let Some(pit) = deepest_pit(template, positions, face, to_template, window) {
@@ -325,20 +322,21 @@ const LID_CREASE_REACH_ENS0: f32 = 0.03;
 /// The lid margins (3.1–3.4) of filled eyes, where the face's surface runs between the lids as on a mask or a scan:
 /// on a vertical section through each fitted lid, the sharpest crease (the fill, lying back between the lids,
 /// meets each lid in a fold) between the eye's middle and a quarter of the fitted lids' distance past the fitted
-/// lid, in height and depth. Eyes with an opening (in `found`) or an eyeball are left alone.
+/// lid, in height and depth; on the eyes `filled` names (left, right: [`filled_eyes`]).
 pub(crate) fn filled_eye_lids(
     template: &Template,
     positions: &[Vec3],
     face: &[[u32; 3]],
     to_template: &Similarity,
     points: &[Vec3],
-    found: &[Landmark],
+    filled: [bool; 2],
     corners: &[Landmark],
 ) -> Vec<Landmark> {
     let e = template.ens0_mm;
     let mut out = Vec::new();
-    for (outer, inner, upper, lower) in [("3.7", "3.11", "3.1", "3.3"), ("3.12", "3.8", "3.2", "3.4")] {
-        let (Some((sample, o)), Some((_, i)), Some((_, u)), Some((_, l))) = (
+    let eyes = [("3.7", "3.11", "3.1", "3.3"), ("3.12", "3.8", "3.2", "3.4")];
+    for ((outer, inner, upper, lower), _) in eyes.into_iter().zip(filled).filter(|(_, f)| *f) {
+        let (Some((_, o)), Some((_, i)), Some((_, u)), Some((_, l))) = (
             fitted(template, points, outer),
             fitted(template, points, inner),
             fitted(template, points, upper),
@@ -346,9 +344,6 @@ pub(crate) fn filled_eye_lids(
         ) else {
             continue;
         };
-        if found.iter().any(|l| l.sample.vertex == sample.vertex) || !filled(positions, face, to_template, o, i, e) {
-            continue;
-        }
         let (middle, apart) = ((u.y + l.y) * 0.5, (u.y - l.y).abs());
         // The corners as other cues found them (the inner's pit), else as fitted.
         let corner = |name: &str, fitted_at: Vec3| {
@@ -396,19 +391,37 @@ pub(crate) fn filled_eye_lids(
     out
 }
 
-/// Whether an eye (fitted outer and inner corners `o`, `i`) is filled: across it the face's surface is there, no
-/// deeper than 0.3 ENS0 behind its corners (an opening shows a hole, or the inside of the head through it).
-fn filled(positions: &[Vec3], face: &[[u32; 3]], to_template: &Similarity, o: Vec3, i: Vec3, e: f32) -> bool {
-    let (lo, hi) = (o.min(i), o.max(i));
-    DepthMap::new(
-        positions,
-        face,
-        to_template,
-        (lo.x, lo.y - 0.1 * e),
-        (hi.x, hi.y + 0.1 * e),
-        PIT_STEP_ENS0 * e,
-    )
-    .covered_within(lo.z - 0.3 * e)
+/// Which eyes (left, right) are filled, as a mask's or a scan's are: across the fitted eye the face's own surface is
+/// there, no deeper than 0.3 ENS0 behind its corners (an opening shows a hole, or the inside of the head through
+/// it). Eyes with an opening (in `found`) are not. `face` is the face's connected piece of the mesh.
+pub(crate) fn filled_eyes(
+    template: &Template,
+    positions: &[Vec3],
+    face: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+    found: &[Landmark],
+) -> [bool; 2] {
+    let e = template.ens0_mm;
+    [("3.7", "3.11"), ("3.12", "3.8")].map(|(outer, inner)| {
+        let (Some((sample, o)), Some((_, i))) = (fitted(template, points, outer), fitted(template, points, inner))
+        else {
+            return false;
+        };
+        if found.iter().any(|l| l.sample.vertex == sample.vertex) {
+            return false;
+        }
+        let (lo, hi) = (o.min(i), o.max(i));
+        DepthMap::new(
+            positions,
+            face,
+            to_template,
+            (lo.x, lo.y - 0.1 * e),
+            (hi.x, hi.y + 0.1 * e),
+            PIT_STEP_ENS0 * e,
+        )
+        .covered_within(lo.z - 0.3 * e)
+    })
 }
 
 /// The height of eyes that have eyeballs but no opening to show where the lids part (a re-meshed head whose

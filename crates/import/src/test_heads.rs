@@ -136,6 +136,18 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
     })
 }
 
+/// A feature point of the generated head where the pose put it.
+fn posed_point(
+    head: &hypoface_head_gen::Head,
+    posed: &dyn Fn(&hypoface_head_gen::FeaturePoint) -> Option<Vec3>,
+    name: &str,
+) -> Option<Vec3> {
+    name.parse::<FeaturePointId>()
+        .ok()
+        .and_then(|id| head.feature_points.get(&id))
+        .and_then(posed)
+}
+
 /// Fills the skin's opening between the lips (the mouth's) as a scanner sees it: flat, fanned about its rim's centre.
 fn fill_mouth(
     head: &hypoface_head_gen::Head,
@@ -143,12 +155,7 @@ fn fill_mouth(
     triangles: &mut Vec<[u32; 3]>,
     posed: &dyn Fn(&hypoface_head_gen::FeaturePoint) -> Option<Vec3>,
 ) {
-    let at = |n: &str| {
-        n.parse::<FeaturePointId>()
-            .ok()
-            .and_then(|id| head.feature_points.get(&id))
-            .and_then(posed)
-    };
+    let at = |n: &str| posed_point(head, posed, n);
     let (Some(upper), Some(lower), Some(left), Some(right)) = (at("2.2"), at("2.3"), at("2.4"), at("2.5")) else {
         return;
     };
@@ -167,12 +174,7 @@ fn fill_eyes(
     eyeballs: &[[u32; 3]],
     posed: &dyn Fn(&hypoface_head_gen::FeaturePoint) -> Option<Vec3>,
 ) {
-    let at = |n: &str| {
-        n.parse::<FeaturePointId>()
-            .ok()
-            .and_then(|id| head.feature_points.get(&id))
-            .and_then(posed)
-    };
+    let at = |n: &str| posed_point(head, posed, n);
     for [outer, inner, upper, lower] in [["3.7", "3.11", "3.1", "3.3"], ["3.12", "3.8", "3.2", "3.4"]] {
         let (Some(o), Some(i), Some(u), Some(l)) = (at(outer), at(inner), at(upper), at(lower)) else {
             continue;
