@@ -319,10 +319,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     use landmarks::cue;
     let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
     if held.is_empty() {
-        held.extend(cue(
-            "midline profile",
-            landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points),
-        ));
+        let (profile, chin_edge) = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
+        held.extend(cue("midline profile", profile));
+        held.extend(cue("chin edge", chin_edge.into_iter().collect()));
         held.extend(cue(
             "fold pit",
             landmarks::mouth_corner_pits(&template, &positions_t, &triangles, &same, &points),

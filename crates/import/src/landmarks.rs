@@ -809,38 +809,45 @@ impl Profile {
     }
 
     /// The last height before the profile ends or drops back by more than `drop` from one sample to the next (the
-    /// chin's bottom, where the surface below turns under it).
-    pub fn lowest(&self, from_y: f32, drop: f32) -> Option<Vec3> {
+    /// chin's bottom, where the surface below turns under it), and whether the profile ended there (the mesh's
+    /// edge, as a mask's chin is) rather than dropped back or run on past the samples.
+    pub fn lowest(&self, from_y: f32, drop: f32) -> Option<(Vec3, bool)> {
         let mut last: Option<(f32, f32)> = None;
+        let mut ended = false;
         for &(y, z) in self.samples.iter().filter(|s| s.0 <= from_y) {
             match (z, last) {
                 (Some(z), Some((_, lz))) if lz - z > drop => break,
                 (Some(z), _) => last = Some((y, z)),
-                (None, Some(_)) => break,
+                (None, Some(_)) => {
+                    ended = true;
+                    break;
+                }
                 (None, None) => {}
             }
         }
-        last.map(|(y, z)| Vec3::new(0.0, y, z))
+        last.map(|(y, z)| (Vec3::new(0.0, y, z), ended))
     }
 }
 
 /// Landmarks on the midline profile of a mouth with no slit (joined or filled lips): the profile's maxima and minima
-/// (in depth) give the nose tip (the first maximum), the mouth's cleft (2.2 and 2.3: the minimum nearest the fitted
-/// inner lips; the corners and the inner contours' other points move with them in height, the lower outer contour
-/// (8.2, 8.7, 8.8) with the lower inner lip, as a jaw open at rest lowers the whole lower lip), the lower lip (the next
-/// maximum) and the chin's front (2.10: the maximum nearest the fitted one below it); the chin's bottom (2.1) is where
-/// the profile ends or turns under below it, the subnasale (9.15) the point between the nose tip and the cleft
-/// farthest behind their chord. Held in height and depth.
+/// (in depth) give the nose tip (9.3: the first maximum, the foremost point), the mouth's cleft (2.2 and 2.3: the
+/// minimum nearest the fitted inner lips; the corners and the inner contours' other points move with them in height,
+/// the lower outer contour (8.2, 8.7, 8.8) with the lower inner lip, as a jaw open at rest lowers the whole lower lip),
+/// the lower lip (the next maximum) and the chin's front (2.10: the maximum nearest the fitted one below it, where it
+/// has one); the chin's bottom (2.1) is where the profile ends or turns under below it, the subnasale (9.15) the
+/// point between the nose tip and the cleft farthest behind their chord. Held in height and depth. The chin's bottom
+/// where the profile ends at the mesh's edge (a mask cut off at the chin) comes back apart, as the second value: the
+/// mesh shows it directly, so it is held firmly.
 pub(crate) fn midline_profile(
     template: &Template,
     positions: &[Vec3],
     triangles: &[[u32; 3]],
     to_template: &Similarity,
     points: &[Vec3],
-) -> Vec<Landmark> {
+) -> (Vec<Landmark>, Option<Landmark>) {
     let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
     let (Some(tip), Some(mid), Some(chin_fitted), Some(bottom)) = (f("9.3"), f("2.2"), f("2.10"), f("2.1")) else {
-        return Vec::new();
+        return (Vec::new(), None);
     };
     let e = template.ens0_mm;
     let top = tip.y + 0.1 * e;
@@ -854,7 +861,7 @@ pub(crate) fn midline_profile(
     );
     let ex = profile.extrema(top, PROMINENCE_ENS0 * e);
     let Some(&(tip_y, tip_z, true)) = ex.first() else {
-        return Vec::new();
+        return (Vec::new(), None);
     };
     let tip = Vec3::new(0.0, tip_y, tip_z);
     let nearest = |y: f32, max: bool, below: f32, within: f32| {
@@ -864,16 +871,20 @@ pub(crate) fn midline_profile(
             .map(|&(y, z, _)| Vec3::new(0.0, y, z))
     };
     let Some(cleft) = nearest(mid.y, false, tip_y, 0.15 * e) else {
-        return Vec::new();
+        return (Vec::new(), None);
     };
     let Some(lower_lip_y) = ex.iter().find(|x| x.2 && x.0 < cleft.y).map(|x| x.0) else {
-        return Vec::new();
+        return (Vec::new(), None);
     };
-    let Some(chin) = nearest(chin_fitted.y, true, lower_lip_y, 0.2 * e) else {
-        return Vec::new();
-    };
+    // A chin that stands no farther forward than the fold above it (a receding chin, or one an open jaw has drawn
+    // back) has no maximum there: then only its bottom is looked for, below the fitted chin.
+    let chin = nearest(chin_fitted.y, true, lower_lip_y, 0.2 * e);
     let axes = Vec3::new(0.0, 1.0, 1.0);
-    let mut out: Vec<Landmark> = landmark(template, "2.10", chin, axes).into_iter().collect();
+    let mut out: Vec<Landmark> = chin
+        .and_then(|chin| landmark(template, "2.10", chin, axes))
+        .into_iter()
+        .collect();
+    out.extend(landmark(template, "9.3", tip, axes));
     // The cleft places the upper inner lip's middle, and the lower's where the lips are joined; a filled mouth open
     // at rest (a flat membrane below the cleft, longer than a lip's facet) has the lower inner lip where the
     // membrane ends. The rest of the inner contours move with their middles in height and the corners with both,
@@ -904,11 +915,11 @@ pub(crate) fn midline_profile(
             }
         }
     }
-    out.extend(
-        profile
-            .lowest(chin.y, 0.05 * e)
-            .and_then(|p| landmark(template, "2.1", p, axes)),
-    );
+    let (mut chin_bottom, mut chin_edge) = (None, None);
+    if let Some((p, ended)) = profile.lowest(chin.map_or(chin_fitted.y, |c| c.y), 0.05 * e) {
+        *(if ended { &mut chin_edge } else { &mut chin_bottom }) = landmark(template, "2.1", p, axes);
+    }
+    out.extend(chin_bottom);
     // Behind the chord from the nose tip to the cleft: the deepest point of the nose's base.
     let d = (cleft - tip).normalize_or_zero();
     let subnasale = profile
@@ -923,7 +934,7 @@ pub(crate) fn midline_profile(
         })
         .max_by(|a, b| a.0.total_cmp(&b.0));
     out.extend(subnasale.and_then(|(_, p)| landmark(template, "9.15", p, axes)));
-    out
+    (out, chin_edge)
 }
 
 #[cfg(test)]
@@ -981,7 +992,12 @@ mod tests {
             assert!((z - wy.cos()).abs() < 1e-3, "{ex:?}");
         }
         // The profile ends at y = −10.
-        let bottom = profile.lowest(-7.0, 0.5).unwrap();
+        let (bottom, ended) = profile.lowest(-7.0, 0.5).unwrap();
+        assert!(ended, "the strip's edge");
+        // Sampled only down to y = −9, the surface runs on past the samples: not an edge.
+        let short = Profile::new(&positions, &triangles, &Similarity::IDENTITY, 1.0, -9.0, 0.01);
+        let (last, ended) = short.lowest(-7.0, 0.5).unwrap();
+        assert!(!ended && (last.y + 9.0).abs() < 0.02, "{last}");
         assert!(
             (bottom.y + 10.0).abs() < 0.02 && (bottom.z - (-10.0f32).cos()).abs() < 1e-3,
             "{bottom}"

@@ -393,10 +393,47 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             180.0,
             true,
         ),
+        // Added in stop 30 before the filled eyes' corner cue was first run, and only measured.
+        (
+            Variant {
+                name: "m7-mask-narrow-eyes-m",
+                settings: &["eye_width=27.5", "mouth_width=47", "lower_lip_height=12"],
+                cell_mm: 1.6,
+                units: "m",
+                turn: Quat::from_xyzw(0.0, 0.104_528, 0.0, 0.994_522), // 12° about y
+                offset: Vec3::new(0.02, 1.5, -0.01),
+                eyes: false,
+                body_vertices: 0,
+            },
+            220.0,
+            true,
+        ),
+        (
+            Variant {
+                name: "m8-mask-wide-eyes-mm",
+                settings: &[
+                    "eye_width=32",
+                    "pupil_distance=66",
+                    "lips_to_chin=42",
+                    "upper_lip_height=8",
+                ],
+                cell_mm: 2.0,
+                units: "mm",
+                turn: Quat::from_xyzw(-0.034_899, 0.0, 0.0, 0.999_391), // −4° about x
+                offset: Vec3::new(-4.0, 12.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            140.0,
+            true,
+        ),
     ];
     // m2 (its jaw opened wider, 0.14 ENS0): its corners, which the generator leaves at the upper lip's height, are
     // put between the lips (as MediaPipe's lie): 0.102 ENS0 — not met, held at what was measured.
-    const MISSED: &[(&str, f32, f32)] = &[("m2-mask-open-cm", 0.03, 0.105)];
+    // m7 (held out, stop 30: its jaw open 0.13 ENS0, a thick lower lip) misses the same way: 0.087 at its corners.
+    // Until stop 30 its lower lip was missed too (0.152): its chin stands no farther forward than the fold above it,
+    // and a profile with no chin maximum gave no landmarks at all.
+    const MISSED: &[(&str, f32, f32)] = &[("m2-mask-open-cm", 0.03, 0.105), ("m7-mask-narrow-eyes-m", 0.03, 0.09)];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
         let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
@@ -434,17 +471,16 @@ fn feature_points_on_masks_with_filled_open_mouths() {
 }
 
 /// MediaPipe's canonical face: a real third-party mask (filled mouth open by 5.5 mm at rest, mouth corners folded
-/// 12 mm deep, filled eyes). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are NOT met on it yet; this test holds the
-/// figures measured at this version (0.141 / 0.248 until stop 27's midline profile, 0.111 / 0.223 until stop 28's
-/// membrane, corner pits and filled eyes' inner corners: 0.056 / 0.108 until stop 29's lid creases, lower lip
-/// contour and firm landmarks: 0.032 / 0.071, its worst point now within the target) so that they can only get
-/// better.
+/// 12 mm deep, filled eyes, the mesh ending at the chin). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are met on it
+/// since stop 30's nose tip and chin edge (0.141 / 0.248 until stop 27's midline profile, 0.111 / 0.223 until stop
+/// 28's membrane, corner pits and filled eyes' inner corners, 0.056 / 0.108 until stop 29's lid creases, lower lip
+/// contour and firm landmarks, 0.032 / 0.071 until stop 30: 0.030 / 0.071), the median with no margin.
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
     let file = head.file.clone();
     let (median, max) = measure(head);
-    assert!(median <= 0.035 && max <= 0.075, "median {median:.3}, max {max:.3} ENS0");
+    assert!(median <= 0.03 && max <= 0.08, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
@@ -458,6 +494,8 @@ fn feature_points_on_mediapipes_canonical_face() {
         ("2.5", "fold pit"),
         ("2.3", "midline profile"),
         ("8.2", "midline profile"),
+        ("9.3", "midline profile"),
+        ("2.1", "chin edge"),
         ("3.8", "filled eye pit"),
         ("3.11", "filled eye pit"),
         ("3.1", "filled eye margin"),
