@@ -186,11 +186,14 @@ pub fn import_head(path: &Path, options: &ImportOptions) -> Result<ImportedHead,
 
 /// Finds the head in a scene that is already read.
 ///
-/// A scene of several separate objects (meshes whose bounds do not touch) has each object big enough to be a head
-/// tried on its own: one face among them is the head, and the other objects are left out (listed in
+/// A scene of several separate objects (meshes whose bounds do not touch, or pieces of one mesh that do not: such a
+/// mesh is split into `NAME#1`, `NAME#2`, …, largest first) has each object big enough to be a head tried on its own: one face among them is the head, and the other objects are left out (listed in
 /// [`ImportedHead::left_out`]); two or more faces are [`ImportError::SeveralHeads`], and
 /// [`ImportOptions::node`] picks one.
 pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, ImportError> {
+    // A mesh that holds several objects apart (two heads merged into one) is split into one mesh per object first.
+    let split = crate::objects::split_apart(scene);
+    let scene = split.as_ref().unwrap_or(scene);
     let picked;
     let scene = match &options.node {
         Some(name) => {

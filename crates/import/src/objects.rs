@@ -1,9 +1,12 @@
 //! Separate objects in a scene: meshes grouped by touching bounds (a head with its eyes, teeth, hair and body is one
-//! object; a second head, or a prop beside it, is another). Each object that could be a head is tried on its own.
+//! object; a second head, or a prop beside it, is another), and meshes that hold several such objects split apart
+//! (two heads merged into one mesh). Each object that could be a head is tried on its own.
+
+use std::collections::HashMap;
 
 use glam::Vec3;
 
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneMesh};
 
 /// Bounds are grown by this part of their own diagonal before they are tested for touching: a lash or an eyeball a
 /// hair away from the skin belongs to it.
@@ -54,7 +57,7 @@ pub(crate) fn separate_objects(scene: &Scene) -> Vec<Vec<usize>> {
         }
     }
     let mut objects: Vec<Vec<usize>> = Vec::new();
-    let mut of_root = std::collections::HashMap::new();
+    let mut of_root = HashMap::new();
     for i in (0..n).filter(|&i| bounds[i].is_some()) {
         let r = root(&mut parent, i);
         let k = *of_root.entry(r).or_insert_with(|| {
@@ -86,11 +89,178 @@ pub(crate) fn separate_objects(scene: &Scene) -> Vec<Vec<usize>> {
         .collect()
 }
 
+/// The most pieces big enough to count that a mesh may have for it to be split apart (a mesh of hundreds of separate
+/// big pieces, a crowd or a particle system, is left whole: the head is looked for in it as one).
+const MAX_BIG_PIECES: usize = 200;
+
+/// The scene with each mesh that holds several objects apart (two heads merged into one mesh, a head and a prop
+/// exported as one) split into one mesh per object, named `NAME#1`, `NAME#2`, … (largest first), so that each is
+/// tried on its own and `--node NAME#2` picks one; `None` where no mesh holds more than one. A mesh's connected
+/// pieces with at least [`MIN_TRIANGLES`] triangles are grouped by touching bounds (a head with the eyeballs and
+/// teeth inside it is one group) and the groups of at least [`MIN_PART`] of the largest one's size are objects;
+/// each smaller piece goes with the object whose bounds it touches, else the nearest.
+pub(crate) fn split_apart(scene: &Scene) -> Option<Scene> {
+    let mut split_any = false;
+    let mut meshes = Vec::with_capacity(scene.meshes.len());
+    for mesh in &scene.meshes {
+        match split_mesh(mesh) {
+            Some(parts) => {
+                split_any = true;
+                meshes.extend(parts);
+            }
+            None => meshes.push(mesh.clone()),
+        }
+    }
+    split_any.then(|| Scene {
+        file: scene.file.clone(),
+        meshes,
+    })
+}
+
+/// Bounds (low, high) grown by [`GROW`] of their diagonal.
+fn grown((lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
+    let g = (hi - lo).length() * GROW;
+    (lo - Vec3::splat(g), hi + Vec3::splat(g))
+}
+
+fn touch(a: (Vec3, Vec3), b: (Vec3, Vec3)) -> bool {
+    a.0.cmple(b.1).all() && b.0.cmple(a.1).all()
+}
+
+/// One mesh split into its objects, or `None` where it is one.
+fn split_mesh(mesh: &SceneMesh) -> Option<Vec<SceneMesh>> {
+    if mesh.triangles.len() < 2 * MIN_TRIANGLES {
+        return None;
+    }
+    let piece_of_vertex = crate::loops::pieces(&mesh.triangles, mesh.positions.len());
+    // Each piece (by its root vertex): bounds and triangle count.
+    let mut index_of_root: HashMap<u32, usize> = HashMap::new();
+    let mut pieces: Vec<((Vec3, Vec3), usize)> = Vec::new();
+    let mut piece_of_triangle = Vec::with_capacity(mesh.triangles.len());
+    for t in &mesh.triangles {
+        let root = piece_of_vertex[t[0] as usize];
+        let k = *index_of_root.entry(root).or_insert_with(|| {
+            pieces.push(((Vec3::INFINITY, Vec3::NEG_INFINITY), 0));
+            pieces.len() - 1
+        });
+        let (b, n) = &mut pieces[k];
+        for &v in t {
+            let p = mesh.positions[v as usize];
+            *b = (b.0.min(p), b.1.max(p));
+        }
+        *n += 1;
+        piece_of_triangle.push(k);
+    }
+    let big: Vec<usize> = (0..pieces.len()).filter(|&k| pieces[k].1 >= MIN_TRIANGLES).collect();
+    if big.len() < 2 || big.len() > MAX_BIG_PIECES {
+        return None;
+    }
+    // Big pieces grouped by touching (grown) bounds, by union–find.
+    let mut parent: Vec<usize> = (0..big.len()).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for i in 0..big.len() {
+        for j in i + 1..big.len() {
+            if touch(grown(pieces[big[i]].0), grown(pieces[big[j]].0)) {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    let mut group_bounds: HashMap<usize, (Vec3, Vec3)> = HashMap::new();
+    for i in 0..big.len() {
+        let r = root(&mut parent, i);
+        let b = pieces[big[i]].0;
+        let e = group_bounds.entry(r).or_insert(b);
+        *e = (e.0.min(b.0), e.1.max(b.1));
+    }
+    let mut groups: Vec<(usize, (Vec3, Vec3))> = group_bounds.into_iter().collect();
+    let size = |b: &(Vec3, Vec3)| (b.1 - b.0).length();
+    groups.sort_by(|a, b| size(&b.1).total_cmp(&size(&a.1)).then(a.0.cmp(&b.0)));
+    let largest = size(&groups[0].1);
+    groups.retain(|(_, b)| size(b) >= MIN_PART * largest);
+    if groups.len() < 2 {
+        return None;
+    }
+    // Every piece to an object: a big one to its group's, where that is an object; the rest to the object whose
+    // bounds they touch, else the nearest by centre.
+    let mut object_of_piece = vec![usize::MAX; pieces.len()];
+    for (i, &k) in big.iter().enumerate() {
+        let r = root(&mut parent, i);
+        if let Some(g) = groups.iter().position(|(gr, _)| *gr == r) {
+            object_of_piece[k] = g;
+        }
+    }
+    for (k, (b, _)) in pieces.iter().enumerate() {
+        if object_of_piece[k] != usize::MAX {
+            continue;
+        }
+        let centre = (b.0 + b.1) * 0.5;
+        let distance = |g: &(Vec3, Vec3)| {
+            if touch(grown(*b), grown(*g)) {
+                0.0
+            } else {
+                (centre - (g.0 + g.1) * 0.5).length()
+            }
+        };
+        object_of_piece[k] = (0..groups.len())
+            .min_by(|&a, &c| distance(&groups[a].1).total_cmp(&distance(&groups[c].1)))
+            .unwrap_or(0);
+    }
+    // One mesh per object, its vertices renumbered in order of first use.
+    let mut out = Vec::with_capacity(groups.len());
+    for g in 0..groups.len() {
+        let mut new_index: HashMap<u32, u32> = HashMap::new();
+        let mut used: Vec<u32> = Vec::new();
+        let triangles: Vec<[u32; 3]> = mesh
+            .triangles
+            .iter()
+            .zip(&piece_of_triangle)
+            .filter(|(_, k)| object_of_piece[**k] == g)
+            .map(|(t, _)| {
+                t.map(|v| {
+                    *new_index.entry(v).or_insert_with(|| {
+                        used.push(v);
+                        used.len() as u32 - 1
+                    })
+                })
+            })
+            .collect();
+        let take = |values: &[Vec3]| -> Vec<Vec3> { used.iter().map(|&v| values[v as usize]).collect() };
+        out.push(SceneMesh {
+            name: format!("{}#{}", mesh.name, g + 1),
+            path: mesh.path.clone(),
+            material: mesh.material.clone(),
+            color: mesh.color,
+            vertex_colors: if mesh.vertex_colors.len() == mesh.positions.len() {
+                used.iter().map(|&v| mesh.vertex_colors[v as usize]).collect()
+            } else {
+                Vec::new()
+            },
+            texture: mesh.texture.clone(),
+            positions: take(&mesh.positions),
+            triangles,
+            morph_targets: mesh
+                .morph_targets
+                .iter()
+                .filter(|(_, offsets)| offsets.len() == mesh.positions.len())
+                .map(|(name, offsets)| (name.clone(), take(offsets)))
+                .collect(),
+            skinned: mesh.skinned,
+        });
+    }
+    Some(out)
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used, reason = "test code")]
     use super::*;
-    use crate::scene::SceneMesh;
 
     fn cube(name: &str, at: Vec3, size: f32, subdivide: usize) -> SceneMesh {
         // A grid of triangles on one face of a cube is enough for bounds (and for the triangle count).
@@ -141,5 +311,55 @@ mod tests {
             meshes: scene.meshes[..2].to_vec(),
         };
         assert_eq!(separate_objects(&one), vec![vec![0, 1]]);
+    }
+
+    /// The meshes joined into one, as an exporter that merges everything writes them.
+    fn merged(name: &str, parts: &[SceneMesh]) -> SceneMesh {
+        let mut out = SceneMesh {
+            name: name.into(),
+            ..Default::default()
+        };
+        for m in parts {
+            let base = out.positions.len() as u32;
+            out.positions.extend_from_slice(&m.positions);
+            out.triangles.extend(m.triangles.iter().map(|t| t.map(|v| v + base)));
+        }
+        out
+    }
+
+    #[test]
+    fn a_mesh_holding_two_objects_apart_is_split_and_one_holding_one_is_not() {
+        let head = cube("skin", Vec3::ZERO, 1.0, 12);
+        let eye = cube("eye", Vec3::splat(0.4), 0.2, 12);
+        let second = cube("second", Vec3::new(5.0, 0.0, 0.0), 1.0, 12);
+        // Small pieces: one just beside the second object (a button), one far from both, nearer the first.
+        let button = cube("button", Vec3::new(6.02, 0.5, 0.5), 0.05, 1);
+        let speck = cube("speck", Vec3::new(-3.0, 0.0, 0.0), 0.05, 1);
+        let parts = [head.clone(), eye.clone(), second.clone(), button.clone(), speck.clone()];
+        let scene = Scene {
+            file: "t".into(),
+            meshes: vec![merged("all", &parts)],
+        };
+        let split = split_apart(&scene).unwrap();
+        let names: Vec<&str> = split.meshes.iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["all#1", "all#2"]);
+        let count = |m: &[SceneMesh]| m.iter().map(|m| m.triangles.len()).sum::<usize>();
+        // The first object: the head, its eye and the far speck; the second: the second cube and its button.
+        assert_eq!(
+            split.meshes[0].triangles.len(),
+            count(&[head.clone(), eye.clone(), speck])
+        );
+        assert_eq!(split.meshes[1].triangles.len(), count(&[second, button]));
+        // Every triangle's vertices are its own mesh's, at the positions they had.
+        for m in &split.meshes {
+            assert!(m.triangles.iter().flatten().all(|&v| (v as usize) < m.positions.len()));
+        }
+        assert!(split.meshes[1].positions.iter().all(|p| p.x >= 5.0));
+        // A head with its eye inside, as one mesh, stays whole.
+        let one = Scene {
+            file: "t".into(),
+            meshes: vec![merged("all", &[head, eye])],
+        };
+        assert!(split_apart(&one).is_none());
     }
 }

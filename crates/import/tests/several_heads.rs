@@ -1,5 +1,6 @@
 //! Scenes with more than one object: two heads in one file are refused with both named, `--node` picks one (and its
-//! points are found as well as on a file of its own); a head beside a prop is found and the prop left out.
+//! points are found as well as on a file of its own), also where both are merged into one mesh; a head beside a prop
+//! is found and the prop left out.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic, reason = "test code")]
 
@@ -127,6 +128,68 @@ fn two_heads_are_named_and_node_picks_one() {
         e.contains("\"carol\"") && e.contains("alice") && e.contains("bob"),
         "{e}"
     );
+}
+
+/// Two heads merged into one mesh (one object, one group, no names to tell them by: a crowd exported as one, a
+/// scan of two people) are told apart by their pieces: the mesh is split into `heads#1` and `heads#2`, both are
+/// named in the refusal, and `--node heads#2` picks one, found as well as on a file of its own.
+#[test]
+fn two_heads_merged_into_one_mesh_are_told_apart() {
+    let (alice, bob) = (variant_head(&ALICE), variant_head(&BOB));
+    // Every vertex and face of both files under one object, their own objects, groups and materials dropped.
+    let mut text = String::from("o heads\n");
+    let mut base = 0usize;
+    for head in [&alice, &bob] {
+        let mut count = 0;
+        for line in std::fs::read_to_string(&head.file).unwrap().lines() {
+            if let Some(f) = line.strip_prefix("f ") {
+                let shifted: Vec<String> = f
+                    .split_whitespace()
+                    .map(|i| (i.split('/').next().unwrap().parse::<usize>().unwrap() + base).to_string())
+                    .collect();
+                text += &format!("f {}\n", shifted.join(" "));
+            } else if line.starts_with("v ") {
+                count += 1;
+                text += line;
+                text.push('\n');
+            }
+        }
+        base += count;
+    }
+    let path = support::cache_dir().join("two-heads-one-mesh.obj");
+    std::fs::write(&path, text).unwrap();
+    let e = import_head(&path, &ImportOptions::default()).unwrap_err();
+    match &e {
+        ImportError::SeveralHeads { count, candidates, .. } => {
+            assert_eq!(*count, 2, "{e}");
+            for piece in ["heads#1", "heads#2"] {
+                assert!(candidates.iter().any(|c| c.contains(piece)), "{piece} in {e}");
+            }
+        }
+        other => panic!("two heads in one mesh: {other}"),
+    }
+    let mut picked = Vec::new();
+    for piece in ["heads#1", "heads#2"] {
+        let options = ImportOptions {
+            node: Some(piece.into()),
+            ..Default::default()
+        };
+        let head = import_head(&path, &options).unwrap();
+        // Which of the two it is: the truth it lies nearer.
+        let found = head.feature_points_in_file();
+        let (name, truth) = [("alice", &alice), ("bob", &bob)]
+            .into_iter()
+            .min_by(|a, b| errors(a.1, &found).0.total_cmp(&errors(b.1, &found).0))
+            .unwrap();
+        let (median, max) = report(&format!("{name} picked from one mesh as {piece}"), truth, &head);
+        assert!(
+            median <= 0.03 && max <= 0.08,
+            "{piece} ({name}): median {median:.3}, max {max:.3}"
+        );
+        picked.push(name);
+    }
+    picked.sort_unstable();
+    assert_eq!(picked, ["alice", "bob"]);
 }
 
 #[test]
