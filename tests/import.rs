@@ -172,9 +172,9 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     the_window_edits_a_point_and_saves_it(&dir, &out);
 }
 
-/// `play --head DIR --edit-points` under Xvfb, scripted with real pointer events: the nose tip is dragged up its
-/// bridge, slides on the surface, the head is bound again, Save is clicked; head.json then holds the point moved
-/// (and only it), on the mesh, marked as the user's.
+/// `play --head DIR --edit-points` under Xvfb, scripted with real pointer and key events: the nose tip is dragged up
+/// its bridge, slides on the surface, the head is bound again, it is dragged again and Ctrl+Z undoes that, Save is
+/// clicked; head.json then holds the point moved by the first drag (and only it), on the mesh, marked as the user's.
 fn the_window_edits_a_point_and_saves_it(dir: &Path, head: &Path) {
     let has_xvfb = Command::new("sh")
         .args(["-c", "command -v xvfb-run && command -v xauth"])
@@ -215,6 +215,27 @@ fn the_window_edits_a_point_and_saves_it(dir: &Path, head: &Path) {
     assert_eq!(edit["point"], "9.3", "{report}");
     assert!(edit["rebinds"].as_u64().unwrap() >= 1, "{edit}");
     assert_eq!(edit["unsaved"], false, "{edit}");
+    // Dragged a second time and undone with Ctrl+Z: the point is back where the first drag left it (what is saved),
+    // and the second drag can be redone.
+    let undo = &edit["undo"];
+    let at = |k: &str| {
+        let p = &undo[k];
+        glam::Vec3::new(
+            p[0].as_f64().unwrap() as f32,
+            p[1].as_f64().unwrap() as f32,
+            p[2].as_f64().unwrap() as f32,
+        )
+    };
+    let (first, second, undone) = (at("after_first"), at("after_second"), at("after_undo"));
+    assert!(
+        (second - first).length() > 4.0,
+        "the second drag moved it: {first} → {second}"
+    );
+    assert!(
+        (undone - first).length() < 1e-4,
+        "undone: {undone}, first drag: {first}"
+    );
+    assert_eq!(undo["can_redo"], true, "{undo}");
     let after = read(&head.join("head.json"));
     let point = |v: &serde_json::Value, id: &str| {
         let p = &v["feature_points_mpeg4"][id];

@@ -1,6 +1,9 @@
 //! Correcting the points by hand (the window's `play --edit-points`, or an app's own editor): a ray from the viewer
 //! finds the surface under the pointer, and a point moved there is the user's — confidence 1, no longer missing,
-//! listed in [`ImportedHead::edited`] and saved as such in `head.json`.
+//! listed in [`ImportedHead::edited`] and saved as such in `head.json`; [`ImportedHead::points`] keeps the points as
+//! they are, so that an edit can be undone.
+
+use std::collections::BTreeMap;
 
 use glam::Vec3;
 use hypoface_core::FeaturePointId;
@@ -45,6 +48,52 @@ impl ImportedHead {
         }
         Ok(())
     }
+
+    /// What [`ImportedHead::set_point`] changes, as it is now: kept before an edit, it undoes it
+    /// ([`ImportedHead::restore_points`]); an editor's undo and redo are stacks of these.
+    pub fn points(&self) -> PointSet {
+        PointSet {
+            feature_points: self.feature_points.clone(),
+            found_points: self.found_points.clone(),
+            confidence: self.confidence.clone(),
+            cues: self.cues.clone(),
+            missing: self.missing.clone(),
+            edited: self.edited.clone(),
+        }
+    }
+
+    /// Puts back the points kept by [`ImportedHead::points`] (the mesh and everything else stay as they are), and
+    /// returns the ones they replace (for a redo).
+    pub fn restore_points(&mut self, points: PointSet) -> PointSet {
+        let now = self.points();
+        let PointSet {
+            feature_points,
+            found_points,
+            confidence,
+            cues,
+            missing,
+            edited,
+        } = points;
+        self.feature_points = feature_points;
+        self.found_points = found_points;
+        self.confidence = confidence;
+        self.cues = cues;
+        self.missing = missing;
+        self.edited = edited;
+        now
+    }
+}
+
+/// A head's feature points with what is known of each (confidence, cues, missing, edited): the part of an
+/// [`ImportedHead`] that editing changes, small enough to keep one per edit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointSet {
+    feature_points: BTreeMap<FeaturePointId, Vec3>,
+    found_points: BTreeMap<FeaturePointId, Vec3>,
+    confidence: BTreeMap<FeaturePointId, f32>,
+    cues: BTreeMap<FeaturePointId, Vec<String>>,
+    missing: Vec<FeaturePointId>,
+    edited: Vec<FeaturePointId>,
 }
 
 /// How far along the unit ray `d` from `o` the nearest of `triangles` is hit (brute force over all of them), if any.

@@ -64,6 +64,7 @@ mod template;
 pub mod test_heads;
 mod texture;
 
+pub use edit::PointSet;
 pub use error::ImportError;
 pub use head_file::{HEAD_GLB, HEAD_JSON, HEAD_OBJ};
 pub use import::{ImportOptions, ImportedHead, MeshInfo, MeshRole, Mouth, Units, import_head, import_scene};

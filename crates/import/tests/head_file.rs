@@ -57,7 +57,20 @@ fn a_saved_head_reads_back_the_same_and_a_damaged_one_is_refused() {
         edited.ray_hit(above + Vec3::Z * 200.0, Vec3::Z).is_none(),
         "looking away from the head"
     );
+    let before = edited.points();
     edited.set_point(tip, hit).unwrap();
+    // Undone: the points, their confidence, cues and edited list as they were, and the edit kept for a redo.
+    let mut undone = edited.clone();
+    let redo = undone.restore_points(before.clone());
+    assert_eq!(undone.points(), before);
+    assert_eq!(undone.feature_points, back.feature_points);
+    assert_eq!(
+        (undone.confidence.clone(), undone.cues.clone()),
+        (back.confidence.clone(), back.cues.clone())
+    );
+    assert!(undone.edited.is_empty());
+    undone.restore_points(redo);
+    assert_eq!(undone.points(), edited.points());
     assert!(edited.set_point(tip, Vec3::NAN).is_err());
     let absent = (2..=11u8)
         .flat_map(|g| (1..=15u8).filter_map(move |i| hypoface_core::FeaturePointId::new(g, i).ok()))

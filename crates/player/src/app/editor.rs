@@ -1,7 +1,7 @@
 //! `play --head DIR --edit-points`: the feature points and the net over the imported head at rest; drag a point and
 //! it slides on the surface (a ray from the pointer), the net follows at once and the binding is redone on a worker
-//! thread when the point is let go; Save writes `DIR/head.json` (and `head.glb`). Xface's editor, with the automatic
-//! pass done first.
+//! thread when the point is let go; Undo and Redo (Ctrl+Z, Ctrl+Shift+Z) step back and forth through the edits; Save
+//! writes `DIR/head.json` (and `head.glb`). Xface's editor, with the automatic pass done first.
 
 #[allow(
     unused_imports,
@@ -10,7 +10,7 @@
 use super::*;
 
 use hypoface::core::SurfaceFrame;
-use hypoface::import::ImportedHead;
+use hypoface::import::{ImportedHead, PointSet};
 
 /// How near the pointer (points) must press to a point's dot to take it.
 const PICK_RADIUS_PT: f32 = 10.0;
@@ -42,7 +42,16 @@ pub(super) struct PointEditor {
     pub(super) status: String,
     /// The Save button's rectangle (points), for the scripted session.
     pub(super) save_rect: egui::Rect,
+    /// The points before each edit (a drag), newest last: Undo (Ctrl+Z) puts them back.
+    undo: Vec<PointSet>,
+    /// The points each Undo replaced, newest last: Redo (Ctrl+Shift+Z, Ctrl+Y) puts them back.
+    redo: Vec<PointSet>,
+    /// The points when the drag under way began.
+    drag_start: Option<PointSet>,
 }
+
+/// How many edits Undo can go back.
+const UNDO_DEPTH: usize = 100;
 
 impl PointEditor {
     /// Opens the head saved in `dir`.
@@ -67,7 +76,61 @@ impl PointEditor {
             unsaved: false,
             status: "Drag a point: it slides on the surface. Save writes head.json.".into(),
             save_rect: egui::Rect::NOTHING,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            drag_start: None,
         })
+    }
+
+    /// Whether there is an edit to undo, and one to redo.
+    pub(super) fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+    pub(super) fn can_redo(&self) -> bool {
+        !self.redo.is_empty()
+    }
+
+    /// A drag begins: the points as they are now are kept for its undo.
+    fn begin_edit(&mut self) {
+        self.drag_start = Some(self.head.points());
+    }
+
+    /// A drag ends: if it moved anything, it can be undone (and what was undone before can no longer be redone).
+    fn end_edit(&mut self) {
+        if let Some(before) = self.drag_start.take()
+            && before != self.head.points()
+        {
+            self.undo.push(before);
+            if self.undo.len() > UNDO_DEPTH {
+                self.undo.remove(0);
+            }
+            self.redo.clear();
+        }
+    }
+
+    /// Undoes the last edit (`redo: false`) or redoes the last undone one; returns whether there was one. The net
+    /// follows at once and the head is bound again, as after a drag.
+    pub(super) fn step(&mut self, redo: bool, net: &hypoface::core::FaceNet) -> bool {
+        let (from, to) = if redo {
+            (&mut self.redo, &mut self.undo)
+        } else {
+            (&mut self.undo, &mut self.redo)
+        };
+        let Some(points) = from.pop() else {
+            return false;
+        };
+        to.push(self.head.restore_points(points));
+        self.stale = true;
+        self.unsaved = true;
+        self.net_frame = net_frame(net, &self.head);
+        self.status = format!(
+            "{} ({} edited; {} to undo, {} to redo)",
+            if redo { "redone" } else { "undone" },
+            self.head.edited.len(),
+            self.undo.len(),
+            self.redo.len()
+        );
+        true
     }
 
     /// Whether a binding is being made.
@@ -195,6 +258,7 @@ impl PlayerApp {
             });
             if pressed && editor.selected.is_some() {
                 editor.dragging = true;
+                editor.begin_edit();
             }
         }
         if !editor.dragging {
@@ -209,14 +273,7 @@ impl PlayerApp {
                 Ok(()) => {
                     editor.stale = true;
                     editor.unsaved = true;
-                    let map: std::collections::HashMap<FeaturePointId, Vec3> =
-                        editor.head.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
-                    editor.net_frame = self
-                        .face
-                        .net
-                        .positions_from_map(&map)
-                        .ok()
-                        .and_then(|points| self.face.net.frame(&points).ok());
+                    editor.net_frame = net_frame(&self.face.net, &editor.head);
                     editor.status = format!("{id} at ({:.1}, {:.1}, {:.1}) mm", hit.x, hit.y, hit.z);
                 }
                 Err(e) => editor.status = format!("{e}"),
@@ -224,8 +281,29 @@ impl PlayerApp {
         }
         if released || !down {
             editor.dragging = false;
+            editor.end_edit();
         }
         true
+    }
+
+    /// Ctrl+Z undoes the last edit, Ctrl+Shift+Z or Ctrl+Y redoes it (not while a point is being dragged).
+    pub(super) fn edit_shortcuts(&mut self, ctx: &egui::Context) {
+        let Some(editor) = self.editor.as_mut().filter(|e| e.active && !e.dragging) else {
+            return;
+        };
+        let redo_keys = [
+            egui::KeyboardShortcut::new(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, egui::Key::Z),
+            egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Y),
+        ];
+        // The more specific shortcut (with Shift) first: consuming Ctrl+Z would take Ctrl+Shift+Z too.
+        let redo = ctx.input_mut(|i| redo_keys.iter().any(|k| i.consume_shortcut(k)));
+        let undo = !redo
+            && ctx.input_mut(|i| {
+                i.consume_shortcut(&egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Z))
+            });
+        if redo || undo {
+            editor.step(redo, &self.face.net);
+        }
     }
 
     /// The editor's points over the viewport: every point at rest, the one under the pointer larger, with its id.
@@ -284,11 +362,27 @@ impl PlayerApp {
             None => "no point under the pointer".into(),
         };
         ui.label(line);
+        let net = &self.face.net;
         ui.horizontal(|ui| {
             let save = ui.add_enabled(editor.unsaved, egui::Button::new("Save"));
             editor.save_rect = save.rect;
             if save.clicked() {
                 editor.save();
+            }
+            let (undo, redo) = (editor.can_undo(), editor.can_redo());
+            if ui
+                .add_enabled(undo, egui::Button::new("Undo"))
+                .on_hover_text("Ctrl+Z")
+                .clicked()
+            {
+                editor.step(false, net);
+            }
+            if ui
+                .add_enabled(redo, egui::Button::new("Redo"))
+                .on_hover_text("Ctrl+Shift+Z")
+                .clicked()
+            {
+                editor.step(true, net);
             }
             ui.label(format!("{} edited", editor.head.edited.len()));
         });
@@ -299,6 +393,15 @@ impl PlayerApp {
                 .weak(),
         );
     }
+}
+
+/// The net over the head's points as they are (drawn while the binding catches up with them).
+fn net_frame(net: &hypoface::core::FaceNet, head: &ImportedHead) -> Option<SurfaceFrame<Vec3>> {
+    let map: std::collections::HashMap<FeaturePointId, Vec3> =
+        head.feature_points.iter().map(|(k, v)| (*k, *v)).collect();
+    net.positions_from_map(&map)
+        .ok()
+        .and_then(|points| net.frame(&points).ok())
 }
 
 /// Whether a point on the head faces the camera at `eye` (its outward direction from the head's axis).

@@ -122,6 +122,8 @@ pub struct PlayerApp {
     editor: Option<editor::PointEditor>,
     /// The scripted editing session's point and where it was, for the report.
     edit_report: Option<(FeaturePointId, Vec3)>,
+    /// The scripted session's second drag and its undo: the point after the first drag, after the second, after Ctrl+Z.
+    undo_report: Option<[Vec3; 3]>,
     /// Pointer events the scripted session feeds to egui (as a person's hand would), one batch per frame.
     injected: std::collections::VecDeque<Vec<egui::Event>>,
     /// Per frame (the last 120): the UI's own time before the head is drawn, and the head's draw (deform, raster,
@@ -183,6 +185,7 @@ impl PlayerApp {
             ctx: ctx.clone(),
             editor,
             edit_report: None,
+            undo_report: None,
             injected: Default::default(),
             expression: strongest.map(|(i, _)| ExpressionKind::ALL[i]),
             expression_intensity: strongest.map_or(0.7, |(_, w)| w),
@@ -512,6 +515,7 @@ impl eframe::App for PlayerApp {
         }
         self.poll_job(std::time::Duration::ZERO);
         self.poll_editor(&ui.ctx().clone());
+        self.edit_shortcuts(&ui.ctx().clone());
         // The scripted session acts where a click would: before this frame is drawn.
         self.run_script(&ui.ctx().clone(), self.viewport);
         for f in ui.input(|i| i.raw.dropped_files.clone()) {

@@ -24,8 +24,12 @@ pub(super) enum Shot {
     EditDrag(FeaturePointId, Vec3),
     /// Waiting for the binding after the drag, then a few frames to settle.
     EditBind(FeaturePointId, Vec3, u32),
-    /// The edited screenshot requested; then Save is clicked.
+    /// The edited screenshot requested; then the point is dragged again.
     EditPicture(FeaturePointId, Vec3),
+    /// The second drag is being fed in (the point before the first, after the first); then Ctrl+Z is pressed.
+    EditAgain(FeaturePointId, Vec3, Vec3),
+    /// Ctrl+Z pressed (the point before, after the first drag, after the second); then Save is clicked.
+    EditUndo(FeaturePointId, Vec3, Vec3, Vec3),
     /// Save clicked; waiting for the write.
     EditSave(FeaturePointId, Vec3),
 }
@@ -103,6 +107,37 @@ impl PlayerApp {
             }
             Shot::EditPicture(id, before) => {
                 if have(2) {
+                    // Dragged once more, to be undone.
+                    let first = self.edited_point(id);
+                    let next = match self.start_edit_drag(viewport) {
+                        Shot::EditDrag(..) => Shot::EditAgain(id, before, first),
+                        other => other,
+                    };
+                    if let Some(s) = self.script.as_mut() {
+                        s.state = next;
+                    }
+                }
+            }
+            Shot::EditAgain(id, before, first) => {
+                if self.injected.is_empty() {
+                    let second = self.edited_point(id);
+                    let key = |pressed| egui::Event::Key {
+                        key: egui::Key::Z,
+                        physical_key: Some(egui::Key::Z),
+                        pressed,
+                        repeat: false,
+                        modifiers: egui::Modifiers::COMMAND,
+                    };
+                    self.injected.push_back(vec![key(true)]);
+                    self.injected.push_back(vec![key(false)]);
+                    if let Some(s) = self.script.as_mut() {
+                        s.state = Shot::EditUndo(id, before, first, second);
+                    }
+                }
+            }
+            Shot::EditUndo(id, before, first, second) => {
+                if self.injected.is_empty() {
+                    self.undo_report = Some([first, second, self.edited_point(id)]);
                     // Click Save where it is drawn, as a hand would.
                     let at = self.editor.as_ref().map_or(egui::Pos2::ZERO, |e| e.save_rect.center());
                     self.injected.extend(click_at(at));
@@ -178,6 +213,14 @@ impl PlayerApp {
             }
             Shot::Done => {}
         }
+    }
+
+    /// Where the editor has point `id` now (NaN without an editor).
+    fn edited_point(&self, id: FeaturePointId) -> Vec3 {
+        self.editor
+            .as_ref()
+            .and_then(|e| e.head.feature_points.get(&id).copied())
+            .unwrap_or(Vec3::NAN)
     }
 
     /// Feeds a drag of the edited point from its dot to a spot `EDIT_RAISE_MM` above it on the screen, in pointer
@@ -268,6 +311,12 @@ impl PlayerApp {
                 "bound": self.face.binding.report.bound,
                 "unsaved": e.unsaved,
                 "status": e.status,
+                "undo": self.undo_report.map(|[first, second, undone]| serde_json::json!({
+                    "after_first": first.to_array(),
+                    "after_second": second.to_array(),
+                    "after_undo": undone.to_array(),
+                    "can_redo": e.can_redo(),
+                })),
             });
         }
         let path = s.dir.join("report.json");
