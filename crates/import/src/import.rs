@@ -322,9 +322,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     use landmarks::cue;
     let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
     if held.is_empty() {
-        let (profile, chin_edge) = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
-        held.extend(cue("midline profile", profile));
-        held.extend(cue("chin edge", chin_edge.into_iter().collect()));
+        let midline = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
+        held.extend(cue("midline profile", midline.landmarks));
+        held.extend(cue("chin edge", midline.chin_edge.into_iter().collect()));
         held.extend(cue(
             "fold pit",
             landmarks::mouth_corner_pits(&template, &positions_t, &triangles, &same, &points),

@@ -638,6 +638,11 @@ const PROMINENCE_ENS0: f32 = 0.005;
 /// A filled mouth's membrane: straight within this (ENS0) for longer than that below the cleft.
 const FLAT_TOLERANCE_ENS0: f32 = 0.002;
 const FILL_MIN_ENS0: f32 = 0.08;
+/// Where a filled mouth's fill meets the upper lip: the crease's reach and least turn (slope change).
+const RIM_REACH_ENS0: f32 = 0.01;
+const RIM_TURN: f32 = 0.1;
+/// The steepest (dz/dy) a filled mouth's fill runs: a surface facing forward more than down.
+const FILL_MAX_SLOPE: f32 = 2.0;
 /// The most samples a profile takes.
 const MAX_PROFILE_SAMPLES: f32 = 100_000.0;
 
@@ -787,7 +792,19 @@ impl Profile {
     /// The sharpest crease between heights `lo` and `hi`: the sample where the profile's slope (dz/dy) falls most
     /// from above it to below it over `reach` (a fold seen from the front: the surface turns in there), if it
     /// falls by more than `least`.
-    pub fn crease(&self, (lo, hi): (f32, f32), reach: f32, least: f32) -> Option<Vec3> {
+    pub fn crease(&self, span: (f32, f32), reach: f32, least: f32) -> Option<Vec3> {
+        self.sharpest_turn(span, reach, least, 1.0)
+    }
+
+    /// The sharpest edge between heights `lo` and `hi`: the sample where the profile's slope (dz/dy) rises most
+    /// from above it to below it over `reach` (the surface turns back more steeply below it, as at a lip's edge
+    /// where it meets a filled mouth's fill), if it rises by more than `least`.
+    pub fn edge(&self, span: (f32, f32), reach: f32, least: f32) -> Option<Vec3> {
+        self.sharpest_turn(span, reach, least, -1.0)
+    }
+
+    /// The sample where the slope changes most (falls, `sign` 1, or rises, −1) over `reach`, by more than `least`.
+    fn sharpest_turn(&self, (lo, hi): (f32, f32), reach: f32, least: f32, sign: f32) -> Option<Vec3> {
         let step = match self.samples.as_slice() {
             [a, b, ..] => a.0 - b.0,
             _ => return None,
@@ -801,7 +818,7 @@ impl Profile {
                 }
                 let (ya, za) = (self.samples[i - k].0, self.samples[i - k].1?);
                 let (yb, zb) = (self.samples[i + k].0, self.samples[i + k].1?);
-                let turn = (za - z) / (ya - y) - (z - zb) / (y - yb);
+                let turn = sign * ((za - z) / (ya - y) - (z - zb) / (y - yb));
                 (turn > least).then_some((turn, Vec3::new(0.0, y, z)))
             })
             .max_by(|a, b| a.0.total_cmp(&b.0))
@@ -829,6 +846,13 @@ impl Profile {
     }
 }
 
+/// What the midline profile gives: its landmarks, and the chin's bottom where the profile ends at the mesh's edge.
+#[derive(Default)]
+pub(crate) struct MidlineCues {
+    pub landmarks: Vec<Landmark>,
+    pub chin_edge: Option<Landmark>,
+}
+
 /// Landmarks on the midline profile of a mouth with no slit (joined or filled lips): the profile's maxima and minima
 /// (in depth) give the nose tip (9.3: the first maximum, the foremost point), the mouth's cleft (2.2 and 2.3: the
 /// minimum nearest the fitted inner lips; the corners and the inner contours' other points move with them in height,
@@ -844,10 +868,10 @@ pub(crate) fn midline_profile(
     triangles: &[[u32; 3]],
     to_template: &Similarity,
     points: &[Vec3],
-) -> (Vec<Landmark>, Option<Landmark>) {
+) -> MidlineCues {
     let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
     let (Some(tip), Some(mid), Some(chin_fitted), Some(bottom)) = (f("9.3"), f("2.2"), f("2.10"), f("2.1")) else {
-        return (Vec::new(), None);
+        return MidlineCues::default();
     };
     let e = template.ens0_mm;
     let top = tip.y + 0.1 * e;
@@ -861,7 +885,7 @@ pub(crate) fn midline_profile(
     );
     let ex = profile.extrema(top, PROMINENCE_ENS0 * e);
     let Some(&(tip_y, tip_z, true)) = ex.first() else {
-        return (Vec::new(), None);
+        return MidlineCues::default();
     };
     let tip = Vec3::new(0.0, tip_y, tip_z);
     let nearest = |y: f32, max: bool, below: f32, within: f32| {
@@ -871,10 +895,10 @@ pub(crate) fn midline_profile(
             .map(|&(y, z, _)| Vec3::new(0.0, y, z))
     };
     let Some(cleft) = nearest(mid.y, false, tip_y, 0.15 * e) else {
-        return (Vec::new(), None);
+        return MidlineCues::default();
     };
     let Some(lower_lip_y) = ex.iter().find(|x| x.2 && x.0 < cleft.y).map(|x| x.0) else {
-        return (Vec::new(), None);
+        return MidlineCues::default();
     };
     // A chin that stands no farther forward than the fold above it (a receding chin, or one an open jaw has drawn
     // back) has no maximum there: then only its bottom is looked for, below the fitted chin.
@@ -895,6 +919,21 @@ pub(crate) fn midline_profile(
     } else {
         cleft
     };
+    // A filled mouth open at rest: the upper inner lip is the upper lip's edge, where it meets the fill (the
+    // sharpest crease between the lip's front and the cleft), not the cleft itself, which lies in the fill.
+    let upper = if lower == cleft {
+        cleft
+    } else {
+        ex.iter()
+            .rev()
+            .find(|x| x.2 && x.0 > cleft.y)
+            .and_then(|front| profile.edge((cleft.y, front.0), RIM_REACH_ENS0 * e, RIM_TURN))
+            // The stretch from the edge down to the cleft is fill only where it faces forward, as a surface across
+            // the mouth's opening does; steeper, it faces down: the lip's own inner face, down to the fill.
+            .filter(|edge| edge.y > cleft.y && (edge.z - cleft.z) / (edge.y - cleft.y) <= FILL_MAX_SLOPE)
+            .unwrap_or(cleft)
+    };
+    let cleft = upper;
     out.extend(landmark(template, "2.2", cleft, axes));
     out.extend(landmark(template, "2.3", lower, axes));
     let dy_upper = cleft.y - mid.y;
@@ -934,7 +973,10 @@ pub(crate) fn midline_profile(
         })
         .max_by(|a, b| a.0.total_cmp(&b.0));
     out.extend(subnasale.and_then(|(_, p)| landmark(template, "9.15", p, axes)));
-    (out, chin_edge)
+    MidlineCues {
+        landmarks: out,
+        chin_edge,
+    }
 }
 
 #[cfg(test)]

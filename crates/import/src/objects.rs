@@ -97,13 +97,30 @@ const MAX_BIG_PIECES: usize = 200;
 /// exported as one) split into one mesh per object, named `NAME#1`, `NAME#2`, … (largest first), so that each is
 /// tried on its own and `--node NAME#2` picks one; `None` where no mesh holds more than one. A mesh's connected
 /// pieces with at least [`MIN_TRIANGLES`] triangles are grouped by touching bounds (a head with the eyeballs and
-/// teeth inside it is one group) and the groups of at least [`MIN_PART`] of the largest one's size are objects;
-/// each smaller piece goes with the object whose bounds it touches, else the nearest.
+/// teeth inside it is one group) and the groups of at least [`MIN_PART`] of the largest one's size, and of the
+/// scene's largest object's (a mesh, or such a group), are objects; each smaller piece goes with the object whose
+/// bounds it touches, else the nearest.
 pub(crate) fn split_apart(scene: &Scene) -> Option<Scene> {
+    let groupings: Vec<Option<Grouping>> = scene.meshes.iter().map(group_pieces).collect();
+    // Objects are big next to the scene's largest one: two eyeballs in one mesh are not two objects beside a head.
+    let size = |b: &(Vec3, Vec3)| (b.1 - b.0).length();
+    let largest = scene
+        .meshes
+        .iter()
+        .zip(&groupings)
+        .filter_map(|(m, g)| match g {
+            Some(g) => g.groups.first().map(|(_, b)| size(b)),
+            None => {
+                let mut it = m.positions.iter();
+                let first = *it.next()?;
+                Some(size(&it.fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))))
+            }
+        })
+        .fold(0.0f32, f32::max);
     let mut split_any = false;
     let mut meshes = Vec::with_capacity(scene.meshes.len());
-    for mesh in &scene.meshes {
-        match split_mesh(mesh) {
+    for (mesh, grouping) in scene.meshes.iter().zip(groupings) {
+        match grouping.and_then(|g| split_mesh(mesh, g, MIN_PART * largest)) {
             Some(parts) => {
                 split_any = true;
                 meshes.extend(parts);
@@ -117,6 +134,18 @@ pub(crate) fn split_apart(scene: &Scene) -> Option<Scene> {
     })
 }
 
+/// A mesh's connected pieces, and its big ones grouped by touching bounds.
+struct Grouping {
+    /// Each piece's bounds and triangle count.
+    pieces: Vec<((Vec3, Vec3), usize)>,
+    /// Each triangle's piece.
+    piece_of_triangle: Vec<usize>,
+    /// Each piece's group (an index into `groups`), for the big pieces.
+    group_of_piece: HashMap<usize, usize>,
+    /// The groups' bounds, largest first.
+    groups: Vec<(usize, (Vec3, Vec3))>,
+}
+
 /// Bounds (low, high) grown by [`GROW`] of their diagonal.
 fn grown((lo, hi): (Vec3, Vec3)) -> (Vec3, Vec3) {
     let g = (hi - lo).length() * GROW;
@@ -127,8 +156,8 @@ fn touch(a: (Vec3, Vec3), b: (Vec3, Vec3)) -> bool {
     a.0.cmple(b.1).all() && b.0.cmple(a.1).all()
 }
 
-/// One mesh split into its objects, or `None` where it is one.
-fn split_mesh(mesh: &SceneMesh) -> Option<Vec<SceneMesh>> {
+/// A mesh's pieces grouped, or `None` where it has fewer than two big ones (or too many to group).
+fn group_pieces(mesh: &SceneMesh) -> Option<Grouping> {
     if mesh.triangles.len() < 2 * MIN_TRIANGLES {
         return None;
     }
@@ -138,14 +167,14 @@ fn split_mesh(mesh: &SceneMesh) -> Option<Vec<SceneMesh>> {
     let mut pieces: Vec<((Vec3, Vec3), usize)> = Vec::new();
     let mut piece_of_triangle = Vec::with_capacity(mesh.triangles.len());
     for t in &mesh.triangles {
-        let root = piece_of_vertex[t[0] as usize];
+        let root = piece_of_vertex.get(t[0] as usize).copied()?;
         let k = *index_of_root.entry(root).or_insert_with(|| {
             pieces.push(((Vec3::INFINITY, Vec3::NEG_INFINITY), 0));
             pieces.len() - 1
         });
         let (b, n) = &mut pieces[k];
         for &v in t {
-            let p = mesh.positions[v as usize];
+            let p = *mesh.positions.get(v as usize)?;
             *b = (b.0.min(p), b.1.max(p));
         }
         *n += 1;
@@ -182,18 +211,47 @@ fn split_mesh(mesh: &SceneMesh) -> Option<Vec<SceneMesh>> {
     let mut groups: Vec<(usize, (Vec3, Vec3))> = group_bounds.into_iter().collect();
     let size = |b: &(Vec3, Vec3)| (b.1 - b.0).length();
     groups.sort_by(|a, b| size(&b.1).total_cmp(&size(&a.1)).then(a.0.cmp(&b.0)));
-    let largest = size(&groups[0].1);
-    groups.retain(|(_, b)| size(b) >= MIN_PART * largest);
-    if groups.len() < 2 {
+    let group_of_piece = big
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &k)| {
+            let r = root(&mut parent, i);
+            groups.iter().position(|(gr, _)| *gr == r).map(|g| (k, g))
+        })
+        .collect();
+    Some(Grouping {
+        pieces,
+        piece_of_triangle,
+        group_of_piece,
+        groups,
+    })
+}
+
+/// One mesh split into its objects (the groups at least `least_size` across, and [`MIN_PART`] of its largest), or
+/// `None` where it is one.
+fn split_mesh(mesh: &SceneMesh, grouping: Grouping, least_size: f32) -> Option<Vec<SceneMesh>> {
+    let Grouping {
+        pieces,
+        piece_of_triangle,
+        group_of_piece,
+        groups,
+    } = grouping;
+    let size = |b: &(Vec3, Vec3)| (b.1 - b.0).length();
+    let largest = size(&groups.first()?.1);
+    // The objects: indices into `groups` (largest first) of those big enough.
+    let objects: Vec<usize> = (0..groups.len())
+        .filter(|&g| size(&groups[g].1) >= (MIN_PART * largest).max(least_size))
+        .collect();
+    if objects.len() < 2 {
         return None;
     }
+    let groups: Vec<(usize, (Vec3, Vec3))> = objects.iter().map(|&g| groups[g]).collect();
     // Every piece to an object: a big one to its group's, where that is an object; the rest to the object whose
     // bounds they touch, else the nearest by centre.
     let mut object_of_piece = vec![usize::MAX; pieces.len()];
-    for (i, &k) in big.iter().enumerate() {
-        let r = root(&mut parent, i);
-        if let Some(g) = groups.iter().position(|(gr, _)| *gr == r) {
-            object_of_piece[k] = g;
+    for (&k, &g) in &group_of_piece {
+        if let Some(o) = objects.iter().position(|&x| x == g) {
+            object_of_piece[k] = o;
         }
     }
     for (k, (b, _)) in pieces.iter().enumerate() {
@@ -355,11 +413,17 @@ mod tests {
             assert!(m.triangles.iter().flatten().all(|&v| (v as usize) < m.positions.len()));
         }
         assert!(split.meshes[1].positions.iter().all(|p| p.x >= 5.0));
-        // A head with its eye inside, as one mesh, stays whole.
+        // A head with its eye inside, as one mesh, stays whole; so do two eyes in one mesh beside a head.
         let one = Scene {
             file: "t".into(),
-            meshes: vec![merged("all", &[head, eye])],
+            meshes: vec![merged("all", &[head.clone(), eye.clone()])],
         };
         assert!(split_apart(&one).is_none());
+        let other_eye = cube("eye", Vec3::new(0.7, 0.4, 0.4), 0.2, 12);
+        let eyes = Scene {
+            file: "t".into(),
+            meshes: vec![head, merged("eyes", &[eye, other_eye])],
+        };
+        assert!(split_apart(&eyes).is_none());
     }
 }

@@ -427,13 +427,114 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             140.0,
             true,
         ),
+        // Added in stop 30 as held out (0.057 / 0.106 and 0.049 / 0.086 ENS0); the fill's upper edge (where it meets
+        // the upper lip) was then written on them, and on m2.
+        (
+            Variant {
+                name: "m9-mask-wide-open-cm",
+                settings: &["mouth_width=55", "lower_lip_height=10", "lips_to_chin=50"],
+                cell_mm: 1.7,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, -0.069_756, 0.0, 0.997_564), // −8° about y
+                offset: Vec3::new(-1.0, 0.5, 2.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            280.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m10-mask-small-mouth-mm",
+                settings: &["mouth_width=45", "upper_lip_height=10", "nose_protrusion=20"],
+                cell_mm: 1.5,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.034_899, 0.999_391), // 4° about z
+                offset: Vec3::new(0.0, -20.0, 5.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            190.0,
+            true,
+        ),
+        // Added in stop 30 before the fill's upper edge was first run, and only measured.
+        (
+            Variant {
+                name: "m11-mask-thin-lips-dm",
+                settings: &[
+                    "mouth_width=50",
+                    "upper_lip_height=7.5",
+                    "lower_lip_height=9",
+                    "lips_to_chin=46",
+                ],
+                cell_mm: 1.6,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.052_336, 0.0, 0.998_630), // 6° about y
+                offset: Vec3::new(0.0, 0.0, 0.3),
+                eyes: false,
+                body_vertices: 0,
+            },
+            240.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m12-mask-full-lips-mm",
+                settings: &["mouth_width=53", "upper_lip_height=12", "lower_lip_height=13"],
+                cell_mm: 1.8,
+                units: "mm",
+                turn: Quat::from_xyzw(-0.026_177, 0.0, 0.0, 0.999_657), // −3° about x
+                offset: Vec3::new(3.0, 0.0, -4.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            160.0,
+            true,
+        ),
+        // Added in stop 30 after the fill's upper edge was written, and only measured.
+        (
+            Variant {
+                name: "m13-mask-open-narrow-mouth-cm",
+                settings: &["mouth_width=47", "lips_to_chin=48", "nose_protrusion=22"],
+                cell_mm: 1.7,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, 0.121_869, 0.0, 0.992_546), // 14° about y
+                offset: Vec3::new(2.0, -1.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            250.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m14-mask-open-wide-mouth-m",
+                settings: &["mouth_width=56", "upper_lip_height=9", "eye_width=30"],
+                cell_mm: 1.9,
+                units: "m",
+                turn: Quat::from_xyzw(0.0, 0.0, -0.026_177, 0.999_657), // −3° about z
+                offset: Vec3::new(0.0, 1.6, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            230.0,
+            true,
+        ),
     ];
-    // m2 (its jaw opened wider, 0.14 ENS0): its corners, which the generator leaves at the upper lip's height, are
-    // put between the lips (as MediaPipe's lie): 0.102 ENS0 — not met, held at what was measured.
-    // m7 (held out, stop 30: its jaw open 0.13 ENS0, a thick lower lip) misses the same way: 0.087 at its corners.
-    // Until stop 30 its lower lip was missed too (0.152): its chin stands no farther forward than the fold above it,
-    // and a profile with no chin maximum gave no landmarks at all.
-    const MISSED: &[(&str, f32, f32)] = &[("m2-mask-open-cm", 0.03, 0.105), ("m7-mask-narrow-eyes-m", 0.03, 0.09)];
+    // Not met, each held at what was measured. The masks with the jaw open widest (0.13–0.14 ENS0): their corners,
+    // which the generator leaves at the upper lip's height, are put between the lips (as MediaPipe's lie): m2 0.085
+    // (0.104 until stop 30's fill edge put its upper inner lip on the lip's edge rather than in the fill), m9 0.089
+    // and m14 0.090 (held out; wide mouths, 55 and 56 mm, whose filled corners give no cue to their width). m12
+    // (held out: full lips, 0.09 ENS0 apart) 0.104: its fill, fanned to a point, is not told from lips pressed
+    // together (the fill's straight run below the point is shorter than the 0.08 ENS0 that tells it from a lip's
+    // facet), so both inner lips go to the point. m7 (0.152 at first: a chin no farther forward than its fold gave
+    // the profile no landmarks at all) meets the target since stop 30.
+    const MISSED: &[(&str, f32, f32)] = &[
+        ("m2-mask-open-cm", 0.03, 0.086),
+        ("m9-mask-wide-open-cm", 0.055, 0.09),
+        ("m12-mask-full-lips-mm", 0.054, 0.105),
+        ("m14-mask-open-wide-mouth-m", 0.063, 0.091),
+    ];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
         let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
