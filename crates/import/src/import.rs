@@ -106,9 +106,8 @@ pub struct ImportedHead {
     /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
     pub confidence: BTreeMap<FeaturePointId, f32>,
     /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
-    /// "fold pit", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening"; "given" by
-    /// `--points`, "edited" in the window);
-    /// the others were placed by fitting the template's surface alone.
+    /// "chin edge", "fold pit", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening";
+    /// "given" by `--points`, "edited" in the window); the others were placed by fitting the template's surface alone.
     pub cues: BTreeMap<FeaturePointId, Vec<String>>,
     /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
     pub found_points: BTreeMap<FeaturePointId, Vec3>,
@@ -187,9 +186,9 @@ pub fn import_head(path: &Path, options: &ImportOptions) -> Result<ImportedHead,
 /// Finds the head in a scene that is already read.
 ///
 /// A scene of several separate objects (meshes whose bounds do not touch, or pieces of one mesh that do not: such a
-/// mesh is split into `NAME#1`, `NAME#2`, …, largest first) has each object big enough to be a head tried on its own: one face among them is the head, and the other objects are left out (listed in
-/// [`ImportedHead::left_out`]); two or more faces are [`ImportError::SeveralHeads`], and
-/// [`ImportOptions::node`] picks one.
+/// mesh is split into `NAME#1`, `NAME#2`, …, largest first) has each object big enough to be a head tried on its
+/// own: one face among them is the head, and the other objects are left out (listed in [`ImportedHead::left_out`]);
+/// two or more faces are [`ImportError::SeveralHeads`], and [`ImportOptions::node`] picks one.
 pub fn import_scene(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, ImportError> {
     // A mesh that holds several objects apart (two heads merged into one) is split into one mesh per object first.
     let split = crate::objects::split_apart(scene);

@@ -638,7 +638,7 @@ const PROMINENCE_ENS0: f32 = 0.005;
 /// A filled mouth's membrane: straight within this (ENS0) for longer than that below the cleft.
 const FLAT_TOLERANCE_ENS0: f32 = 0.002;
 const FILL_MIN_ENS0: f32 = 0.08;
-/// Where a filled mouth's fill meets the upper lip: the crease's reach and least turn (slope change).
+/// Where a filled mouth's fill meets the upper lip: the edge's reach and least turn (slope change).
 const RIM_REACH_ENS0: f32 = 0.01;
 const RIM_TURN: f32 = 0.1;
 /// The steepest (dz/dy) a filled mouth's fill runs: a surface facing forward more than down.
@@ -920,7 +920,7 @@ pub(crate) fn midline_profile(
         cleft
     };
     // A filled mouth open at rest: the upper inner lip is the upper lip's edge, where it meets the fill (the
-    // sharpest crease between the lip's front and the cleft), not the cleft itself, which lies in the fill.
+    // sharpest edge between the lip's front and the cleft), not the cleft itself, which lies in the fill.
     let upper = if lower == cleft {
         cleft
     } else {
@@ -954,11 +954,16 @@ pub(crate) fn midline_profile(
             }
         }
     }
-    let (mut chin_bottom, mut chin_edge) = (None, None);
+    // The chin's bottom: with the profile's landmarks where the surface turns under it, apart where the mesh ends.
+    let mut chin_edge = None;
     if let Some((p, ended)) = profile.lowest(chin.map_or(chin_fitted.y, |c| c.y), 0.05 * e) {
-        *(if ended { &mut chin_edge } else { &mut chin_bottom }) = landmark(template, "2.1", p, axes);
+        let bottom = landmark(template, "2.1", p, axes);
+        if ended {
+            chin_edge = bottom;
+        } else {
+            out.extend(bottom);
+        }
     }
-    out.extend(chin_bottom);
     // Behind the chord from the nose tip to the cleft: the deepest point of the nose's base.
     let d = (cleft - tip).normalize_or_zero();
     let subnasale = profile

@@ -137,13 +137,6 @@ pub(crate) fn pieces(triangles: &[[u32; 3]], vertices: usize) -> Vec<u32> {
         .unwrap_or(0)
         .max(vertices);
     let mut parent: Vec<usize> = (0..vertices).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
     for t in triangles {
         let a = root(&mut parent, t[0] as usize);
         for &v in &t[1..] {
@@ -152,6 +145,15 @@ pub(crate) fn pieces(triangles: &[[u32; 3]], vertices: usize) -> Vec<u32> {
         }
     }
     (0..vertices).map(|v| root(&mut parent, v) as u32).collect()
+}
+
+/// Union–find: the representative of `i`'s set in `parent` (each entry its set's parent), halving the path on the way.
+pub(crate) fn root(parent: &mut [usize], mut i: usize) -> usize {
+    while parent[i] != i {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    i
 }
 
 #[cfg(test)]

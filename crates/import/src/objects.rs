@@ -6,6 +6,7 @@ use std::collections::HashMap;
 
 use glam::Vec3;
 
+use crate::loops::root;
 use crate::scene::{Scene, SceneMesh};
 
 /// Bounds are grown by this part of their own diagonal before they are tested for touching: a lash or an eyeball a
@@ -31,35 +32,14 @@ pub(crate) fn separate_objects(scene: &Scene) -> Vec<Vec<usize>> {
                 .flatten()
                 .filter_map(|&v| m.positions.get(v as usize));
             let first = *it.next()?;
-            let (lo, hi) = it.fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
-            let grow = (hi - lo).length() * GROW;
-            Some((lo - Vec3::splat(grow), hi + Vec3::splat(grow)))
+            Some(grown(it.fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p)))))
         })
         .collect();
-    // Union–find over touching bounds.
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for i in 0..n {
-        for j in i + 1..n {
-            if let (Some(a), Some(b)) = (bounds[i], bounds[j])
-                && a.0.cmple(b.1).all()
-                && b.0.cmple(a.1).all()
-            {
-                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                parent[ri.max(rj)] = ri.min(rj);
-            }
-        }
-    }
+    let roots = touching_groups(&bounds);
     let mut objects: Vec<Vec<usize>> = Vec::new();
     let mut of_root = HashMap::new();
     for i in (0..n).filter(|&i| bounds[i].is_some()) {
-        let r = root(&mut parent, i);
+        let r = roots[i];
         let k = *of_root.entry(r).or_insert_with(|| {
             objects.push(Vec::new());
             objects.len() - 1
@@ -156,6 +136,24 @@ fn touch(a: (Vec3, Vec3), b: (Vec3, Vec3)) -> bool {
     a.0.cmple(b.1).all() && b.0.cmple(a.1).all()
 }
 
+/// Groups of the (already grown) bounds that touch, transitively: each one's group as the index of a member (by
+/// union–find); those without bounds are alone.
+fn touching_groups(bounds: &[Option<(Vec3, Vec3)>]) -> Vec<usize> {
+    let n = bounds.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    for i in 0..n {
+        for j in i + 1..n {
+            if let (Some(a), Some(b)) = (bounds[i], bounds[j])
+                && touch(a, b)
+            {
+                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
+                parent[ri.max(rj)] = ri.min(rj);
+            }
+        }
+    }
+    (0..n).map(|i| root(&mut parent, i)).collect()
+}
+
 /// A mesh's pieces grouped, or `None` where it has fewer than two big ones (or too many to group).
 fn group_pieces(mesh: &SceneMesh) -> Option<Grouping> {
     if mesh.triangles.len() < 2 * MIN_TRIANGLES {
@@ -184,26 +182,12 @@ fn group_pieces(mesh: &SceneMesh) -> Option<Grouping> {
     if big.len() < 2 || big.len() > MAX_BIG_PIECES {
         return None;
     }
-    // Big pieces grouped by touching (grown) bounds, by union–find.
-    let mut parent: Vec<usize> = (0..big.len()).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for i in 0..big.len() {
-        for j in i + 1..big.len() {
-            if touch(grown(pieces[big[i]].0), grown(pieces[big[j]].0)) {
-                let (ri, rj) = (root(&mut parent, i), root(&mut parent, j));
-                parent[ri.max(rj)] = ri.min(rj);
-            }
-        }
-    }
+    // Big pieces grouped by touching (grown) bounds.
+    let big_bounds: Vec<Option<(Vec3, Vec3)>> = big.iter().map(|&k| Some(grown(pieces[k].0))).collect();
+    let roots = touching_groups(&big_bounds);
     let mut group_bounds: HashMap<usize, (Vec3, Vec3)> = HashMap::new();
     for i in 0..big.len() {
-        let r = root(&mut parent, i);
+        let r = roots[i];
         let b = pieces[big[i]].0;
         let e = group_bounds.entry(r).or_insert(b);
         *e = (e.0.min(b.0), e.1.max(b.1));
@@ -214,10 +198,7 @@ fn group_pieces(mesh: &SceneMesh) -> Option<Grouping> {
     let group_of_piece = big
         .iter()
         .enumerate()
-        .filter_map(|(i, &k)| {
-            let r = root(&mut parent, i);
-            groups.iter().position(|(gr, _)| *gr == r).map(|g| (k, g))
-        })
+        .filter_map(|(i, &k)| groups.iter().position(|(gr, _)| *gr == roots[i]).map(|g| (k, g)))
         .collect();
     Some(Grouping {
         pieces,

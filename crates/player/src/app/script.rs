@@ -229,13 +229,10 @@ impl PlayerApp {
         let Ok(id) = FeaturePointId::new(EDIT_POINT.0, EDIT_POINT.1) else {
             return Shot::Done;
         };
-        let Some(before) = self
-            .editor
-            .as_ref()
-            .and_then(|e| e.head.feature_points.get(&id).copied())
-        else {
+        let before = self.edited_point(id);
+        if !before.is_finite() {
             return Shot::Done;
-        };
+        }
         let view = &self.gpu.main;
         let (Some(from), Some(to)) = (
             view.project(before, viewport),
