@@ -106,7 +106,7 @@ pub struct ImportedHead {
     /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
     pub confidence: BTreeMap<FeaturePointId, f32>,
     /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
-    /// "chin edge", "fold pit", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening";
+    /// "chin edge", "fold pit", "fill rim", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening";
     /// "given" by `--points`, "edited" in the window); the others were placed by fitting the template's surface alone.
     pub cues: BTreeMap<FeaturePointId, Vec<String>>,
     /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
@@ -321,7 +321,23 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     use landmarks::cue;
     let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
     if held.is_empty() {
-        let midline = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
+        let mut midline = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
+        // A filled mouth open at rest: its corners where the upper lip's edge runs out, in place of the midline's
+        // guess between the lips.
+        if let Some(edge) = midline.fill_edge {
+            let (rim, found) = landmarks::fill_rim_corners(&template, &positions_t, &triangles, &same, &points, edge);
+            for (name, found) in ["2.4", "2.5"].into_iter().zip(found) {
+                let vertex = name
+                    .parse::<FeaturePointId>()
+                    .ok()
+                    .and_then(|id| template.feature_samples.get(&id))
+                    .map(|s| s.vertex);
+                if found {
+                    midline.landmarks.retain(|l| Some(l.sample.vertex) != vertex);
+                }
+            }
+            held.extend(cue("fill rim", rim));
+        }
         held.extend(cue("midline profile", midline.landmarks));
         held.extend(cue("chin edge", midline.chin_edge.into_iter().collect()));
         held.extend(cue(

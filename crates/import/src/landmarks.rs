@@ -851,6 +851,8 @@ impl Profile {
 pub(crate) struct MidlineCues {
     pub landmarks: Vec<Landmark>,
     pub chin_edge: Option<Landmark>,
+    /// A filled mouth open at rest: the upper lip's edge on the midline, where the fill drops away below it.
+    pub fill_edge: Option<Vec3>,
 }
 
 /// Landmarks on the midline profile of a mouth with no slit (joined or filled lips): the profile's maxima and minima
@@ -933,6 +935,7 @@ pub(crate) fn midline_profile(
             .filter(|edge| edge.y > cleft.y && (edge.z - cleft.z) / (edge.y - cleft.y) <= FILL_MAX_SLOPE)
             .unwrap_or(cleft)
     };
+    let fill_edge = (upper != cleft).then_some(upper);
     let cleft = upper;
     out.extend(landmark(template, "2.2", cleft, axes));
     out.extend(landmark(template, "2.3", lower, axes));
@@ -981,7 +984,122 @@ pub(crate) fn midline_profile(
     MidlineCues {
         landmarks: out,
         chin_edge,
+        fill_edge,
     }
+}
+
+/// Tracing a filled mouth's rim: the step across (ENS0), how far the edge may climb or fall from one step to the
+/// next (ENS0), and the share of its sharpest turn under which it has run out.
+const RIM_STEP_ENS0: f32 = 0.006;
+const RIM_DRIFT_ENS0: f32 = 0.008;
+const RIM_RUN_OUT: f32 = 0.25;
+/// The least length of a traced rim on each side (ENS0).
+const RIM_LEAST_RUN_ENS0: f32 = 0.2;
+/// The lips' side, past the rim's end: how far out it is looked for, the reach of its turn (ENS0) and its least
+/// turn (slope change).
+const LIP_SIDE_SEARCH_ENS0: f32 = 0.2;
+const LIP_SIDE_REACH_ENS0: f32 = 0.024;
+const LIP_SIDE_TURN: f32 = 0.3;
+
+/// The mouth's corners of a filled mouth open at rest (a mask's or a scan's, whose fill hides where the lips meet):
+/// the upper lip's edge (where the fill drops away below it, `edge` on the midline) is traced sideways on a depth
+/// map, each step taking the sharpest convex turn of the vertical section near the last one's height, until the
+/// turn runs out (under a quarter of its sharpest) as the opening narrows to the corner. Past that end, along its
+/// row, the sharpest convex turn is where the lips' front rounds off into the cheek: the outer lip contour's corner
+/// (8.3, 8.4), at the edge's height and on the surface; the inner corner (2.4, 2.5) lies as far inside it as the
+/// fitted template's does. The other contour points are held in width with the corners (as on a slit). Returns the
+/// landmarks and which corners were found (left, right).
+pub(crate) fn fill_rim_corners(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+    edge: Vec3,
+) -> (Vec<Landmark>, [bool; 2]) {
+    let e = template.ens0_mm;
+    let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
+    let (Some(left), Some(right), Some(left_outer), Some(right_outer)) = (f("2.4"), f("2.5"), f("8.3"), f("8.4"))
+    else {
+        return (Vec::new(), [false; 2]);
+    };
+    let half = left.x.abs().max(right.x.abs()) + LIP_SIDE_SEARCH_ENS0 * e * 2.0;
+    let step = 0.0025 * e;
+    let map = DepthMap::new(
+        positions,
+        triangles,
+        to_template,
+        (-half, edge.y - 0.15 * e),
+        (half, edge.y + 0.15 * e),
+        step,
+    );
+    let z = |x: f32, y: f32| map.depth_at(x, y);
+    // The slope change across (x, y) over `reach`, along y (`vertical`) or x: positive where the surface turns
+    // away (convex), as at an edge.
+    let turn = |x: f32, y: f32, reach: f32, vertical: bool| -> Option<f32> {
+        let (dx, dy) = if vertical { (0.0, reach) } else { (reach, 0.0) };
+        let (a, m, b) = (z(x - dx, y - dy)?, z(x, y)?, z(x + dx, y + dy)?);
+        Some((2.0 * m - a - b) / reach)
+    };
+    let reach = RIM_REACH_ENS0 * e;
+    let mut out = Vec::new();
+    let mut found = [false; 2];
+    let mut inner = [left, right];
+    for (k, (side, fitted_inner, fitted_outer)) in [(1.0f32, left, left_outer), (-1.0, right, right_outer)]
+        .into_iter()
+        .enumerate()
+    {
+        // The rim, traced out from the midline.
+        let (mut y, mut peak, mut end) = (edge.y, 0.0f32, None::<Vec3>);
+        let mut along = 0.0;
+        while along < half {
+            along += RIM_STEP_ENS0 * e;
+            let x = side * along;
+            let rows = (RIM_DRIFT_ENS0 * e / step).ceil() as i32;
+            let best = (-rows..=rows)
+                .filter_map(|r| {
+                    let yr = y + r as f32 * step;
+                    turn(x, yr, reach, true).map(|t| (t, yr))
+                })
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            let Some((t, yr)) = best.filter(|b| b.0 > RIM_TURN.max(RIM_RUN_OUT * peak)) else {
+                break;
+            };
+            peak = peak.max(t);
+            y = yr;
+            end = z(x, yr).map(|zz| Vec3::new(x, yr, zz));
+        }
+        let Some(end) = end.filter(|p| p.x.abs() >= RIM_LEAST_RUN_ENS0 * e) else {
+            continue;
+        };
+        // The lips' side past the rim's end, along its row.
+        let side_reach = LIP_SIDE_REACH_ENS0 * e;
+        let cells = (LIP_SIDE_SEARCH_ENS0 * e / step).ceil() as i32;
+        let Some((_, outer)) = (0..=cells)
+            .filter_map(|c| {
+                let x = end.x + side * c as f32 * step;
+                let t = turn(x, end.y, side_reach, false)?;
+                Some((t, Vec3::new(x, end.y, z(x, end.y)?)))
+            })
+            .filter(|(t, _)| *t > LIP_SIDE_TURN)
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+        else {
+            continue;
+        };
+        let x = outer.x - (fitted_outer.x - fitted_inner.x);
+        let Some(corner) = z(x, end.y).map(|zz| Vec3::new(x, end.y, zz)) else {
+            continue;
+        };
+        let (inner_name, outer_name) = if k == 0 { ("2.4", "8.3") } else { ("2.5", "8.4") };
+        out.extend(landmark(template, inner_name, corner, Vec3::ONE));
+        out.extend(landmark(template, outer_name, outer, Vec3::ONE));
+        inner[k] = corner;
+        found[k] = true;
+    }
+    if found.iter().any(|f| *f) {
+        out.extend(contour_midpoints(template, points, inner[0], inner[1]));
+    }
+    (out, found)
 }
 
 #[cfg(test)]

@@ -265,6 +265,22 @@ fn measure(mut head: TestHead) -> (f32, f32) {
             }
         }
     }
+    // HYPOFACE_ACCURACY_DUMP=DIR: the truth and the found points (file coordinates) as DIR/NAME.json, to look at.
+    if let Some(dir) = std::env::var_os("HYPOFACE_ACCURACY_DUMP") {
+        let list = |m: &std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3>| {
+            m.iter()
+                .map(|(k, p)| format!("\"{k}\": [{}, {}, {}]", p.x, p.y, p.z))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let name: String = head.name.chars().filter(|c| c.is_alphanumeric() || *c == '-').collect();
+        let text = format!(
+            "{{\"truth\": {{{}}}, \"found\": {{{}}}}}\n",
+            list(&head.truth),
+            list(&found)
+        );
+        std::fs::write(std::path::Path::new(&dir).join(format!("{name}.json")), text).unwrap();
+    }
     assert_eq!(
         format!("{:?}", imported.units).to_lowercase(),
         head.units,
@@ -520,20 +536,62 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             230.0,
             true,
         ),
+        // Added in stop 31 before the fill's rim (the corners where the upper lip's edge runs out) was written, and
+        // only measured.
+        (
+            Variant {
+                name: "m15-mask-open-wide-cm",
+                settings: &["mouth_width=57", "lower_lip_height=11", "lips_to_chin=49"],
+                cell_mm: 1.7,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, -0.104_528, 0.0, 0.994_522), // −12° about y
+                offset: Vec3::new(1.0, 0.0, -2.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            270.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m16-mask-open-narrow-full-lips-mm",
+                settings: &["mouth_width=48", "upper_lip_height=11.5", "lower_lip_height=12"],
+                cell_mm: 1.6,
+                units: "mm",
+                turn: Quat::from_xyzw(0.034_899, 0.0, 0.0, 0.999_391), // 4° about x
+                offset: Vec3::new(-6.0, 10.0, 3.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            250.0,
+            true,
+        ),
+        (
+            Variant {
+                name: "m17-mask-open-thin-lips-dm",
+                settings: &["mouth_width=51", "upper_lip_height=8", "lower_lip_height=9.5"],
+                cell_mm: 1.8,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.043_619, 0.999_048), // 5° about z
+                offset: Vec3::new(0.0, 0.2, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            240.0,
+            true,
+        ),
     ];
-    // Not met, each held at what was measured. The masks with the jaw open widest (0.13–0.14 ENS0): their corners,
-    // which the generator leaves at the upper lip's height, are put between the lips (as MediaPipe's lie): m2 0.085
-    // (0.104 until stop 30's fill edge put its upper inner lip on the lip's edge rather than in the fill), m9 0.089
-    // and m14 0.090 (held out; wide mouths, 55 and 56 mm, whose filled corners give no cue to their width). m12
-    // (held out: full lips, 0.09 ENS0 apart) 0.104: its fill, fanned to a point, is not told from lips pressed
-    // together (the fill's straight run below the point is shorter than the 0.08 ENS0 that tells it from a lip's
-    // facet), so both inner lips go to the point. m7 (0.152 at first: a chin no farther forward than its fold gave
-    // the profile no landmarks at all) meets the target since stop 30.
+    // Not met, each held at what was measured. m12 (held out: full lips, 0.09 ENS0 apart) 0.104: its fill, fanned to
+    // a point, is not told from lips pressed together (the fill's straight run below the point is shorter than the
+    // 0.08 ENS0 that tells it from a lip's facet), so both inner lips go to the point. m15 (held out, stop 31: the
+    // widest mouth, 57 mm) 0.115: the fill's rim gave it no corners. Met since stop 31's fill rim (the corners where
+    // the upper lip's edge runs out, and the lips' side past it): m2 0.085, m9 0.089 and m14 0.090 before it (their
+    // corners, which the generator leaves at the upper lip's height, were put between the lips, and the wide mouths'
+    // width was the template's); m7 (0.152 at first: a chin no farther forward than its fold gave the profile no
+    // landmarks at all) since stop 30.
     const MISSED: &[(&str, f32, f32)] = &[
-        ("m2-mask-open-cm", 0.03, 0.086),
-        ("m9-mask-wide-open-cm", 0.055, 0.09),
         ("m12-mask-full-lips-mm", 0.054, 0.105),
-        ("m14-mask-open-wide-mouth-m", 0.063, 0.091),
+        ("m15-mask-open-wide-cm", 0.066, 0.116),
     ];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
