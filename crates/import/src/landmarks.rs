@@ -638,6 +638,11 @@ const PROMINENCE_ENS0: f32 = 0.005;
 /// A filled mouth's membrane: straight within this (ENS0) for longer than that below the cleft.
 const FLAT_TOLERANCE_ENS0: f32 = 0.002;
 const FILL_MIN_ENS0: f32 = 0.08;
+/// How far past the lower lip's foremost point a fill's straight run may go (ENS0): a fill meeting a lower lip whose
+/// front is flat runs on past the maximum until the profile bends.
+const RUN_PAST_ENS0: f32 = 0.1;
+/// How far above the upper lip's foremost point its border is looked for (ENS0): the lip's front rounds there.
+const BORDER_ABOVE_FRONT_ENS0: f32 = 0.05;
 /// Where a filled mouth's fill meets the upper lip: the edge's reach and least turn (slope change).
 const RIM_REACH_ENS0: f32 = 0.01;
 const RIM_TURN: f32 = 0.1;
@@ -770,9 +775,22 @@ impl Profile {
     /// such that every sample between lies within `tol` of the chord from `from` to it (a filled mouth's membrane
     /// is flat; a lip curves away from its cleft at once).
     pub fn straight_run_end(&self, from: Vec3, above_y: f32, tol: f32) -> Vec3 {
+        Self::straight_run(self.samples.iter().filter(|s| s.0 < from.y && s.0 > above_y), from, tol)
+    }
+
+    /// The same upwards: the end of the straight stretch above `from` and below `below_y`.
+    pub fn straight_run_up(&self, from: Vec3, below_y: f32, tol: f32) -> Vec3 {
+        Self::straight_run(
+            self.samples.iter().rev().filter(|s| s.0 > from.y && s.0 < below_y),
+            from,
+            tol,
+        )
+    }
+
+    fn straight_run<'a>(samples: impl Iterator<Item = &'a (f32, Option<f32>)>, from: Vec3, tol: f32) -> Vec3 {
         let mut run: Vec<Vec3> = Vec::new();
         let mut end = from;
-        for &(y, z) in self.samples.iter().filter(|s| s.0 < from.y && s.0 > above_y) {
+        for &(y, z) in samples {
             let Some(z) = z else { break };
             let p = Vec3::new(0.0, y, z);
             let d = (p - from).normalize_or_zero();
@@ -899,7 +917,7 @@ pub(crate) fn midline_profile(
     let Some(cleft) = nearest(mid.y, false, tip_y, 0.15 * e) else {
         return MidlineCues::default();
     };
-    let Some(lower_lip_y) = ex.iter().find(|x| x.2 && x.0 < cleft.y).map(|x| x.0) else {
+    let Some(&(lower_lip_y, lower_lip_z, _)) = ex.iter().find(|x| x.2 && x.0 < cleft.y) else {
         return MidlineCues::default();
     };
     // A chin that stands no farther forward than the fold above it (a receding chin, or one an open jaw has drawn
@@ -913,11 +931,16 @@ pub(crate) fn midline_profile(
     out.extend(landmark(template, "9.3", tip, axes));
     // The cleft places the upper inner lip's middle, and the lower's where the lips are joined; a filled mouth open
     // at rest (a flat membrane below the cleft, longer than a lip's facet) has the lower inner lip where the
-    // membrane ends. The rest of the inner contours move with their middles in height and the corners with both,
-    // so that the lip line keeps the fitted shape (one point pulled alone notches it).
-    let run_end = profile.straight_run_end(cleft, lower_lip_y, FLAT_TOLERANCE_ENS0 * e);
+    // membrane ends, or at the lower lip's foremost point where the membrane runs on flat past it. The rest of the
+    // inner contours move with their middles in height and the corners with both, so that the lip line keeps the
+    // fitted shape (one point pulled alone notches it).
+    let run_end = profile.straight_run_end(cleft, lower_lip_y - RUN_PAST_ENS0 * e, FLAT_TOLERANCE_ENS0 * e);
     let lower = if cleft.y - run_end.y > FILL_MIN_ENS0 * e {
-        run_end
+        if run_end.y < lower_lip_y {
+            Vec3::new(0.0, lower_lip_y, lower_lip_z)
+        } else {
+            run_end
+        }
     } else {
         cleft
     };
@@ -981,6 +1004,32 @@ pub(crate) fn midline_profile(
         })
         .max_by(|a, b| a.0.total_cmp(&b.0));
     out.extend(subnasale.and_then(|(_, p)| landmark(template, "9.15", p, axes)));
+    // The upper lip's border (8.1): where the lip's front, straight above its foremost point (from 0.05 ENS0 above
+    // it, past the point's rounding), turns into the philtrum that slopes up and back to the subnasale; the upper
+    // outer contour moves with it in height. A profile with no maximum of its own on the upper lip gives none.
+    let front = ex.iter().rev().find(|x| x.2 && x.0 > cleft.y).map(|x| x.0);
+    let border = match (subnasale, front) {
+        (Some((_, sn)), Some(front)) => {
+            let from_y = front + BORDER_ABOVE_FRONT_ENS0 * e;
+            profile
+                .samples
+                .iter()
+                .find(|s| s.0 <= from_y)
+                .and_then(|&(y, z)| Some(Vec3::new(0.0, y, z?)))
+                .filter(|from| from.y < sn.y)
+                .map(|from| profile.straight_run_up(from, sn.y, FLAT_TOLERANCE_ENS0 * e))
+        }
+        _ => None,
+    };
+    if let (Some(border), Some(fitted_border)) = (border, f("8.1")) {
+        out.extend(landmark(template, "8.1", border, axes));
+        let dy = border.y - fitted_border.y;
+        for n in ["8.5", "8.6", "8.9", "8.10"] {
+            if let Some(p) = f(n) {
+                out.extend(landmark(template, n, p + Vec3::new(0.0, dy, 0.0), Vec3::Y));
+            }
+        }
+    }
     MidlineCues {
         landmarks: out,
         chin_edge,

@@ -580,18 +580,85 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             240.0,
             true,
         ),
+        // Added in stop 31 after the fill's rim was first run, before m15 (which it missed) was looked at; only
+        // measured.
+        (
+            Variant {
+                name: "m18-mask-open-wide-full-lips-mm",
+                settings: &["mouth_width=58", "upper_lip_height=11", "lips_to_chin=50"],
+                cell_mm: 1.7,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, 0.078_459, 0.0, 0.996_917), // 9° about y
+                offset: Vec3::new(2.0, -5.0, 8.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            265.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m19-mask-open-small-mouth-m",
+                settings: &["mouth_width=46", "lower_lip_height=10.5", "nose_protrusion=21"],
+                cell_mm: 1.5,
+                units: "m",
+                turn: Quat::from_xyzw(-0.043_619, 0.0, 0.0, 0.999_048), // −5° about x
+                offset: Vec3::new(0.0, 1.7, 0.1),
+                eyes: false,
+                body_vertices: 0,
+            },
+            255.0,
+            true,
+        ),
+        // Added in stop 31 after m18 (which the fill rim missed) was looked at, before the fold past the lips' side
+        // was written; only measured.
+        (
+            Variant {
+                name: "m20-mask-open-full-lips-cm",
+                settings: &["mouth_width=54", "upper_lip_height=11.5", "lower_lip_height=12.5"],
+                cell_mm: 1.6,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, -0.061_049, 0.0, 0.998_135), // −7° about y
+                offset: Vec3::new(0.5, 1.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            250.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m21-mask-open-wide-dm",
+                settings: &["mouth_width=57", "upper_lip_height=10.5", "lower_lip_height=9.5"],
+                cell_mm: 1.8,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.0, -0.052_336, 0.998_630), // −6° about z
+                offset: Vec3::new(0.1, 0.0, -0.1),
+                eyes: false,
+                body_vertices: 0,
+            },
+            275.0,
+            true,
+        ),
     ];
-    // Not met, each held at what was measured. m12 (held out: full lips, 0.09 ENS0 apart) 0.104: its fill, fanned to
-    // a point, is not told from lips pressed together (the fill's straight run below the point is shorter than the
-    // 0.08 ENS0 that tells it from a lip's facet), so both inner lips go to the point. m15 (held out, stop 31: the
-    // widest mouth, 57 mm) 0.115: the fill's rim gave it no corners. Met since stop 31's fill rim (the corners where
-    // the upper lip's edge runs out, and the lips' side past it): m2 0.085, m9 0.089 and m14 0.090 before it (their
-    // corners, which the generator leaves at the upper lip's height, were put between the lips, and the wide mouths'
-    // width was the template's); m7 (0.152 at first: a chin no farther forward than its fold gave the profile no
-    // landmarks at all) since stop 30.
+    // Not met, each held at what was measured. m12 (held out: full lips, 0.09 ENS0 apart; 0.104 until stop 31's upper
+    // lip border) 0.082 at 8.7: its fill, fanned to a point, is not told from lips pressed together (the fill's
+    // straight run below the point is shorter than the 0.08 ENS0 that tells it from a lip's facet), so both inner
+    // lips go to the point. m18 (held out, stop 31: a wide mouth with full lips) 0.165 at 8.4: its outer corners lie
+    // deep in the fold where the lips meet the cheek, behind what the front sees, and the lips' side the fill rim
+    // finds is the inner corner's. m20 and m21 (held out, stop 31: full upper lips, made before the upper lip's
+    // border was written; 0.049 / 0.099 and 0.048 / 0.115 before it) meet the worst-point target but not the median.
+    // Met since stop 31's fill rim (the corners where the upper lip's edge runs out, and the lips' side past it): m2
+    // 0.085, m9 0.089 and m14 0.090 before it (their corners, which the generator leaves at the upper lip's height,
+    // were put between the lips, and the wide mouths' width was the template's); m15 0.115 (its fill's straight run
+    // stopped at the lower lip's foremost point, 0.0800 ENS0 long, a hair short of a fill: it now runs on until the
+    // profile bends); m7 (0.152 at first: a chin no farther forward than its fold gave the profile no landmarks at
+    // all) since stop 30.
     const MISSED: &[(&str, f32, f32)] = &[
-        ("m12-mask-full-lips-mm", 0.054, 0.105),
-        ("m15-mask-open-wide-cm", 0.066, 0.116),
+        ("m12-mask-full-lips-mm", 0.027, 0.083),
+        ("m18-mask-open-wide-full-lips-mm", 0.06, 0.166),
+        ("m20-mask-open-full-lips-cm", 0.046, 0.076),
+        ("m21-mask-open-wide-dm", 0.04, 0.073),
     ];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
