@@ -1277,4 +1277,136 @@ mod tests {
         assert!((up.y - 5.0).abs() < 0.05 && (down.y + 5.0).abs() < 0.05, "{up} {down}");
         assert!(o.nearest(Vec3::ZERO, false, &|_, _, _, h| h > 20.0).is_none());
     }
+
+    /// A height field z(x, y) over a grid (template frame, mm), triangulated.
+    fn height_field(
+        (x0, x1): (f32, f32),
+        (y0, y1): (f32, f32),
+        step: f32,
+        z: impl Fn(f32, f32) -> f32,
+    ) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let (nx, ny) = (((x1 - x0) / step) as u32 + 1, ((y1 - y0) / step) as u32 + 1);
+        let mut positions = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x, y) = (x0 + i as f32 * step, y0 + j as f32 * step);
+                positions.push(Vec3::new(x, y, z(x, y)));
+            }
+        }
+        let mut triangles = Vec::new();
+        for j in 0..ny - 1 {
+            for i in 0..nx - 1 {
+                let a = j * nx + i;
+                triangles.push([a, a + 1, a + nx]);
+                triangles.push([a + 1, a + nx + 1, a + nx]);
+            }
+        }
+        (positions, triangles)
+    }
+
+    /// A filled open mouth about the template's upper inner lip (x0, y0, z0): the lips' front flat out to a shoulder
+    /// at |x| = 24 mm (where it turns back, 1 mm per mm, into the cheek), and a lens-shaped fill 20 mm half-wide
+    /// below the upper lip's edge at y0, dropping 2·(1 − (x/20)²) mm within 0.5 mm below the edge and rising back
+    /// to the lower lip 6·√(1 − (x/20)²) mm below it.
+    fn filled_mouth(template: &Template, shoulder_mm: Option<f32>) -> (Vec<Vec3>, Vec<[u32; 3]>, Vec3) {
+        let edge = fitted(template, &template.points, "2.2").unwrap().1;
+        let field = height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.5, |x, y| {
+            let front = shoulder_mm.map_or(0.0, |s| -(x.abs() - s).max(0.0));
+            let (u, below) = (x / 20.0, edge.y - y);
+            let open = 1.0 - u * u;
+            let fill = if open > 0.0 && below > 0.0 && below < 6.0 * open.sqrt() {
+                let depth = 2.0 * open;
+                let down = depth * (below / 0.5).min(1.0);
+                let up = depth * ((6.0 * open.sqrt() - below) / 1.0).min(1.0);
+                down.min(up)
+            } else {
+                0.0
+            };
+            edge.z + front - fill
+        });
+        (field.0, field.1, Vec3::new(0.0, edge.y, edge.z))
+    }
+
+    #[test]
+    fn a_filled_mouths_corners_are_where_its_rim_runs_out_and_the_lips_front_turns_back() {
+        let template = Template::new().unwrap();
+        let (positions, triangles, edge) = filled_mouth(&template, Some(24.0));
+        let (marks, found) = fill_rim_corners(
+            &template,
+            &positions,
+            &triangles,
+            &Similarity::IDENTITY,
+            &template.points,
+            edge,
+        );
+        assert_eq!(found, [true, true]);
+        let at = |name: &str| {
+            let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
+            marks
+                .iter()
+                .filter(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
+                .map(|l| l.target)
+                .next()
+                .unwrap()
+        };
+        let fitted_x = |name: &str| fitted(&template, &template.points, name).unwrap().1.x;
+        for (outer, inner, side) in [("8.3", "2.4", 1.0), ("8.4", "2.5", -1.0)] {
+            // The outer corner on the shoulder, at the edge's height; the inner one as far inside it as the
+            // template's.
+            let o = at(outer);
+            assert!(
+                (o.x - side * 24.0).abs() < 0.3 && (o.y - edge.y).abs() < 0.3,
+                "{outer} {o}"
+            );
+            let i = at(inner);
+            let offset = fitted_x(outer) - fitted_x(inner);
+            assert!(
+                (i.x - (o.x - offset)).abs() < 1e-3 && (i.y - edge.y).abs() < 0.3,
+                "{inner} {i}"
+            );
+        }
+        // The contour midpoints are held in width with the corners.
+        assert!(marks.iter().filter(|l| l.axes == Vec3::X).count() >= 8);
+        // Lips whose front never turns back (no shoulder) give no corners; nor does a mouth with no fill below the
+        // edge to trace.
+        let (positions, triangles, edge) = filled_mouth(&template, None);
+        let none = fill_rim_corners(
+            &template,
+            &positions,
+            &triangles,
+            &Similarity::IDENTITY,
+            &template.points,
+            edge,
+        );
+        assert_eq!(none.1, [false, false]);
+        let flat = height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.5, |x, _| {
+            edge.z - (x.abs() - 24.0).max(0.0)
+        });
+        let none = fill_rim_corners(
+            &template,
+            &flat.0,
+            &flat.1,
+            &Similarity::IDENTITY,
+            &template.points,
+            edge,
+        );
+        assert_eq!(none.1, [false, false]);
+    }
+
+    #[test]
+    fn a_straight_run_upwards_ends_where_the_profile_bends() {
+        // Straight (z = 0.3·y) from y = −6 up to y = −2, then steeper (slope 0.8) above it.
+        let (positions, triangles) = strip(
+            401,
+            2.0,
+            -8.0,
+            |y| if y < -2.0 { 0.3 * y } else { -0.6 + 0.8 * (y + 2.0) },
+        );
+        let p = Profile::section(&positions, &triangles, &Similarity::IDENTITY, 0.0, 2.0, -8.0, 0.025);
+        let end = p.straight_run_up(Vec3::new(0.0, -6.0, -1.8), 1.5, 0.01);
+        assert!((end.y + 2.0).abs() < 0.1, "{end}");
+        // Bounded above: it stops at the bound.
+        let end = p.straight_run_up(Vec3::new(0.0, -6.0, -1.8), -4.0, 0.01);
+        assert!(end.y < -4.0 && end.y > -4.1, "{end}");
+    }
 }

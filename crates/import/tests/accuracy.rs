@@ -640,6 +640,41 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             275.0,
             true,
         ),
+        // Added in stop 31 after the upper lip's border was written, before m20 and m21 were looked at; only
+        // measured.
+        (
+            Variant {
+                name: "m22-mask-open-full-upper-lip-mm",
+                settings: &[
+                    "mouth_width=53",
+                    "upper_lip_height=11",
+                    "lower_lip_height=10",
+                    "lips_to_chin=48",
+                ],
+                cell_mm: 1.7,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, 0.113_203, 0.0, 0.993_572), // 13° about y
+                offset: Vec3::new(-3.0, 4.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            245.0,
+            true,
+        ),
+        (
+            Variant {
+                name: "m23-mask-open-cm",
+                settings: &["mouth_width=55", "upper_lip_height=10", "eye_width=29"],
+                cell_mm: 1.9,
+                units: "cm",
+                turn: Quat::from_xyzw(0.030_538, 0.0, 0.0, 0.999_534), // 3.5° about x
+                offset: Vec3::new(0.0, -1.5, 0.5),
+                eyes: false,
+                body_vertices: 0,
+            },
+            260.0,
+            false,
+        ),
     ];
     // Not met, each held at what was measured. m12 (held out: full lips, 0.09 ENS0 apart; 0.104 until stop 31's upper
     // lip border) 0.082 at 8.7: its fill, fanned to a point, is not told from lips pressed together (the fill's
