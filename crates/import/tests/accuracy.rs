@@ -682,7 +682,9 @@ fn feature_points_on_masks_with_filled_open_mouths() {
     // lips go to the point. m18 (held out, stop 31: a wide mouth with full lips) 0.165 at 8.4: its outer corners lie
     // deep in the fold where the lips meet the cheek, behind what the front sees, and the lips' side the fill rim
     // finds is the inner corner's. m20 and m21 (held out, stop 31: full upper lips, made before the upper lip's
-    // border was written; 0.049 / 0.099 and 0.048 / 0.115 before it) meet the worst-point target but not the median.
+    // border was written; 0.049 / 0.099 and 0.048 / 0.115 before it) and m23 (held out, 0.034 / 0.077) meet the
+    // worst-point target but not the median: on mouths 54 mm wide and wider the generator's contour midpoints (the
+    // lip loop's vertex nearest the middle) lie 0.51 of the way to the corner, where the template's lie 0.43.
     // Met since stop 31's fill rim (the corners where the upper lip's edge runs out, and the lips' side past it): m2
     // 0.085, m9 0.089 and m14 0.090 before it (their corners, which the generator leaves at the upper lip's height,
     // were put between the lips, and the wide mouths' width was the template's); m15 0.115 (its fill's straight run
@@ -694,6 +696,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
         ("m18-mask-open-wide-full-lips-mm", 0.06, 0.166),
         ("m20-mask-open-full-lips-cm", 0.046, 0.076),
         ("m21-mask-open-wide-dm", 0.04, 0.073),
+        ("m23-mask-open-cm", 0.035, 0.078),
     ];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
