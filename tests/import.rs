@@ -314,6 +314,67 @@ fn point_triangle_distance(p: glam::Vec3, a: glam::Vec3, b: glam::Vec3, c: glam:
     (p - (a + ab * (vb * denom) + ac * (vc * denom))).length()
 }
 
+/// A mask open at rest (a scan's filled mouth, the jaw a little open): its corners are found where the fill's rim
+/// runs out, the fill is cut open, the lips are closed at rest, and every bilabial seals to a pixel or two: no
+/// more teeth, gums, tongue or mouth cavity seen between the lips on its best frame (measured: 250 of 253 show none,
+/// the worst 3 px; stop 31, with the corners at the opening's tips and the lips closed through the net alone, a
+/// crescent of teeth showed between the tips and the midpoints on every frame, 159-273 px).
+#[test]
+fn a_mask_open_at_rest_is_cut_open_and_its_lips_seal_to_the_pixel() {
+    let dir = scratch("open-mask");
+    let head = variant_head(&VariantSpec {
+        settings: vec!["mouth_width=55".into(), "upper_lip_height=10".into()],
+        cell_mm: 1.8,
+        units: Units::Mm,
+        turn: glam::Quat::from_rotation_y(0.15),
+        offset: glam::Vec3::new(0.0, -30.0, 4.0),
+        eyes: false,
+        body_vertices: 0,
+        levels: 2,
+        filled_mouth_open_jaw: Some(250.0),
+        filled_eyes: false,
+    })
+    .unwrap();
+    let file = dir.join("mask.obj");
+    std::fs::write(&file, &head.obj).unwrap();
+    let out = dir.join("head");
+    let (code, stdout, err) = hypoface(&[
+        "head",
+        "import",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["mouth"], "cut", "{v}");
+    for corner in ["2.4", "2.5"] {
+        assert_eq!(v["cues"][corner], serde_json::json!(["fill rim"]), "{}", v["cues"]);
+    }
+    let (code, stdout, err) = hypoface(&[
+        "bench",
+        "seal",
+        "--sentences",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt"),
+        "--fps",
+        "30",
+        "--pixels",
+        "--head",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let s: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(s[0]["sealed"], s[0]["bilabials"], "{s}");
+    assert!(s[0]["worst_inner_mouth_pixels"].as_u64().unwrap() <= 4, "{s}");
+    assert!(s[0]["neutral_inner_mouth_pixels"].as_u64().unwrap() <= 100, "{s}");
+    assert!(
+        s[0]["median_open_vowel_inner_mouth_pixels"].as_f64().unwrap() > 1000.0,
+        "{s}"
+    );
+}
+
 #[test]
 fn a_file_that_is_no_head_is_refused_and_nothing_is_written() {
     let dir = scratch("cube");

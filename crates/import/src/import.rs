@@ -1059,6 +1059,23 @@ fn close_lips(
             }
         }
     }
+    // The corners come down (or up) to the closed line at their neighbours' height: a mouth open at rest has its
+    // corners at the tips of the opening, where the upper lip's edge runs out, and closing the lips through the
+    // net's patches alone would leave the opening's crescent between the tips and the midpoints.
+    for (corner, outer, [u, l]) in [("2.4", "8.3", ["2.6", "2.8"]), ("2.5", "8.4", ["2.7", "2.9"])] {
+        let (Some(c), Some(a), Some(b)) = (
+            fp.get(&id(corner)?).copied(),
+            fp.get(&id(u)?).copied(),
+            fp.get(&id(l)?).copied(),
+        ) else {
+            continue;
+        };
+        let dy = (a.y + b.y) * 0.5 - c.y;
+        moved.insert(id(corner)?, c + Vec3::new(0.0, dy, 0.0));
+        if let Some(o) = fp.get(&id(outer)?) {
+            moved.insert(id(outer)?, *o + Vec3::new(0.0, dy, 0.0));
+        }
+    }
     let moved_map: std::collections::HashMap<FeaturePointId, Vec3> = moved.iter().map(|(k, v)| (*k, *v)).collect();
     let points = net.positions_from_map(&moved_map)?;
     let frame = net.frame(&points)?;
