@@ -111,10 +111,11 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     assert_eq!(s[0]["sealed"], s[0]["bilabials"], "{s}");
     assert!(s[0]["worst_gap_mns0"].as_f64().unwrap() <= 0.05, "{s}");
     assert!(s[0]["median_open_gap_mns0"].as_f64().unwrap() > 0.3, "{s}");
-    // Teeth stay behind the lips: nothing of the mouth's inside shows on the neutral face, nor (to a pixel or two)
-    // between the lips of a bilabial; the open vowels show it.
+    // Teeth stay behind the lips: nothing of the mouth's inside shows on the neutral face, nor between the lips of a
+    // bilabial on its best frame (to a pixel or two until stop 31 put each lip's edge a hair past the line at rest);
+    // the open vowels show it.
     assert_eq!(s[0]["neutral_inner_mouth_pixels"], 0, "{s}");
-    assert!(s[0]["worst_inner_mouth_pixels"].as_u64().unwrap() <= 4, "{s}");
+    assert_eq!(s[0]["pixel_sealed"], s[0]["bilabials"], "{s}");
     assert!(
         s[0]["median_open_vowel_inner_mouth_pixels"].as_f64().unwrap() > 1000.0,
         "{s}"
@@ -315,10 +316,11 @@ fn point_triangle_distance(p: glam::Vec3, a: glam::Vec3, b: glam::Vec3, c: glam:
 }
 
 /// A mask open at rest (a scan's filled mouth, the jaw a little open): its corners are found where the fill's rim
-/// runs out, the fill is cut open, the lips are closed at rest, and every bilabial seals to a pixel or two: no
-/// more teeth, gums, tongue or mouth cavity seen between the lips on its best frame (measured: 250 of 253 show none,
-/// the worst 3 px; stop 31, with the corners at the opening's tips and the lips closed through the net alone, a
-/// crescent of teeth showed between the tips and the midpoints on every frame, 159-273 px).
+/// runs out, the fill is cut open, the lips are closed at rest, and every bilabial seals to the pixel: no teeth,
+/// gums, tongue or mouth cavity seen between the lips on its best frame, nor at rest (stop 31: with the corners at
+/// the opening's tips and the lips closed through the net alone, a crescent of teeth showed between the tips and
+/// the midpoints on every frame, 159-273 px; with the lips' edges meeting exactly on the line rather than a hair
+/// past it, 3 of 253 bilabials still showed up to 3 px and the face at rest 28 px through the seam).
 #[test]
 fn a_mask_open_at_rest_is_cut_open_and_its_lips_seal_to_the_pixel() {
     let dir = scratch("open-mask");
@@ -367,8 +369,8 @@ fn a_mask_open_at_rest_is_cut_open_and_its_lips_seal_to_the_pixel() {
     assert_eq!(code, 0, "{err}");
     let s: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(s[0]["sealed"], s[0]["bilabials"], "{s}");
-    assert!(s[0]["worst_inner_mouth_pixels"].as_u64().unwrap() <= 4, "{s}");
-    assert!(s[0]["neutral_inner_mouth_pixels"].as_u64().unwrap() <= 100, "{s}");
+    assert_eq!(s[0]["pixel_sealed"], s[0]["bilabials"], "{s}");
+    assert_eq!(s[0]["neutral_inner_mouth_pixels"], 0, "{s}");
     assert!(
         s[0]["median_open_vowel_inner_mouth_pixels"].as_f64().unwrap() > 1000.0,
         "{s}"

@@ -638,6 +638,9 @@ const PROMINENCE_ENS0: f32 = 0.005;
 /// A filled mouth's membrane: straight within this (ENS0) for longer than that below the cleft.
 const FLAT_TOLERANCE_ENS0: f32 = 0.002;
 const FILL_MIN_ENS0: f32 = 0.08;
+/// A shorter run is a fill where it is at least this much longer than the straight run above the cleft.
+const FILL_SHORT_MIN_ENS0: f32 = 0.05;
+const FILL_ASYMMETRY: f32 = 2.0;
 /// How far past the lower lip's foremost point a fill's straight run may go (ENS0): a fill meeting a lower lip whose
 /// front is flat runs on past the maximum until the profile bends.
 const RUN_PAST_ENS0: f32 = 0.1;
@@ -935,7 +938,14 @@ pub(crate) fn midline_profile(
     // inner contours move with their middles in height and the corners with both, so that the lip line keeps the
     // fitted shape (one point pulled alone notches it).
     let run_end = profile.straight_run_end(cleft, lower_lip_y - RUN_PAST_ENS0 * e, FLAT_TOLERANCE_ENS0 * e);
-    let lower = if cleft.y - run_end.y > FILL_MIN_ENS0 * e {
+    // A short fill (lips barely apart) is told from lips pressed together by its shape: the fill runs straight on
+    // below the cleft, where pressed lips curve away as soon above it as below.
+    let (down, up) = (
+        cleft.y - run_end.y,
+        profile.straight_run_up(cleft, tip_y, FLAT_TOLERANCE_ENS0 * e).y - cleft.y,
+    );
+    let filled = down > FILL_MIN_ENS0 * e || (down > FILL_SHORT_MIN_ENS0 * e && down >= FILL_ASYMMETRY * up);
+    let lower = if filled {
         if run_end.y < lower_lip_y {
             Vec3::new(0.0, lower_lip_y, lower_lip_z)
         } else {

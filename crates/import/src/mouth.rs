@@ -202,6 +202,8 @@ pub(crate) fn cut_mouth(
 /// How far from the lip line the boundary vertices moved may lie: in height, and behind it in depth (MNS0).
 const BAND_MNS0: f32 = 0.25;
 const DEPTH_MNS0: f32 = 0.5;
+/// How far past the lip line each lip's edge is put at rest (MNS0).
+const OVERLAP_MNS0: f32 = 0.005;
 
 /// Seals the lips at rest on the mesh itself: after the cut (or a slit the file had) and after the net closed lips
 /// that were apart, the inner edges of the two lips may still leave a sliver between them where the edge runs
@@ -260,7 +262,14 @@ pub(crate) fn seal_at_rest(
     let mut largest = 0f32;
     for &i in &edge_vertices {
         let p = positions[i as usize];
-        let d = line_y(p.x) - p.y;
+        // Each lip's edge a hair past the line, so that the two overlap rather than meet on it: edges that meet
+        // exactly leave pixel centres on the seam that neither covers (a row of teeth seen through closed lips).
+        let past = match parts.get(i as usize) {
+            Some(PartLabel::UpperLip) => -OVERLAP_MNS0 * mns0,
+            Some(PartLabel::LowerLip) => OVERLAP_MNS0 * mns0,
+            _ => 0.0,
+        };
+        let d = line_y(p.x) + past - p.y;
         largest = largest.max(d.abs());
         delta[i as usize] = Some(d);
     }

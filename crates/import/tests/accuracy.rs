@@ -675,24 +675,83 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             260.0,
             false,
         ),
+        // Added in stop 31 before a short fill was told by its straight run below the cleft against the one above
+        // it; only measured.
+        (
+            Variant {
+                name: "m24-mask-ajar-full-lips-cm",
+                settings: &["mouth_width=51", "upper_lip_height=12", "lower_lip_height=12.5"],
+                cell_mm: 1.7,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, 0.095_846, 0.0, 0.995_396), // 11° about y
+                offset: Vec3::new(0.0, 3.0, -1.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            160.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m25-mask-ajar-dm",
+                settings: &["mouth_width=50", "lower_lip_height=10", "lips_to_chin=46"],
+                cell_mm: 1.6,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.034_899, 0.999_391), // 4° about z
+                offset: Vec3::new(0.0, 0.1, 0.05),
+                eyes: false,
+                body_vertices: 0,
+            },
+            180.0,
+            true,
+        ),
+        // Added in stop 31 after the short fill's threshold was set (twice as long below the cleft as above it; m24
+        // and m25, at 2.4 and 2.6, were looked at for it); only measured.
+        (
+            Variant {
+                name: "m26-mask-ajar-wide-mm",
+                settings: &["mouth_width=54", "upper_lip_height=9.5", "lips_to_chin=49"],
+                cell_mm: 1.8,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, -0.087_156, 0.0, 0.996_195), // −10° about y
+                offset: Vec3::new(4.0, 0.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            170.0,
+            true,
+        ),
+        (
+            Variant {
+                name: "m27-mask-ajar-narrow-m",
+                settings: &["mouth_width=47", "upper_lip_height=10.5", "lower_lip_height=11"],
+                cell_mm: 1.7,
+                units: "m",
+                turn: Quat::from_xyzw(0.026_177, 0.0, 0.0, 0.999_657), // 3° about x
+                offset: Vec3::new(0.0, 1.55, 0.02),
+                eyes: false,
+                body_vertices: 0,
+            },
+            150.0,
+            false,
+        ),
     ];
-    // Not met, each held at what was measured. m12 (held out: full lips, 0.09 ENS0 apart; 0.104 until stop 31's upper
-    // lip border) 0.082 at 8.7: its fill, fanned to a point, is not told from lips pressed together (the fill's
-    // straight run below the point is shorter than the 0.08 ENS0 that tells it from a lip's facet), so both inner
-    // lips go to the point. m18 (held out, stop 31: a wide mouth with full lips) 0.165 at 8.4: its outer corners lie
-    // deep in the fold where the lips meet the cheek, behind what the front sees, and the lips' side the fill rim
-    // finds is the inner corner's. m20 and m21 (held out, stop 31: full upper lips, made before the upper lip's
-    // border was written; 0.049 / 0.099 and 0.048 / 0.115 before it) and m23 (held out, 0.034 / 0.077) meet the
-    // worst-point target but not the median: on mouths 54 mm wide and wider the generator's contour midpoints (the
-    // lip loop's vertex nearest the middle) lie 0.51 of the way to the corner, where the template's lie 0.43.
-    // Met since stop 31's fill rim (the corners where the upper lip's edge runs out, and the lips' side past it): m2
-    // 0.085, m9 0.089 and m14 0.090 before it (their corners, which the generator leaves at the upper lip's height,
-    // were put between the lips, and the wide mouths' width was the template's); m15 0.115 (its fill's straight run
-    // stopped at the lower lip's foremost point, 0.0800 ENS0 long, a hair short of a fill: it now runs on until the
-    // profile bends); m7 (0.152 at first: a chin no farther forward than its fold gave the profile no landmarks at
-    // all) since stop 30.
+    // Not met, each held at what was measured. m18 (held out, stop 31: a wide mouth with full lips) 0.165 at 8.3:
+    // its outer corners lie deep in the fold where the lips meet the cheek, behind what the front sees, and the lips'
+    // side the fill rim finds is the inner corner's. m20 and m21 (held out, stop 31: full upper lips, made before the
+    // upper lip's border was written; 0.049 / 0.099 and 0.048 / 0.115 before it) and m23 (held out, 0.034 / 0.077)
+    // meet the worst-point target but not the median: on mouths 54 mm wide and wider the generator's contour
+    // midpoints (the lip loop's vertex nearest the middle) lie 0.51 of the way to the corner, where the template's
+    // lie 0.43.
+    // Met since stop 31: m2 0.085, m9 0.089 and m14 0.090 before the fill rim (the corners where the upper lip's
+    // edge runs out, and the lips' side past it: their corners, which the generator leaves at the upper lip's
+    // height, were put between the lips, and the wide mouths' width was the template's); m15 0.115 (its fill's
+    // straight run stopped at the lower lip's foremost point, 0.0800 ENS0 long, a hair short of a fill: it now runs
+    // on until the profile bends); m12 0.104 (its fill, fanned to a point, was not told from lips pressed together:
+    // a short fill now is, where its straight run below the cleft is twice the one above it — m3, m6, m8 and m12
+    // were looked at for that rule, m24 and m25 for its threshold, m26 and m27 made after it). m7 (0.152 at first:
+    // a chin no farther forward than its fold gave the profile no landmarks at all) since stop 30.
     const MISSED: &[(&str, f32, f32)] = &[
-        ("m12-mask-full-lips-mm", 0.027, 0.083),
         ("m18-mask-open-wide-full-lips-mm", 0.06, 0.166),
         ("m20-mask-open-full-lips-cm", 0.046, 0.076),
         ("m21-mask-open-wide-dm", 0.04, 0.073),
