@@ -208,10 +208,12 @@ const OVERLAP_MNS0: f32 = 0.005;
 /// Seals the lips at rest on the mesh itself: after the cut (or a slit the file had) and after the net closed lips
 /// that were apart, the inner edges of the two lips may still leave a sliver between them where the edge runs
 /// between the contour's points (a row of removed triangles, a crescent toward the corners). Every vertex on the
-/// mouth's open boundary between the corners, labelled upper or lower lip, is put at the lip line's height (the
-/// middle of the inner contour, through 2.5 2.7 2.2 2.6 2.4 and 2.9 2.3 2.8), and the lip vertices next to it follow
-/// by half its move; depth is kept. Only vertices within 0.25 MNS0 of the line's height and 0.5 MNS0 of its depth
-/// move (a re-meshed lip's slit edge can lie that far from the line). Returns how many boundary vertices moved, and the largest move (mm).
+/// mouth's open boundary between the corners, labelled upper or lower lip, is put a hair (0.005 MNS0) past the lip
+/// line's height (the middle of the inner contour, through 2.5 2.7 2.2 2.6 2.4 and 2.9 2.3 2.8), so that the two
+/// edges overlap rather than meet exactly (a seam that leaves pixel centres neither covers), and the lip vertices
+/// next to it follow by half its move; depth is kept. Only vertices within 0.25 MNS0 of the line's height and 0.5
+/// MNS0 of its depth move (a re-meshed lip's slit edge can lie that far from the line). Returns how many boundary
+/// vertices moved, and the largest move (mm).
 pub(crate) fn seal_at_rest(
     positions: &mut [Vec3],
     triangles: &[[u32; 3]],
@@ -301,4 +303,81 @@ pub(crate) fn seal_at_rest(
         positions[i as usize].y += 0.5 * sum / n.max(1) as f32;
     }
     (edge_vertices.len(), largest)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code")]
+
+    use super::*;
+
+    /// A lip of three rows (x from −18 to 18 every 2 mm) at the heights given, edge first, labelled `part`.
+    fn lip(mesh: &mut (Vec<Vec3>, Vec<PartLabel>, Vec<[u32; 3]>), rows: [f32; 3], part: PartLabel) {
+        let n = 19u32;
+        let base = mesh.0.len() as u32;
+        for y in rows {
+            for k in 0..n {
+                mesh.0.push(Vec3::new(-18.0 + 2.0 * k as f32, y, 10.0));
+                mesh.1.push(part);
+            }
+        }
+        for r in 0..2 {
+            for k in 0..n - 1 {
+                let a = base + r * n + k;
+                mesh.2.push([a, a + 1, a + n]);
+                mesh.2.push([a + 1, a + n + 1, a + n]);
+            }
+        }
+    }
+
+    #[test]
+    fn lips_apart_at_rest_are_met_a_hair_past_the_lip_line() {
+        let fp: BTreeMap<FeaturePointId, Vec3> = [
+            ("2.2", Vec3::new(0.0, 0.0, 10.0)),
+            ("2.3", Vec3::new(0.0, 0.0, 10.0)),
+            ("2.6", Vec3::new(10.0, 0.0, 10.0)),
+            ("2.8", Vec3::new(10.0, 0.0, 10.0)),
+            ("2.7", Vec3::new(-10.0, 0.0, 10.0)),
+            ("2.9", Vec3::new(-10.0, 0.0, 10.0)),
+            ("2.4", Vec3::new(20.0, 0.0, 9.0)),
+            ("2.5", Vec3::new(-20.0, 0.0, 9.0)),
+            ("9.15", Vec3::new(0.0, 30.0, 12.0)),
+        ]
+        .into_iter()
+        .map(|(n, p)| (n.parse().unwrap(), p))
+        .collect();
+        // The lips' edges 1.2 mm apart about the line (y = 0); the rows behind them 9 and 15 mm off it, beyond the
+        // 0.25 MNS0 within which an edge may move.
+        let mut mesh = (Vec::new(), Vec::new(), Vec::new());
+        lip(&mut mesh, [0.6, 9.0, 15.0], PartLabel::UpperLip);
+        lip(&mut mesh, [-0.6, -9.0, -15.0], PartLabel::LowerLip);
+        let (mut positions, parts, triangles) = mesh;
+        let (moved, largest) = seal_at_rest(&mut positions, &triangles, &parts, &fp);
+        assert_eq!(moved, 2 * 19);
+        // MNS0 is 30 mm: each edge goes 0.15 mm past the line, so that the lips overlap rather than meet on it.
+        assert!((largest - 0.75).abs() < 1e-4, "{largest}");
+        let (upper, lower) = (0, 57);
+        for k in 0..19 {
+            assert!(
+                (positions[upper + k].y + 0.15).abs() < 1e-4,
+                "upper edge {}",
+                positions[upper + k]
+            );
+            assert!(
+                (positions[lower + k].y - 0.15).abs() < 1e-4,
+                "lower edge {}",
+                positions[lower + k]
+            );
+            assert_eq!(positions[upper + k].z, 10.0);
+        }
+        // The rows behind follow by half their edge's move; the far rows stay.
+        for k in 0..19 {
+            let (u, l) = (positions[upper + 19 + k], positions[lower + 19 + k]);
+            assert!(
+                (u.y - (9.0 - 0.375)).abs() < 1e-4 && (l.y + (9.0 - 0.375)).abs() < 1e-4,
+                "{u} {l}"
+            );
+            assert_eq!(positions[upper + 38 + k].y, 15.0);
+        }
+    }
 }
