@@ -27,6 +27,38 @@ fn hypoface(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// `hypoface head import FILE --out OUT --json`: its JSON report.
+fn import_json(file: &Path, out: &Path) -> serde_json::Value {
+    let (code, stdout, err) = hypoface(&[
+        "head",
+        "import",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
+/// `hypoface bench seal --pixels --json` at 30 fps on the held-out sentences with the head in `head`: its report.
+fn seal_json(head: &Path) -> serde_json::Value {
+    let (code, stdout, err) = hypoface(&[
+        "bench",
+        "seal",
+        "--sentences",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt"),
+        "--fps",
+        "30",
+        "--pixels",
+        "--head",
+        head.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    serde_json::from_str(&stdout).unwrap()
+}
+
 fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("import-e2e").join(name);
     let _ = std::fs::remove_dir_all(&dir);
@@ -53,16 +85,7 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     let file = dir.join("avatar.obj");
     std::fs::write(&file, &head.obj).unwrap();
     let out = dir.join("head");
-    let (code, stdout, err) = hypoface(&[
-        "head",
-        "import",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let v = import_json(&file, &out);
     assert_eq!(v["units"], "cm");
     assert_eq!(v["mouth"], "cut", "{v}");
     assert!(v["added"].as_array().unwrap().iter().any(|a| a == "teeth"), "{v}");
@@ -94,20 +117,7 @@ fn an_imported_head_reports_its_points_in_file_coordinates_and_talks_with_every_
     let out_s = out.to_str().unwrap();
 
     // It talks: every bilabial of the held-out sentences seals, open vowels open.
-    let (code, stdout, err) = hypoface(&[
-        "bench",
-        "seal",
-        "--sentences",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt"),
-        "--fps",
-        "30",
-        "--pixels",
-        "--head",
-        out_s,
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let s: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let s = seal_json(&out);
     assert_eq!(s[0]["sealed"], s[0]["bilabials"], "{s}");
     assert!(s[0]["worst_gap_mns0"].as_f64().unwrap() <= 0.05, "{s}");
     assert!(s[0]["median_open_gap_mns0"].as_f64().unwrap() > 0.3, "{s}");
@@ -340,34 +350,12 @@ fn a_mask_open_at_rest_is_cut_open_and_its_lips_seal_to_the_pixel() {
     let file = dir.join("mask.obj");
     std::fs::write(&file, &head.obj).unwrap();
     let out = dir.join("head");
-    let (code, stdout, err) = hypoface(&[
-        "head",
-        "import",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let v = import_json(&file, &out);
     assert_eq!(v["mouth"], "cut", "{v}");
     for corner in ["2.4", "2.5"] {
         assert_eq!(v["cues"][corner], serde_json::json!(["fill rim"]), "{}", v["cues"]);
     }
-    let (code, stdout, err) = hypoface(&[
-        "bench",
-        "seal",
-        "--sentences",
-        concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/seal_heldout.txt"),
-        "--fps",
-        "30",
-        "--pixels",
-        "--head",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let s: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let s = seal_json(&out);
     assert_eq!(s[0]["sealed"], s[0]["bilabials"], "{s}");
     assert_eq!(s[0]["pixel_sealed"], s[0]["bilabials"], "{s}");
     assert_eq!(s[0]["neutral_inner_mouth_pixels"], 0, "{s}");

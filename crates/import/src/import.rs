@@ -326,14 +326,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         // guess between the lips.
         if let Some(edge) = midline.fill_edge {
             let (rim, found) = landmarks::fill_rim_corners(&template, &positions_t, &triangles, &same, &points, edge);
-            for (name, found) in ["2.4", "2.5"].into_iter().zip(found) {
-                let vertex = name
-                    .parse::<FeaturePointId>()
-                    .ok()
-                    .and_then(|id| template.feature_samples.get(&id))
-                    .map(|s| s.vertex);
-                if found {
-                    midline.landmarks.retain(|l| Some(l.sample.vertex) != vertex);
+            for (name, _) in ["2.4", "2.5"].into_iter().zip(found).filter(|(_, found)| *found) {
+                if let Some(s) = name.parse().ok().and_then(|id| template.feature_samples.get(&id)) {
+                    midline.landmarks.retain(|l| l.sample.vertex != s.vertex);
                 }
             }
             held.extend(cue("fill rim", rim));

@@ -956,13 +956,14 @@ pub(crate) fn midline_profile(
     };
     // A filled mouth open at rest: the upper inner lip is the upper lip's edge, where it meets the fill (the
     // sharpest edge between the lip's front and the cleft), not the cleft itself, which lies in the fill.
+    // The upper lip's foremost point: the nearest maximum above the cleft (none on a profile whose upper lip has no
+    // maximum of its own).
+    let front = ex.iter().rev().find(|x| x.2 && x.0 > cleft.y).map(|x| x.0);
     let upper = if lower == cleft {
         cleft
     } else {
-        ex.iter()
-            .rev()
-            .find(|x| x.2 && x.0 > cleft.y)
-            .and_then(|front| profile.edge((cleft.y, front.0), RIM_REACH_ENS0 * e, RIM_TURN))
+        front
+            .and_then(|front| profile.edge((cleft.y, front), RIM_REACH_ENS0 * e, RIM_TURN))
             // The stretch from the edge down to the cleft is fill only where it faces forward, as a surface across
             // the mouth's opening does; steeper, it faces down: the lip's own inner face, down to the fill.
             .filter(|edge| edge.y > cleft.y && (edge.z - cleft.z) / (edge.y - cleft.y) <= FILL_MAX_SLOPE)
@@ -1017,7 +1018,6 @@ pub(crate) fn midline_profile(
     // The upper lip's border (8.1): where the lip's front, straight above its foremost point (from 0.05 ENS0 above
     // it, past the point's rounding), turns into the philtrum that slopes up and back to the subnasale; the upper
     // outer contour moves with it in height. A profile with no maximum of its own on the upper lip gives none.
-    let front = ex.iter().rev().find(|x| x.2 && x.0 > cleft.y).map(|x| x.0);
     let border = match (subnasale, front) {
         (Some((_, sn)), Some(front)) => {
             let from_y = front + BORDER_ABOVE_FRONT_ENS0 * e;
@@ -1101,6 +1101,7 @@ pub(crate) fn fill_rim_corners(
         Some((2.0 * m - a - b) / reach)
     };
     let reach = RIM_REACH_ENS0 * e;
+    let rows = (RIM_DRIFT_ENS0 * e / step).ceil() as i32;
     let mut out = Vec::new();
     let mut found = [false; 2];
     let mut inner = [left, right];
@@ -1114,7 +1115,6 @@ pub(crate) fn fill_rim_corners(
         while along < half {
             along += RIM_STEP_ENS0 * e;
             let x = side * along;
-            let rows = (RIM_DRIFT_ENS0 * e / step).ceil() as i32;
             let best = (-rows..=rows)
                 .filter_map(|r| {
                     let yr = y + r as f32 * step;
