@@ -106,7 +106,9 @@ pub struct ImportedHead {
     /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
     pub confidence: BTreeMap<FeaturePointId, f32>,
     /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
-    /// "chin edge", "fold pit", "fill rim", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening";
+    /// "chin edge", "fold pit", "fill rim", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening",
+    /// "contour midpoint" (a lip contour's midpoint put halfway in width between its middle and its corner where no
+    /// slit or fill rim placed it);
     /// "given" by `--points`, "edited" in the window); the others were placed by fitting the template's surface alone.
     pub cues: BTreeMap<FeaturePointId, Vec<String>>,
     /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
@@ -324,8 +326,10 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         let mut midline = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
         // A filled mouth open at rest: its corners where the upper lip's edge runs out, in place of the midline's
         // guess between the lips.
+        let mut rim_found = false;
         if let Some(edge) = midline.fill_edge {
             let (rim, found) = landmarks::fill_rim_corners(&template, &positions_t, &triangles, &same, &points, edge);
+            rim_found = found.iter().any(|f| *f);
             for (name, _) in ["2.4", "2.5"].into_iter().zip(found).filter(|(_, found)| *found) {
                 if let Some(s) = name.parse().ok().and_then(|id| template.feature_samples.get(&id)) {
                     midline.landmarks.retain(|l| l.sample.vertex != s.vertex);
@@ -335,10 +339,19 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         }
         held.extend(cue("midline profile", midline.landmarks));
         held.extend(cue("chin edge", midline.chin_edge.into_iter().collect()));
-        held.extend(cue(
+        let pits = cue(
             "fold pit",
             landmarks::mouth_corner_pits(&template, &positions_t, &triangles, &same, &points),
-        ));
+        );
+        // The contours' midpoints halfway in width to the corners (the fold's pits, else the fitted ones), where
+        // the fill rim did not put them.
+        if !rim_found {
+            held.extend(cue(
+                "contour midpoint",
+                landmarks::midpoints_to_corners(&template, &points, &pits),
+            ));
+        }
+        held.extend(pits);
     }
     let eyes = cue("eye opening", landmarks::eye_openings(&template, &openings, &points));
     // The face's own piece of the mesh: the one under the fitted nose tip.

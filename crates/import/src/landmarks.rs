@@ -155,10 +155,30 @@ pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec
     out
 }
 
-/// The lip contours' midpoints (ISO/IEC 14496-2 Annex C: 2.6 lies between the inner upper contour's middle 2.2 and
-/// its corner 2.4, and so on) held in width where the corners were found: each keeps its fitted share of the way
-/// from its middle to its corner, so that a wide mouth's contour widens with its corners, which the template's
-/// stiffness alone would not do. The outer contour's corners (8.3, 8.4) move in width as far as the inner ones.
+/// The lip contours' midpoints halfway to the mouth's corners where no slit or fill rim gave them: the corners
+/// as `corners` hold them (a folded mouth's pits), else as fitted.
+pub(crate) fn midpoints_to_corners(template: &Template, points: &[Vec3], corners: &[Landmark]) -> Vec<Landmark> {
+    let corner = |name: &str| -> Option<Vec3> {
+        let s = name.parse().ok().and_then(|id| template.feature_samples.get(&id))?;
+        corners
+            .iter()
+            .find(|l| l.sample.vertex == s.vertex)
+            .map(|l| l.target)
+            .or_else(|| fitted(template, points, name).map(|(_, p)| p))
+    };
+    match (corner("2.4"), corner("2.5")) {
+        (Some(left), Some(right)) => contour_midpoints(template, points, left, right),
+        _ => Vec::new(),
+    }
+}
+
+/// The lip contours' midpoints as ISO/IEC 14496-2 Annex C defines them (2.6 the midpoint of the inner upper
+/// contour's middle 2.2 and its corner 2.4, 8.5 of 8.1 and 8.3 on the outer one, and so on): each halfway in width
+/// between its middle (as fitted) and its corner (`left`, `right`: the inner corners found; the outer contour's
+/// corners 8.3, 8.4 moved in width as far as the inner ones from their fitted places), its height and depth left to
+/// the fit. The template's own points are its loop's vertices nearest those (0.43 of the way on its mouth), so the
+/// fit alone would keep them short of the middle of a mouth, and more so of a wide one.
+const MIDPOINT_SHARE: f32 = 0.5;
 fn contour_midpoints(template: &Template, points: &[Vec3], left: Vec3, right: Vec3) -> Vec<Landmark> {
     let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
     let mut out = Vec::new();
@@ -170,18 +190,15 @@ fn contour_midpoints(template: &Template, points: &[Vec3], left: Vec3, right: Ve
             continue;
         };
         let outer_x = oc.x + (found.x - c.x);
-        for (name, middle, (fitted_x, found_x)) in [
-            (inner_up, "2.2", (c.x, found.x)),
-            (inner_down, "2.3", (c.x, found.x)),
-            (outer_up, "8.1", (oc.x, outer_x)),
-            (outer_down, "8.2", (oc.x, outer_x)),
+        for (name, middle, corner_x) in [
+            (inner_up, "2.2", found.x),
+            (inner_down, "2.3", found.x),
+            (outer_up, "8.1", outer_x),
+            (outer_down, "8.2", outer_x),
         ] {
             if let (Some(p), Some(m)) = (f(name), f(middle)) {
-                let share = (p.x - m.x) / (fitted_x - m.x);
-                if share.is_finite() {
-                    let x = m.x + (found_x - m.x) * share;
-                    out.extend(landmark(template, name, Vec3::new(x, p.y, p.z), Vec3::X));
-                }
+                let x = m.x + (corner_x - m.x) * MIDPOINT_SHARE;
+                out.extend(landmark(template, name, Vec3::new(x, p.y, p.z), Vec3::X));
             }
         }
     }

@@ -116,11 +116,14 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         let (pos, faces) = simple_body(neck_y, spec.body_vertices);
         base += write_group(&mut text, "torso_and_limbs", &pos, &faces, &to_file, base);
     }
-    let truth = head
+    let mut truth: BTreeMap<FeaturePointId, Vec3> = head
         .feature_points
         .iter()
         .map(|(k, p)| (*k, to_file.transform_point3(posed(p).unwrap_or(p.position))))
         .collect();
+    for (id, p) in contour_midpoints(&head, &positions) {
+        truth.insert(id, to_file.transform_point3(p));
+    }
     let fp = |n: &str| -> Vec3 {
         n.parse::<FeaturePointId>()
             .ok()
@@ -134,6 +137,50 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         ens0,
         vertices: base - 1,
     })
+}
+
+/// The lip contours' midpoints as ISO/IEC 14496-2 defines them (2.6 the midpoint of 2.2 and 2.4 on the inner upper
+/// lip, 8.5 of 8.1 and 8.3 on the outer upper lip, and so on): on each side of the generated contour (the mouth's
+/// loop 0, the lip line, and loop 1, the vermilion border, where `positions` put them), the point halfway in width
+/// between its middle and its corner, between the two loop vertices on either side of it. The generator's own
+/// points are the loop vertex nearest that width (`features.rs`): on its coarse loop that lies 0.43 of the way on
+/// the default mouth and jumps to 0.51 on mouths 54 mm wide or wider, off the standard's point by as much as a
+/// landmarker may miss it (0.03–0.04 ENS0), so the truth is the standard's.
+fn contour_midpoints(head: &hypoface_head_gen::Head, positions: &[Vec3]) -> Vec<(FeaturePointId, Vec3)> {
+    let loops = &head.skin.mouth;
+    let m = loops.len();
+    let mut out = Vec::new();
+    if m < 8 || loops.rings.len() < 2 {
+        return out;
+    }
+    let (q, h) = (m / 4, m / 2);
+    for (j, names) in [(0, ["2.6", "2.7", "2.8", "2.9"]), (1, ["8.5", "8.6", "8.7", "8.8"])] {
+        let at = |k: usize| positions.get(loops.rings[j][k % m] as usize).copied();
+        // Each side from its middle to its corner: the upper left (q → h), upper right (q → 0), lower left
+        // (m − q → h), lower right (m − q → m).
+        let sides: [(&str, Vec<usize>); 4] = [
+            (names[0], (q..=h).collect()),
+            (names[1], (0..=q).rev().collect()),
+            (names[2], (h..=m - q).rev().collect()),
+            (names[3], (m - q..=m).collect()),
+        ];
+        for (name, side) in sides {
+            let chain: Option<Vec<Vec3>> = side.iter().map(|&k| at(k)).collect();
+            let Some(chain) = chain.filter(|c| c.len() >= 2) else {
+                continue;
+            };
+            let (middle, corner) = (chain[0], chain[chain.len() - 1]);
+            let x = (middle.x + corner.x) * 0.5;
+            let found = chain.windows(2).find_map(|w| {
+                let (a, b) = (w[0].x - x, w[1].x - x);
+                (a * b <= 0.0 && a != b).then(|| w[0] + (w[1] - w[0]) * (a / (a - b)))
+            });
+            if let (Some(p), Ok(id)) = (found, name.parse::<FeaturePointId>()) {
+                out.push((id, p));
+            }
+        }
+    }
+    out
 }
 
 /// A feature point of the generated head where the pose put it.

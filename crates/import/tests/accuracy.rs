@@ -225,6 +225,27 @@ const HELD_OUT: &[Variant] = &[
         eyes: true,
         body_vertices: 60_000,
     },
+    // Added in stop 32 before any change of that stop; only measured.
+    Variant {
+        name: "h15-wide-nose-cm",
+        settings: &["nose_width=38", "mouth_width=53", "upper_lip_height=9.5"],
+        cell_mm: 1.7,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.130_526, 0.0, 0.991_445), // 15° about y
+        offset: Vec3::new(-2.0, 160.0, 1.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "h16-long-face-m",
+        settings: &["lips_to_chin=55", "eye_to_nose_base=50", "eye_width=30"],
+        cell_mm: 2.0,
+        units: "m",
+        turn: Quat::from_xyzw(0.0, 0.0, -0.173_648, 0.984_808), // −20° about z
+        offset: Vec3::new(0.0, 1.7, 0.0),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -274,10 +295,24 @@ fn measure(mut head: TestHead) -> (f32, f32) {
                 .join(", ")
         };
         let name: String = head.name.chars().filter(|c| c.is_alphanumeric() || *c == '-').collect();
+        let confidence = imported
+            .confidence
+            .iter()
+            .map(|(k, c)| format!("\"{k}\": {c}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let cues = imported
+            .cues
+            .iter()
+            .map(|(k, c)| format!("\"{k}\": {}", serde_json::to_string(c).unwrap()))
+            .collect::<Vec<_>>()
+            .join(", ");
         let text = format!(
-            "{{\"truth\": {{{}}}, \"found\": {{{}}}}}\n",
+            "{{\"ens0\": {}, \"truth\": {{{}}}, \"found\": {{{}}}, \"mpeg4\": {{{}}}, \"confidence\": {{{confidence}}}, \"cues\": {{{cues}}}}}\n",
+            head.ens0,
             list(&head.truth),
-            list(&found)
+            list(&found),
+            list(&imported.found_points)
         );
         std::fs::write(std::path::Path::new(&dir).join(format!("{name}.json")), text).unwrap();
     }
@@ -735,14 +770,58 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             150.0,
             false,
         ),
+        // Added in stop 32 before any change of that stop; only measured.
+        (
+            Variant {
+                name: "m28-mask-open-filled-eyes-mm",
+                settings: &["mouth_width=52", "lower_lip_height=11"],
+                cell_mm: 1.7,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, 0.052_336, 0.0, 0.998_630), // 6° about y
+                offset: Vec3::new(1.0, -4.0, 2.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            230.0,
+            true,
+        ),
+        (
+            Variant {
+                name: "m29-mask-open-wide-thin-lips-cm",
+                settings: &["mouth_width=56", "upper_lip_height=8.5"],
+                cell_mm: 1.8,
+                units: "cm",
+                turn: Quat::from_xyzw(-0.034_899, 0.0, 0.0, 0.999_391), // −4° about x
+                offset: Vec3::new(0.0, 2.0, -0.5),
+                eyes: false,
+                body_vertices: 0,
+            },
+            260.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m30-mask-ajar-dm",
+                settings: &["mouth_width=49", "nose_protrusion=22"],
+                cell_mm: 1.6,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.069_756, 0.997_564), // 8° about z
+                offset: Vec3::new(0.05, 0.1, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            170.0,
+            false,
+        ),
     ];
-    // Not met, each held at what was measured. m18 (held out, stop 31: a wide mouth with full lips) 0.165 at 8.3:
-    // its outer corners lie deep in the fold where the lips meet the cheek, behind what the front sees, and the lips'
-    // side the fill rim finds is the inner corner's. m20 and m21 (held out, stop 31: full upper lips, made before the
-    // upper lip's border was written; 0.049 / 0.099 and 0.048 / 0.115 before it) and m23 (held out, 0.034 / 0.077)
-    // meet the worst-point target but not the median: on mouths 54 mm wide and wider the generator's contour
-    // midpoints (the lip loop's vertex nearest the middle) lie 0.51 of the way to the corner, where the template's
-    // lie 0.43.
+    // Not met, held at what was measured. m18 (held out, stop 31: a wide mouth with full lips) 0.163 at 8.4: its
+    // outer corners lie deep in the fold where the lips meet the cheek, behind what the front sees, and the lips'
+    // side the fill rim finds is the inner corner's.
+    // Met since stop 32: m20 (0.045 / 0.075), m21 (0.039 / 0.072) and m23 (0.034 / 0.077), with m29 (0.034 / 0.071,
+    // made in stop 32 before any change): their contours' midpoints were kept at the template's share of the way
+    // to the corners (0.43, its loop's vertex nearest the midpoint) and are now put halfway, as ISO/IEC 14496-2
+    // defines them; the truth is the standard's point on the generated contour, not the generator's nearest vertex
+    // (0.43 of the way on narrower mouths, 0.51 on mouths 54 mm wide and wider).
     // Met since stop 31: m2 0.085, m9 0.089 and m14 0.090 before the fill rim (the corners where the upper lip's
     // edge runs out, and the lips' side past it: their corners, which the generator leaves at the upper lip's
     // height, were put between the lips, and the wide mouths' width was the template's); m15 0.115 (its fill's
@@ -751,12 +830,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
     // a short fill now is, where its straight run below the cleft is twice the one above it — m3, m6, m8 and m12
     // were looked at for that rule, m24 and m25 for its threshold, m26 and m27 made after it). m7 (0.152 at first:
     // a chin no farther forward than its fold gave the profile no landmarks at all) since stop 30.
-    const MISSED: &[(&str, f32, f32)] = &[
-        ("m18-mask-open-wide-full-lips-mm", 0.06, 0.166),
-        ("m20-mask-open-full-lips-cm", 0.046, 0.076),
-        ("m21-mask-open-wide-dm", 0.04, 0.073),
-        ("m23-mask-open-cm", 0.035, 0.078),
-    ];
+    const MISSED: &[(&str, f32, f32)] = &[("m18-mask-open-wide-full-lips-mm", 0.03, 0.164)];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
         let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
@@ -797,7 +871,8 @@ fn feature_points_on_masks_with_filled_open_mouths() {
 /// 12 mm deep, filled eyes, the mesh ending at the chin). The targets (median ≤ 0.03, max ≤ 0.08 ENS0) are met on it
 /// since stop 30's nose tip and chin edge (0.141 / 0.248 until stop 27's midline profile, 0.111 / 0.223 until stop
 /// 28's membrane, corner pits and filled eyes' inner corners, 0.056 / 0.108 until stop 29's lid creases, lower lip
-/// contour and firm landmarks, 0.032 / 0.071 until stop 30: 0.030 / 0.071), the median with no margin.
+/// contour and firm landmarks, 0.032 / 0.071 until stop 30, 0.030 / 0.071 until stop 32's contour midpoints halfway to the corners: 0.025 /
+/// 0.061).
 #[test]
 fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
