@@ -32,7 +32,7 @@
 //! | `espeak` | yes | [`Performance::speak`], [`Performance::stream`]: text to speech with espeak-ng ([`espeak`]); [`align_transcript`] | **GPL-3.0-or-later** (libespeak-ng, loaded at run time): a binary built with it is GPL-3.0-or-later |
 //! | `gpu` | yes | [`Face::gpu_deformer`], [`Face::gpu_renderer`] on the caller's `wgpu::Device` ([`gpu`], [`wgpu`]) | MIT OR Apache-2.0 (wgpu: MIT OR Apache-2.0) |
 //! | `default-head` | yes | [`Face::default_head`], [`Face::from_head`]: the procedural default head ([`head_gen`]) | MIT OR Apache-2.0 |
-//! | `import` | yes | [`Face::import`], [`Face::load_imported`]: glTF/OBJ heads with their feature points found ([`import`]; implies `default-head`) | MIT OR Apache-2.0 |
+//! | `import` | yes | [`Face::import`], [`Face::load_imported`]: glTF/OBJ heads with their feature points found ([`import`]; implies `default-head`) | MIT OR Apache-2.0 (its Draco decoder, draco-core: Apache-2.0) |
 //!
 //! Without `espeak` (`default-features = false, features = ["gpu", "default-head"]`) the crate and everything it
 //! pulls in is MIT OR Apache-2.0 (or more permissive); a test checks that with `cargo metadata`. Speech then comes

@@ -18,6 +18,7 @@ use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 const UNDERSTOOD: &[&str] = &[
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
+    "KHR_draco_mesh_compression",
     "KHR_materials_unlit",
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
@@ -40,6 +41,8 @@ struct Reader<'a> {
     buffers: Vec<Vec<u8>>,
     /// bufferViews decoded from `EXT_meshopt_compression` (by view index), with their element stride.
     decoded: Vec<Option<(Vec<u8>, usize)>>,
+    /// Accessors decoded from `KHR_draco_mesh_compression` streams.
+    draco: crate::draco::DracoAccessors,
     /// Images decoded so far (by image index), or why one cannot be drawn: each is decoded once however many
     /// primitives' materials use it.
     images: std::cell::RefCell<std::collections::HashMap<usize, Result<std::rc::Rc<crate::texture::Image>, String>>>,
@@ -89,9 +92,6 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
             continue;
         }
         let hint = match ext {
-            "KHR_draco_mesh_compression" => {
-                "no maintained pure-Rust Draco decoder exists; re-export without Draco (gltf-transform: `gltf-transform copy in.glb out.glb` after `draco --decode`, or Blender's exporter with compression off)"
-            }
             "KHR_meshopt_compression" => {
                 "the KHR version of meshopt compression is not read yet; write EXT_meshopt_compression (gltfpack -ce ext) or none"
             }
@@ -109,10 +109,12 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
         json,
         buffers: Vec::new(),
         decoded: Vec::new(),
+        draco: Default::default(),
         images: Default::default(),
     };
     reader.load_buffers(bin)?;
     reader.decode_meshopt()?;
+    reader.decode_draco()?;
     reader.scene()
 }
 
@@ -145,6 +147,7 @@ pub(crate) fn read_head_glb(file: &str, bytes: &[u8]) -> Result<HeadGlb, ImportE
         json,
         buffers: Vec::new(),
         decoded: Vec::new(),
+        draco: Default::default(),
         images: Default::default(),
     };
     reader.load_buffers(bin)?;
@@ -488,6 +491,111 @@ impl Reader<'_> {
     /// vertex's texture coordinate times the base colour), empty when it has neither; and what became of its
     /// texture. A texture that cannot be drawn (KTX2, WebP, damaged, missing) is reported, not an error: the
     /// geometry is what the import needs.
+    /// Decodes every primitive's `KHR_draco_mesh_compression` stream into the accessors it replaces.
+    fn decode_draco(&mut self) -> Result<(), ImportError> {
+        let mut out = crate::draco::DracoAccessors::default();
+        let accessors = self.array("accessors");
+        let mut budget = MAX_DECODED_BYTES;
+        for (m, mesh) in self.array("meshes").iter().enumerate() {
+            for (p, prim) in mesh
+                .get("primitives")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+                .enumerate()
+            {
+                let Some(ext) = prim.pointer("/extensions/KHR_draco_mesh_compression") else {
+                    continue;
+                };
+                let at = format!("meshes[{m}].primitives[{p}].extensions.KHR_draco_mesh_compression");
+                let view = self
+                    .index(
+                        ext.get("bufferView"),
+                        &at,
+                        "bufferViews",
+                        self.array("bufferViews").len(),
+                    )?
+                    .ok_or_else(|| err(self.file, &at, "no bufferView"))?;
+                let mut wanted = Vec::new();
+                let mut position = None;
+                for (semantic, id) in ext.get("attributes").and_then(Value::as_object).into_iter().flatten() {
+                    let id = id.as_u64().and_then(|i| u32::try_from(i).ok()).ok_or_else(|| {
+                        err(
+                            self.file,
+                            &at,
+                            format!("attributes.{semantic}: {id} is not a unique id"),
+                        )
+                    })?;
+                    let a = self
+                        .index(
+                            prim.pointer(&format!("/attributes/{semantic}")),
+                            &at,
+                            "accessors",
+                            accessors.len(),
+                        )?
+                        .ok_or_else(|| {
+                            err(
+                                self.file,
+                                &at,
+                                format!("attributes.{semantic} is compressed but the primitive has no such attribute"),
+                            )
+                        })?;
+                    let width = match accessors[a].get("type").and_then(Value::as_str) {
+                        Some("SCALAR") => 1,
+                        Some("VEC2") => 2,
+                        Some("VEC3") => 3,
+                        Some("VEC4") => 4,
+                        t => {
+                            return Err(err(
+                                self.file,
+                                &at,
+                                format!("attributes.{semantic}: accessor type {t:?}"),
+                            ));
+                        }
+                    };
+                    if semantic == "POSITION" {
+                        position = Some(wanted.len());
+                    }
+                    wanted.push((a, width, id));
+                }
+                let (stream, _) = self.view(view)?;
+                let decoded =
+                    crate::draco::decode_primitive(stream, &wanted, position, MAX_VERTICES, MAX_TRIANGLES, budget)
+                        .map_err(|why| err(self.file, &at, why))?;
+                let bytes: usize =
+                    decoded.attributes.iter().map(|a| a.2.len() * 4).sum::<usize>() + decoded.indices.len() * 4;
+                budget = budget.checked_sub(bytes).ok_or_else(|| ImportError::Limit {
+                    file: self.file.into(),
+                    message: format!("Draco streams decode to more than {MAX_DECODED_BYTES} bytes in all"),
+                })?;
+                for (a, width, values) in decoded.attributes {
+                    let count = accessors[a].get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
+                    if count != decoded.vertices {
+                        return Err(err(
+                            self.file,
+                            format!("accessors[{a}]"),
+                            format!(
+                                "count {count}, but its Draco stream ({at}) holds {} vertices",
+                                decoded.vertices
+                            ),
+                        ));
+                    }
+                    out.floats.insert(a, (width, values));
+                }
+                match self.index(prim.get("indices"), &at, "accessors", accessors.len())? {
+                    Some(a) => {
+                        out.indices.insert(a, decoded.indices);
+                    }
+                    None => {
+                        out.unindexed.insert((m, p), decoded.indices);
+                    }
+                }
+            }
+        }
+        self.draco = out;
+        Ok(())
+    }
+
     fn vertex_colors(
         &self,
         prim: &Value,
@@ -682,6 +790,16 @@ impl Reader<'_> {
     /// Accessor `a` as f32 values, `width` per element (normalized integers mapped as the spec says).
     fn read_floats(&self, a: usize, width: usize) -> Result<Vec<f32>, ImportError> {
         let at = format!("accessors[{a}]");
+        if let Some((w, values)) = self.draco.floats.get(&a) {
+            if *w != width {
+                return Err(err(
+                    self.file,
+                    &at,
+                    format!("{w} components (Draco-compressed); {width} were expected"),
+                ));
+            }
+            return Ok(values.clone());
+        }
         let def = &self.array("accessors")[a];
         let count = def.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
         if count > MAX_VERTICES {
@@ -822,6 +940,16 @@ impl Reader<'_> {
 
     fn read_indices(&self, a: usize, vertices: usize) -> Result<Vec<u32>, ImportError> {
         let at = format!("accessors[{a}]");
+        if let Some(indices) = self.draco.indices.get(&a) {
+            return match indices.iter().find(|&&i| i as usize >= vertices) {
+                Some(i) => Err(err(
+                    self.file,
+                    &at,
+                    format!("index {i} (Draco-compressed) is past the primitive's {vertices} vertices"),
+                )),
+                None => Ok(indices.clone()),
+            };
+        }
         let def = &self.array("accessors")[a];
         let count = def.get("count").and_then(Value::as_u64).unwrap_or(0) as usize;
         if count > MAX_TRIANGLES * 3 {
@@ -1144,15 +1272,6 @@ impl Reader<'_> {
             if !(4..=6).contains(&mode) {
                 continue; // points and lines carry no surface
             }
-            if prim.pointer("/extensions/KHR_draco_mesh_compression").is_some()
-                && prim.pointer("/attributes/POSITION").is_none()
-            {
-                return Err(ImportError::UnsupportedExtension {
-                    file: self.file.into(),
-                    extension: "KHR_draco_mesh_compression".into(),
-                    hint: "re-export the file without Draco compression".into(),
-                });
-            }
             let Some(pa) = self.index(prim.pointer("/attributes/POSITION"), &at, "accessors", accessors)? else {
                 continue;
             };
@@ -1178,7 +1297,10 @@ impl Reader<'_> {
             }
             let indices = match self.index(prim.get("indices"), &at, "accessors", accessors)? {
                 Some(ia) => self.read_indices(ia, positions.len())?,
-                None => (0..positions.len() as u32).collect(),
+                None => match self.draco.unindexed.get(&(m, p)) {
+                    Some(indices) => indices.clone(),
+                    None => (0..positions.len() as u32).collect(),
+                },
             };
             let triangles: Vec<[u32; 3]> = match mode {
                 4 => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),

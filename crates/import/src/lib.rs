@@ -42,6 +42,7 @@
 //! ```
 
 mod depth_map;
+mod draco;
 mod edit;
 mod error;
 mod field;
