@@ -97,14 +97,15 @@ pub(crate) fn decode_primitive(
     Ok(out)
 }
 
-/// Draco's EdgeBreaker coder takes a mesh apart where it is not a manifold (an edge with more than two triangles, a
-/// vertex where two fans of triangles meet, two triangles whose windings disagree across an edge, a triangle
-/// doubled back to back): it gives all but one of the fans copies of the vertices (same
-/// position), so the decoded mesh has boundaries and pieces that the file's mesh did not (a re-meshed or scanned
-/// head has such places, and the importer would read the boundaries as openings). Rejoined: the vertices at one
-/// position become the first of them where, joined, they would not make a manifold vertex (one fan, no edge with
-/// more than two triangles or two running along it the same way, no triangle twice), which is where EdgeBreaker parted them; where joined they would (the two lips of a
-/// closed slit, each side's own vertex at one place), the file had them apart and they are kept so.
+/// Draco's EdgeBreaker coder takes a mesh apart where it is not a manifold (an edge with more than two triangles,
+/// a vertex where two fans of triangles meet, two triangles whose windings disagree across an edge, a triangle
+/// doubled back to back): it gives all but one of the fans copies of the vertices (same position), so the decoded
+/// mesh has boundaries and pieces that the file's mesh did not (a re-meshed or scanned head has such places, and the
+/// importer would read the boundaries as openings). Rejoined: the vertices at one position become the first of them
+/// where, joined, they would not make a manifold vertex (one fan, no edge with more than two triangles or two
+/// running along it the same way, no triangle twice), which is where EdgeBreaker parted them; where joined they
+/// would (the two lips of a closed slit, each side's own vertex at one place), the file had them apart and they are
+/// kept so.
 fn rejoin_split_vertices(positions: &[f32], indices: &mut [u32]) {
     let mut first: HashMap<[u32; 3], u32> = HashMap::new();
     let canonical: Vec<u32> = positions
@@ -145,43 +146,7 @@ fn rejoin_split_vertices(positions: &[f32], indices: &mut [u32]) {
     }
     let rejoin: std::collections::HashSet<u32> = around
         .iter()
-        .filter(|(c, fan)| {
-            let others = |t: &[u32; 3]| -> Vec<u32> { t.iter().copied().filter(|v| v != *c).collect() };
-            // More than two triangles on an edge from it, two that run along it the same way (their windings
-            // disagree), or its triangles in more than one fan.
-            let twisted = |a: u32, b: u32| directed.get(&(a, b)).is_some_and(|&n| n > 1);
-            if fan.iter().flat_map(others).any(|o| {
-                triangles_of_edge.get(&edge(**c, o)).is_some_and(|&n| n > 2) || twisted(**c, o) || twisted(o, **c)
-            }) {
-                return true;
-            }
-            // Two triangles on the same three vertices (a doubled triangle, back to back).
-            let sorted = |t: &[u32; 3]| {
-                let mut t = *t;
-                t.sort_unstable();
-                t
-            };
-            if fan
-                .iter()
-                .enumerate()
-                .any(|(k, t)| fan[k + 1..].iter().any(|u| sorted(u) == sorted(t)))
-            {
-                return true;
-            }
-            let mut reached = vec![false; fan.len()];
-            let mut stack = vec![0usize];
-            reached[0] = true;
-            while let Some(k) = stack.pop() {
-                let ok = others(&fan[k]);
-                for (m, t) in fan.iter().enumerate() {
-                    if !reached[m] && others(t).iter().any(|o| ok.contains(o)) {
-                        reached[m] = true;
-                        stack.push(m);
-                    }
-                }
-            }
-            reached.iter().any(|r| !r)
-        })
+        .filter(|(c, fan)| !manifold(**c, fan, &triangles_of_edge, &directed))
         .map(|(c, _)| *c)
         .collect();
     for v in indices.iter_mut() {
@@ -190,6 +155,63 @@ fn rejoin_split_vertices(positions: &[f32], indices: &mut [u32]) {
             *v = c;
         }
     }
+}
+
+/// Whether vertex `c` with its triangles `fan` (joined indices) is a manifold vertex: no edge from it with more than
+/// two triangles or with two running along it the same way, no triangle twice, and the triangles one fan (their
+/// edges opposite `c` one connected chain or ring). Linear in the fan's size, whatever the file claims.
+fn manifold(
+    c: u32,
+    fan: &[[u32; 3]],
+    triangles_of_edge: &HashMap<(u32, u32), u32>,
+    directed: &HashMap<(u32, u32), u32>,
+) -> bool {
+    let edge = |a: u32, b: u32| (a.min(b), a.max(b));
+    let twisted = |a: u32, b: u32| directed.get(&(a, b)).is_some_and(|&n| n > 1);
+    let mut sorted: Vec<[u32; 3]> = Vec::with_capacity(fan.len());
+    // Union–find over the vertices opposite `c`: each triangle joins its two.
+    let mut parent: HashMap<u32, u32> = HashMap::new();
+    fn root(parent: &mut HashMap<u32, u32>, mut v: u32) -> u32 {
+        while let Some(&p) = parent.get(&v) {
+            if p == v {
+                break;
+            }
+            let grand = parent.get(&p).copied().unwrap_or(p);
+            parent.insert(v, grand);
+            v = p;
+        }
+        v
+    }
+    for t in fan {
+        let others: Vec<u32> = t.iter().copied().filter(|v| *v != c).collect();
+        let &[a, b] = others.as_slice() else {
+            return false; // a degenerate triangle through `c`
+        };
+        for o in [a, b] {
+            if triangles_of_edge.get(&edge(c, o)).is_some_and(|&n| n > 2) || twisted(c, o) || twisted(o, c) {
+                return false;
+            }
+        }
+        let mut st = *t;
+        st.sort_unstable();
+        sorted.push(st);
+        parent.entry(a).or_insert(a);
+        parent.entry(b).or_insert(b);
+        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
+        if ra != rb {
+            parent.insert(ra, rb);
+        }
+    }
+    sorted.sort_unstable();
+    if sorted.windows(2).any(|w| w[0] == w[1]) {
+        return false;
+    }
+    let keys: Vec<u32> = parent.keys().copied().collect();
+    let mut roots = std::collections::HashSet::new();
+    for v in keys {
+        roots.insert(root(&mut parent, v));
+    }
+    roots.len() <= 1
 }
 
 /// Every primitive's decoded stream of a file: by accessor, the values and indices that replace it.
@@ -201,4 +223,78 @@ pub(crate) struct DracoAccessors {
     pub indices: HashMap<usize, Vec<u32>>,
     /// Triangles of primitives that name no index accessor, by (mesh, primitive).
     pub unindexed: HashMap<(usize, usize), Vec<u32>>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(points: &[[f32; 3]]) -> Vec<f32> {
+        points.iter().flatten().copied().collect()
+    }
+
+    #[test]
+    fn copies_of_a_vertex_where_two_fans_meet_are_joined_again() {
+        // Two triangles touching at one point (a bowtie), the second fan given a copy (vertex 5) as EdgeBreaker does.
+        let positions = flat(&[
+            [0., 0., 0.],
+            [-1., 1., 0.],
+            [-1., -1., 0.],
+            [1., 1., 0.],
+            [1., -1., 0.],
+            [0., 0., 0.],
+        ]);
+        let mut indices = vec![0, 2, 1, 5, 3, 4];
+        rejoin_split_vertices(&positions, &mut indices);
+        assert_eq!(indices, vec![0, 2, 1, 0, 3, 4]);
+    }
+
+    #[test]
+    fn a_closed_slits_two_lips_at_one_place_stay_apart() {
+        // Upper lip (0, 1, 2 on the line y = 0, 3 above) and lower lip (4, 5, 6 on the same places, 7 below): joined
+        // they would make a manifold strip, so the file had two rows there.
+        let positions = flat(&[
+            [-1., 0., 0.],
+            [0., 0., 0.],
+            [1., 0., 0.],
+            [0., 1., 0.],
+            [-1., 0., 0.],
+            [0., 0., 0.],
+            [1., 0., 0.],
+            [0., -1., 0.],
+        ]);
+        let mut indices = vec![0, 1, 3, 1, 2, 3, 5, 4, 7, 6, 5, 7];
+        let before = indices.clone();
+        rejoin_split_vertices(&positions, &mut indices);
+        assert_eq!(indices, before);
+    }
+
+    #[test]
+    fn a_triangle_doubled_back_to_back_and_a_third_triangle_on_an_edge_are_joined_again() {
+        // A triangle and its back (vertices 3–5 copies of 0–2), as a re-meshed file's sliver pocket.
+        let positions = flat(&[
+            [0., 0., 0.],
+            [1., 0., 0.],
+            [0., 1., 0.],
+            [0., 0., 0.],
+            [1., 0., 0.],
+            [0., 1., 0.],
+        ]);
+        let mut indices = vec![0, 1, 2, 3, 5, 4];
+        rejoin_split_vertices(&positions, &mut indices);
+        assert_eq!(indices, vec![0, 1, 2, 0, 2, 1]);
+        // Three triangles on the edge 0–1 (a fin), the third with copies 5, 6 of its edge.
+        let positions = flat(&[
+            [0., 0., 0.],
+            [1., 0., 0.],
+            [0.5, 1., 0.],
+            [0.5, -1., 0.],
+            [0.5, 0., 1.],
+            [0., 0., 0.],
+            [1., 0., 0.],
+        ]);
+        let mut indices = vec![0, 1, 2, 1, 0, 3, 5, 6, 4];
+        rejoin_split_vertices(&positions, &mut indices);
+        assert_eq!(indices, vec![0, 1, 2, 1, 0, 3, 0, 1, 4]);
+    }
 }
