@@ -487,10 +487,6 @@ impl Reader<'_> {
         Ok(())
     }
 
-    /// A primitive's vertex colours (linear RGB, one per vertex: `COLOR_0` times the base-colour texture at the
-    /// vertex's texture coordinate times the base colour), empty when it has neither; and what became of its
-    /// texture. A texture that cannot be drawn (KTX2, WebP, damaged, missing) is reported, not an error: the
-    /// geometry is what the import needs.
     /// Decodes every primitive's `KHR_draco_mesh_compression` stream into the accessors it replaces.
     fn decode_draco(&mut self) -> Result<(), ImportError> {
         let mut out = crate::draco::DracoAccessors::default();
@@ -596,6 +592,10 @@ impl Reader<'_> {
         Ok(())
     }
 
+    /// A primitive's vertex colours (linear RGB, one per vertex: `COLOR_0` times the base-colour texture at the
+    /// vertex's texture coordinate times the base colour), empty when it has neither; and what became of its
+    /// texture. A texture that cannot be drawn (KTX2, WebP, damaged, missing) is reported, not an error: the
+    /// geometry is what the import needs.
     fn vertex_colors(
         &self,
         prim: &Value,
