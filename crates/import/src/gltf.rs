@@ -18,6 +18,7 @@ use crate::scene::{MAX_TRIANGLES, MAX_VERTICES, Scene, SceneMesh, unique_names};
 const UNDERSTOOD: &[&str] = &[
     "KHR_mesh_quantization",
     "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
     "KHR_draco_mesh_compression",
     "KHR_materials_unlit",
     "KHR_materials_emissive_strength",
@@ -46,6 +47,17 @@ struct Reader<'a> {
     /// Images decoded so far (by image index), or why one cannot be drawn: each is decoded once however many
     /// primitives' materials use it.
     images: std::cell::RefCell<std::collections::HashMap<usize, Result<std::rc::Rc<crate::texture::Image>, String>>>,
+}
+
+/// The two meshopt extensions: the vendor one and Khronos' (the same JSON; its attribute streams may also be
+/// version 1, and it adds the COLOR filter).
+const MESHOPT: [&str; 2] = ["EXT_meshopt_compression", "KHR_meshopt_compression"];
+
+/// A bufferView's meshopt extension object, and which of the two it is.
+fn meshopt_extension(def: &Value) -> Option<(&'static str, &Value)> {
+    MESHOPT
+        .iter()
+        .find_map(|name| def.pointer(&format!("/extensions/{name}")).map(|e| (*name, e)))
 }
 
 /// The most bytes all meshopt-compressed bufferViews of a file may decode to.
@@ -91,12 +103,7 @@ pub(crate) fn read_gltf(file: &str, bytes: &[u8], dir: Option<&Path>) -> Result<
         if UNDERSTOOD.contains(&ext) {
             continue;
         }
-        let hint = match ext {
-            "KHR_meshopt_compression" => {
-                "the KHR version of meshopt compression is not read yet; write EXT_meshopt_compression (gltfpack -ce ext) or none"
-            }
-            _ => "re-export the file without it",
-        };
+        let hint = "re-export the file without it";
         return Err(ImportError::UnsupportedExtension {
             file: file.into(),
             extension: ext.into(),
@@ -364,11 +371,12 @@ impl Reader<'_> {
             let at = format!("buffers[{i}]");
             let declared = b.get("byteLength").and_then(Value::as_u64).unwrap_or(0) as usize;
             // A meshopt fallback buffer (no data; its views are decoded from compressed ones) reads as empty.
-            let fallback = b
-                .pointer("/extensions/EXT_meshopt_compression/fallback")
-                .and_then(Value::as_bool)
-                == Some(true)
-                || (b.get("uri").is_none() && i > 0 && self.uses("EXT_meshopt_compression"));
+            let fallback = MESHOPT.iter().any(|ext| {
+                b.pointer(&format!("/extensions/{ext}/fallback"))
+                    .and_then(Value::as_bool)
+                    == Some(true)
+                    || (b.get("uri").is_none() && i > 0 && self.uses(ext))
+            });
             if fallback && b.get("uri").is_none() {
                 self.buffers.push(Vec::new());
                 continue;
@@ -402,17 +410,17 @@ impl Reader<'_> {
         self.array("extensionsUsed").iter().any(|e| e.as_str() == Some(ext))
     }
 
-    /// Decodes every bufferView that `EXT_meshopt_compression` compresses (attributes, triangles, index sequences;
-    /// with their filters).
+    /// Decodes every bufferView that `EXT_meshopt_compression` or `KHR_meshopt_compression` compresses
+    /// (attributes, triangles, index sequences; with their filters).
     fn decode_meshopt(&mut self) -> Result<(), ImportError> {
         let views = self.array("bufferViews").to_vec();
         self.decoded = vec![None; views.len()];
         let mut total = 0usize;
         for (v, def) in views.iter().enumerate() {
-            let Some(ext) = def.pointer("/extensions/EXT_meshopt_compression") else {
+            let Some((name, ext)) = meshopt_extension(def) else {
                 continue;
             };
-            let at = format!("bufferViews[{v}].extensions.EXT_meshopt_compression");
+            let at = format!("bufferViews[{v}].extensions.{name}");
             let num = |k: &str| ext.get(k).and_then(Value::as_u64).map(|n| n as usize);
             let buffer = self
                 .index(ext.get("buffer"), &at, "buffers", self.buffers.len())?
@@ -449,7 +457,9 @@ impl Reader<'_> {
             let bad = |m: String| err(self.file, &at, format!("{mode}: {m}"));
             let bytes = match mode {
                 "ATTRIBUTES" => {
-                    let mut out = crate::meshopt::decode_attributes(data, count, stride).map_err(bad)?;
+                    let mut out =
+                        crate::meshopt::decode_attributes(data, count, stride, name == "KHR_meshopt_compression")
+                            .map_err(bad)?;
                     let filter = ext.get("filter").and_then(Value::as_str).unwrap_or("NONE");
                     crate::meshopt::unfilter(filter, &mut out, stride).map_err(bad)?;
                     out
@@ -761,8 +771,8 @@ impl Reader<'_> {
         let def = &self.array("bufferViews")[v];
         if let Some(Some((bytes, stride))) = self.decoded.get(v) {
             let declared = def.get("byteStride").and_then(Value::as_u64).unwrap_or(0) as usize;
-            let is_attributes = def
-                .pointer("/extensions/EXT_meshopt_compression/mode")
+            let is_attributes = meshopt_extension(def)
+                .and_then(|(_, e)| e.get("mode"))
                 .and_then(Value::as_str)
                 == Some("ATTRIBUTES");
             return Ok((

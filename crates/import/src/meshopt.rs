@@ -1,55 +1,141 @@
-//! `EXT_meshopt_compression`: the three bitstreams (attributes, triangles, index sequences) and the four filters,
-//! decoded as the extension's specification (Khronos glTF repository, `extensions/2.0/Vendor/EXT_meshopt_compression`,
-//! appendices A and B) defines them. Every read is bounds-checked: a damaged stream is an error, never a panic.
+//! `EXT_meshopt_compression` and `KHR_meshopt_compression`: the three bitstreams (attributes, in version 0 and, for
+//! the KHR extension, version 1; triangles; index sequences) and the filters, decoded as the extensions'
+//! specifications (Khronos glTF repository, `extensions/2.0/Vendor/EXT_meshopt_compression` and
+//! `extensions/2.0/Khronos/KHR_meshopt_compression`, appendices A and B) define them. Every read is bounds-checked: a
+//! damaged stream is an error, never a panic.
 
-/// Decodes mode 0 (attributes): `count` elements of `stride` bytes.
-pub(crate) fn decode_attributes(data: &[u8], count: usize, stride: usize) -> Result<Vec<u8>, String> {
+/// Decodes mode 0 (attributes): `count` elements of `stride` bytes. `version_1`: the stream may be version 1
+/// (`KHR_meshopt_compression`: per-byte control modes, 1-bit deltas, 2-byte and XOR channel deltas) as well as 0.
+pub(crate) fn decode_attributes(data: &[u8], count: usize, stride: usize, version_1: bool) -> Result<Vec<u8>, String> {
     if stride == 0 || stride > 256 || !stride.is_multiple_of(4) {
         return Err(format!(
             "byteStride {stride}: attributes need a multiple of 4 up to 256"
         ));
     }
-    match data.first() {
-        Some(0xa0) => {}
+    let v1 = match data.first() {
+        Some(0xa0) => false,
+        Some(0xa1) if version_1 => true,
         Some(h) => {
             return Err(format!(
-                "attribute stream header {h:#04x}; 0xa0 (version 0, the one the extension allows) was expected"
+                "attribute stream header {h:#04x}; {} was expected",
+                if version_1 {
+                    "0xa0 or 0xa1 (version 0 or 1)"
+                } else {
+                    "0xa0 (version 0, the one the extension allows)"
+                }
             ));
         }
         None => return Err("empty attribute stream".into()),
-    }
-    let tail = stride.max(32);
+    };
+    let channels = stride / 4;
+    // The tail block: the baseline element, and in version 1 each 4-byte channel's mode; zeros pad it to 32 bytes
+    // (version 0) or 24 (version 1).
+    let tail_block = if v1 { stride + channels } else { stride };
+    let tail = tail_block.max(if v1 { 24 } else { 32 });
     if data.len() < 1 + tail {
         return Err("the attribute stream is shorter than its tail".into());
     }
     let end = data.len() - tail;
-    // The baseline element: the stream's last `stride` bytes.
-    let mut last: Vec<u8> = data[data.len() - stride..].to_vec();
+    let base = data.len() - tail_block;
+    let mut last: Vec<u8> = data[base..base + stride].to_vec();
+    let modes: Vec<u8> = if v1 {
+        data[base + stride..].to_vec()
+    } else {
+        vec![0; channels]
+    };
+    for (c, m) in modes.iter().enumerate() {
+        if m & 0x0f > 2 || (m & 0x0f < 2 && m >> 4 != 0) {
+            return Err(format!(
+                "channel {c}: mode byte {m:#04x} is not one the specification defines"
+            ));
+        }
+    }
     let mut out = vec![0u8; count.checked_mul(stride).ok_or("element count overflows")?];
     let max_block = ((8192 / stride) & !15).min(256);
     let mut pos = 1usize;
-    let mut deltas = [0u8; 256];
+    // One block's byte deltas, byte position by byte position (at most 256 elements each).
+    let mut deltas = vec![0u8; stride * 256];
     let mut start = 0usize;
     while start < count {
         let n = (count - start).min(max_block);
         let groups = n.div_ceil(16);
-        for k in 0..stride {
-            let header_len = groups.div_ceil(4);
-            let header = data.get(pos..pos + header_len).filter(|_| pos + header_len <= end);
-            let header = header
-                .ok_or("the attribute stream ends inside a block header")?
+        let control: Vec<u8> = if v1 {
+            let c = data
+                .get(pos..pos + channels)
+                .filter(|_| pos + channels <= end)
+                .ok_or("the attribute stream ends inside a block's control header")?
                 .to_vec();
-            pos += header_len;
-            for g in 0..groups {
-                let mode = (header[g / 4] >> ((g % 4) * 2)) & 3;
-                let group = &mut deltas[g * 16..g * 16 + 16];
-                pos = decode_group(data, pos, end, mode, group)?;
+            pos += channels;
+            c
+        } else {
+            Vec::new()
+        };
+        for k in 0..stride {
+            let d = &mut deltas[k * 256..k * 256 + groups * 16];
+            // Version 1's control mode for this byte: 0 and 1 pick the bit widths of the groups' header codes, 2 is
+            // all zeros, 3 literal bytes.
+            let control = control.get(k / 4).map(|c| (c >> ((k % 4) * 2)) & 3);
+            match control {
+                Some(2) => d.fill(0),
+                Some(3) => {
+                    // One byte per element of the block (not rounded up to the group).
+                    let raw = data
+                        .get(pos..pos + n)
+                        .filter(|_| pos + n <= end)
+                        .ok_or("the attribute stream ends inside a literal block")?;
+                    d[..n].copy_from_slice(raw);
+                    d[n..].fill(0);
+                    pos += n;
+                }
+                _ => {
+                    let widths: [u8; 4] = match control {
+                        Some(0) => [0, 1, 2, 4],
+                        Some(_) => [1, 2, 4, 8],
+                        None => [0, 2, 4, 8],
+                    };
+                    let header_len = groups.div_ceil(4);
+                    let header = data
+                        .get(pos..pos + header_len)
+                        .filter(|_| pos + header_len <= end)
+                        .ok_or("the attribute stream ends inside a block header")?
+                        .to_vec();
+                    pos += header_len;
+                    for g in 0..groups {
+                        let code = (header[g / 4] >> ((g % 4) * 2)) & 3;
+                        pos = decode_group(data, pos, end, widths[code as usize], &mut d[g * 16..g * 16 + 16])?;
+                    }
+                }
             }
-            for i in 0..n {
-                let v = last[k].wrapping_add(unzigzag8(deltas[i]));
-                out[(start + i) * stride + k] = v;
-                last[k] = v;
+        }
+        // The deltas to values, channel by channel (4 bytes each): byte deltas, 2-byte deltas or rotated XOR.
+        let delta = |k: usize, i: usize| deltas[k * 256 + i];
+        for i in 0..n {
+            for (c, m) in modes.iter().enumerate() {
+                let b = 4 * c;
+                match m & 0x0f {
+                    0 => {
+                        for (k, l) in last.iter_mut().enumerate().skip(b).take(4) {
+                            *l = l.wrapping_add(unzigzag8(delta(k, i)));
+                        }
+                    }
+                    1 => {
+                        for k in [b, b + 2] {
+                            let d = u16::from_le_bytes([delta(k, i), delta(k + 1, i)]);
+                            let prev = u16::from_le_bytes([last[k], last[k + 1]]);
+                            let v = prev.wrapping_add((d >> 1) ^ (d & 1).wrapping_neg());
+                            last[k..k + 2].copy_from_slice(&v.to_le_bytes());
+                        }
+                    }
+                    _ => {
+                        let d = u32::from_le_bytes([delta(b, i), delta(b + 1, i), delta(b + 2, i), delta(b + 3, i)]);
+                        let prev = u32::from_le_bytes([last[b], last[b + 1], last[b + 2], last[b + 3]]);
+                        // The encoder rotated the XOR left by the mode's high 4 bits: rotated back here.
+                        let v = prev ^ d.rotate_right(u32::from(m >> 4));
+                        last[b..b + 4].copy_from_slice(&v.to_le_bytes());
+                    }
+                }
             }
+            out[(start + i) * stride..(start + i + 1) * stride].copy_from_slice(&last);
         }
         start += n;
     }
@@ -62,32 +148,37 @@ pub(crate) fn decode_attributes(data: &[u8], count: usize, stride: usize) -> Res
     Ok(out)
 }
 
-/// One group of 16 byte deltas (mode 0: zeros, 1: 2-bit, 2: 4-bit sentinel coding, 3: raw bytes); returns where the
-/// next group starts.
-fn decode_group(data: &[u8], pos: usize, end: usize, mode: u8, out: &mut [u8]) -> Result<usize, String> {
+/// One group of 16 byte deltas, `bits` each (0: all zeros; 1, 2, 4: sentinel coding, a code of all ones meaning the
+/// delta follows as a byte; 8: raw bytes); returns where the next group starts.
+fn decode_group(data: &[u8], pos: usize, end: usize, bits: u8, out: &mut [u8]) -> Result<usize, String> {
     let short = || "the attribute stream ends inside a group".to_string();
-    match mode {
+    match bits {
         0 => {
             out.fill(0);
             Ok(pos)
         }
-        3 => {
+        8 => {
             let raw = data.get(pos..pos + 16).filter(|_| pos + 16 <= end).ok_or_else(short)?;
             out.copy_from_slice(raw);
             Ok(pos + 16)
         }
         _ => {
-            let bits = if mode == 1 { 2 } else { 4 };
+            let bits = usize::from(bits);
             let packed = 16 * bits / 8;
             let bytes = data
                 .get(pos..pos + packed)
                 .filter(|_| pos + packed <= end)
                 .ok_or_else(short)?;
-            let sentinel = (1u8 << bits) - 1;
+            let sentinel = ((1u16 << bits) - 1) as u8;
+            let per_byte = 8 / bits;
             let mut extra = pos + packed;
             for (i, o) in out.iter_mut().enumerate() {
-                let per_byte = 8 / bits;
-                let shift = 8 - bits * (i % per_byte + 1);
+                // 1-bit codes are packed from the least significant bit, 2- and 4-bit ones from the most.
+                let shift = if bits == 1 {
+                    i % 8
+                } else {
+                    8 - bits * (i % per_byte + 1)
+                };
                 let v = (bytes[i / per_byte] >> shift) & sentinel;
                 *o = if v == sentinel {
                     let b = *data.get(extra).filter(|_| extra < end).ok_or_else(short)?;
@@ -365,8 +456,42 @@ pub(crate) fn unfilter(filter: &str, data: &mut [u8], stride: usize) -> Result<(
             }
             Ok(())
         }
+        "COLOR" => {
+            // YCoCg, K bits each, K recovered from the alpha component's highest set bit (KHR appendix B, filter 4).
+            let (size, max) = match stride {
+                4 => (1, 255.0f32),
+                8 => (2, 65535.0f32),
+                _ => return Err(format!("COLOR needs a byteStride of 4 or 8, not {stride}")),
+            };
+            for c in data.chunks_exact_mut(stride) {
+                let get = |k: usize| -> (i32, i32) {
+                    if size == 1 {
+                        (i32::from(c[k]), i32::from(c[k] as i8))
+                    } else {
+                        let b = [c[2 * k], c[2 * k + 1]];
+                        (i32::from(u16::from_le_bytes(b)), i32::from(i16::from_le_bytes(b)))
+                    }
+                };
+                let (y, co, cg, alpha) = (get(0).0, get(1).1, get(2).1, get(3).0);
+                let msb = 31 - (alpha.max(1) as u32).leading_zeros();
+                let scale_bits = (1i64 << (msb + 1)) - 1;
+                let (r, g, b) = (y + co - cg, y + cg, y - co - cg);
+                let a = alpha & (scale_bits >> 1) as i32;
+                let a = (a << 1) | (a & 1);
+                let ss = max / scale_bits as f32;
+                for (k, v) in [r, g, b, a].into_iter().enumerate() {
+                    let v = (v as f32 * ss).round().clamp(0.0, max);
+                    if size == 1 {
+                        c[k] = v as u8;
+                    } else {
+                        c[2 * k..2 * k + 2].copy_from_slice(&(v as u16).to_le_bytes());
+                    }
+                }
+            }
+            Ok(())
+        }
         f => Err(format!(
-            "filter {f:?}; NONE, OCTAHEDRAL, QUATERNION or EXPONENTIAL was expected"
+            "filter {f:?}; NONE, OCTAHEDRAL, QUATERNION, EXPONENTIAL or COLOR was expected"
         )),
     }
 }
@@ -392,7 +517,7 @@ mod tests {
         // Appendix A: these ten bytes, in 4-bit sentinel coding, are the 16 deltas listed after them.
         let bytes = [0x17, 0x5f, 0xf0, 0xbc, 0x77, 0xa9, 0x21, 0x00, 0x34, 0xb5];
         let mut out = [0u8; 16];
-        let next = decode_group(&bytes, 0, bytes.len(), 2, &mut out).unwrap();
+        let next = decode_group(&bytes, 0, bytes.len(), 4, &mut out).unwrap();
         assert_eq!(next, 10);
         let deltas: Vec<i8> = out.iter().map(|&v| unzigzag8(v) as i8).collect();
         assert_eq!(deltas, [-1, -4, -3, 26, -91, 0, -6, 6, -4, -4, 5, -5, 1, -1, 0, 0]);
@@ -424,12 +549,12 @@ mod tests {
         let mut tail = vec![0u8; 28];
         tail.extend_from_slice(&[1, 2, 3, 4]);
         stream.extend_from_slice(&tail);
-        let out = decode_attributes(&stream, 3, 4).unwrap();
+        let out = decode_attributes(&stream, 3, 4, false).unwrap();
         assert_eq!(out, [1, 2, 3, 4, 1, 2, 3, 4, 1, 2, 3, 4]);
         // Truncated, wrong header, wrong stride: errors.
-        assert!(decode_attributes(&stream[..20], 3, 4).is_err());
-        assert!(decode_attributes(&[0xa1; 40], 3, 4).is_err());
-        assert!(decode_attributes(&stream, 3, 6).is_err());
+        assert!(decode_attributes(&stream[..20], 3, 4, false).is_err());
+        assert!(decode_attributes(&[0xa1; 40], 3, 4, false).is_err());
+        assert!(decode_attributes(&stream, 3, 6, false).is_err());
     }
 
     #[test]
@@ -444,6 +569,40 @@ mod tests {
         assert_eq!(decode_triangles(&tri, 6).unwrap(), [0, 1, 2, 0, 2, 3]);
         assert!(decode_triangles(&tri, 5).is_err());
         assert!(decode_triangles(&tri[..10], 6).is_err());
+    }
+
+    #[test]
+    fn a_version_1_stream_with_literal_bytes_and_rotated_xor_deltas_decodes() {
+        // KHR appendix A, version 1: one block of two 4-byte elements, every byte literal (control 0xff), the
+        // channel's deltas XORs rotated by 4 (mode byte 0x42; the encoder rotates left, as meshoptimizer's does).
+        let (e0, e1) = (0x1234_5678u32, 0x1234_5679u32);
+        let (d0, d1) = (e0.rotate_left(4), (e1 ^ e0).rotate_left(4));
+        let mut stream = vec![0xa1, 0xff];
+        for k in 0..4 {
+            stream.push(d0.to_le_bytes()[k]);
+            stream.push(d1.to_le_bytes()[k]);
+        }
+        stream.extend([0u8; 19]); // the tail padded to 24 bytes
+        stream.extend([0, 0, 0, 0, 0x42]); // the baseline element and the channel's mode
+        let out = decode_attributes(&stream, 2, 4, true).unwrap();
+        assert_eq!(out, [e0.to_le_bytes(), e1.to_le_bytes()].concat());
+        // The same stream where only version 0 is allowed (EXT) is refused; a channel mode of 3 is invalid.
+        assert!(decode_attributes(&stream, 2, 4, false).is_err());
+        let mut bad = stream.clone();
+        *bad.last_mut().unwrap() = 0x03;
+        assert!(decode_attributes(&bad, 2, 4, true).is_err());
+    }
+
+    #[test]
+    fn the_color_filter_decodes_ycocg_as_appendix_b_says() {
+        // K = 8: Y 100, Co 10, Cg −5 → R 115, G 95, B 95; alpha 127 with bit 7 set → 255.
+        let mut c = vec![100u8, 10, (-5i8) as u8, 0xff];
+        unfilter("COLOR", &mut c, 4).unwrap();
+        assert_eq!(c, [115, 95, 95, 255]);
+        // K = 6: Y 40, Co 5, Cg −3 → 48, 37, 38 of 63, scaled to 255; alpha 31 (bit 5 set) → 63 → 255.
+        let mut c = vec![40u8, 5, (-3i8) as u8, 0b11_1111];
+        unfilter("COLOR", &mut c, 4).unwrap();
+        assert_eq!(c, [194, 150, 154, 255]);
     }
 
     #[test]

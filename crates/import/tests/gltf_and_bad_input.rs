@@ -160,7 +160,7 @@ fn malformed_files_name_where_and_what() {
 
 #[test]
 fn unsupported_required_extensions_are_named() {
-    for ext in ["KHR_meshopt_compression", "EXT_something_else"] {
+    for ext in ["EXT_something_else", "KHR_texture_something_unknown"] {
         let json = format!(r#"{{"asset":{{"version":"2.0"}},"extensionsRequired":["{ext}"]}}"#);
         let e = refused(&format!("{ext}.glb"), &glb_bytes(json.as_bytes(), &[]));
         match &e {

@@ -83,25 +83,77 @@ fn gltfpack_output_decodes_to_the_same_head() {
 #[test]
 fn a_damaged_meshopt_stream_is_an_error_not_a_panic() {
     let head = variant_head(&PACKED);
-    let packed = support::cache_dir().join("p1-damaged-source.glb");
-    gltfpack(&head.file, &packed, &["-cc"]);
-    let bytes = std::fs::read(&packed).unwrap();
-    // Mangle bytes of the binary chunk (the compressed streams) and cut the file short: errors, every one.
-    let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
-    let bin = 20 + json_len + 8;
-    let mut refused = 0;
-    for k in 0..200usize {
-        let mut b = bytes.clone();
-        let at = bin + (k * 7919) % (b.len() - bin);
-        b[at] ^= 0x5a;
-        if k % 3 == 0 {
-            b.truncate(bin + (k * 104_729) % (b.len() - bin));
+    for (name, args) in [("ext", &["-cc"][..]), ("khr", &["-cc", "-ce", "khr"][..])] {
+        let packed = support::cache_dir().join(format!("p1-damaged-source-{name}.glb"));
+        gltfpack(&head.file, &packed, args);
+        let bytes = std::fs::read(&packed).unwrap();
+        // Mangle bytes of the binary chunk (the compressed streams) and cut the file short: errors, every one.
+        let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+        let bin = 20 + json_len + 8;
+        let mut refused = 0;
+        for k in 0..200usize {
+            let mut b = bytes.clone();
+            let at = bin + (k * 7919) % (b.len() - bin);
+            b[at] ^= 0x5a;
+            if k % 3 == 0 {
+                b.truncate(bin + (k * 104_729) % (b.len() - bin));
+            }
+            if Scene::from_bytes("damaged.glb", &b).is_err() {
+                refused += 1;
+            }
         }
-        if Scene::from_bytes("damaged.glb", &b).is_err() {
-            refused += 1;
-        }
+        // A flipped byte in a delta stream may still decode (to other numbers): not every one is refused.
+        println!("{name}: {refused} of 200 damaged files refused");
+        assert!(refused > 50, "{name}: {refused}");
     }
-    // A flipped byte in a delta stream may still decode (to other numbers): not every one is refused.
-    println!("{refused} of 200 damaged files refused");
-    assert!(refused > 50, "{refused}");
+}
+
+/// `KHR_meshopt_compression` as gltfpack writes it (`-ce khr`: attribute streams in version 1, with their control
+/// modes, 1-bit deltas and 2-byte and XOR channel deltas): the same head decodes to exactly what the same options
+/// give through `EXT_meshopt_compression` (version 0), every position and triangle, and imports as well.
+#[test]
+fn khr_meshopt_output_decodes_to_exactly_what_ext_gives() {
+    let head = variant_head(&PACKED);
+    for (name, args) in [
+        ("c", &["-c"][..]),
+        ("cc", &["-cc"][..]),
+        ("cc-normalized", &["-cc", "-vpn"][..]),
+        ("cc-float-exponential", &["-cc", "-vpf"][..]),
+    ] {
+        let ext = support::cache_dir().join(format!("p1-{name}.glb"));
+        gltfpack(&head.file, &ext, args);
+        let khr = support::cache_dir().join(format!("p1-{name}-khr.glb"));
+        gltfpack(&head.file, &khr, &[args, &["-ce", "khr"]].concat());
+        let bytes = std::fs::read(&khr).unwrap();
+        let text = String::from_utf8_lossy(&bytes[..bytes.len().min(4096)]).to_string();
+        assert!(
+            text.contains("\"KHR_meshopt_compression\"") && !text.contains("EXT_meshopt_compression"),
+            "{name}: gltfpack did not write the KHR extension"
+        );
+        let (a, b) = (Scene::read(&ext).unwrap(), Scene::read(&khr).unwrap());
+        assert_eq!(a.meshes.len(), b.meshes.len(), "{name}");
+        for (m, n) in a.meshes.iter().zip(&b.meshes) {
+            assert_eq!(m.triangles, n.triangles, "{name}: {}", m.name);
+            assert!(
+                m.positions
+                    .iter()
+                    .zip(&n.positions)
+                    .all(|(p, q)| p.to_array().map(f32::to_bits) == q.to_array().map(f32::to_bits)),
+                "{name}: {}: positions differ",
+                m.name
+            );
+            assert_eq!(m.positions.len(), n.positions.len(), "{name}");
+        }
+        let imported = import_head(&khr, &ImportOptions::default()).unwrap();
+        let (median, max, worst, _) = errors(&head, &imported.feature_points_in_file());
+        println!(
+            "gltfpack {args:?} -ce khr: {} bytes (EXT {}), median {median:.3} ENS0, max {max:.3} at {worst}",
+            bytes.len(),
+            std::fs::metadata(&ext).unwrap().len()
+        );
+        assert!(
+            median <= 0.03 && max <= 0.08,
+            "{name}: median {median:.3}, max {max:.3} at {worst}"
+        );
+    }
 }
