@@ -172,13 +172,15 @@ pub(crate) fn midpoints_to_corners(template: &Template, points: &[Vec3], corners
     }
 }
 
+/// How far a lip contour's midpoint lies from its middle to its corner, in width: halfway (ISO/IEC 14496-2 Annex C).
+const MIDPOINT_SHARE: f32 = 0.5;
+
 /// The lip contours' midpoints as ISO/IEC 14496-2 Annex C defines them (2.6 the midpoint of the inner upper
 /// contour's middle 2.2 and its corner 2.4, 8.5 of 8.1 and 8.3 on the outer one, and so on): each halfway in width
 /// between its middle (as fitted) and its corner (`left`, `right`: the inner corners found; the outer contour's
 /// corners 8.3, 8.4 moved in width as far as the inner ones from their fitted places), its height and depth left to
 /// the fit. The template's own points are its loop's vertices nearest those (0.43 of the way on its mouth), so the
 /// fit alone would keep them short of the middle of a mouth, and more so of a wide one.
-const MIDPOINT_SHARE: f32 = 0.5;
 fn contour_midpoints(template: &Template, points: &[Vec3], left: Vec3, right: Vec3) -> Vec<Landmark> {
     let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
     let mut out = Vec::new();
