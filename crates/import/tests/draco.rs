@@ -190,24 +190,12 @@ fn a_damaged_draco_stream_is_an_error_not_a_panic() {
     let packed = dir.join("d1-damaged-source.glb");
     draco(&plain_glb, &packed, "edgebreaker", "14");
     let bytes = std::fs::read(&packed).unwrap();
-    let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
-    let bin = 20 + json_len + 8;
-    let mut refused = 0;
-    for k in 0..200usize {
-        let mut b = bytes.clone();
-        let at = bin + (k * 7919) % (b.len() - bin);
-        b[at] ^= 0x5a;
-        if k % 3 == 0 {
-            b.truncate(bin + (k * 104_729) % (b.len() - bin));
-        }
-        if Scene::from_bytes("damaged.glb", &b).is_err() {
-            refused += 1;
-        }
-    }
-    // A flipped byte in an entropy-coded stream may still decode (to other numbers): not every one is refused.
+    let refused = support::refused_when_damaged(&bytes);
     println!("{refused} of 200 damaged Draco files refused");
     assert!(refused > 50, "{refused}");
     // The stream zeroed past its header (the file whole): a typed error naming the primitive's extension.
+    let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+    let bin = 20 + json_len + 8;
     let mut zeroed = bytes.clone();
     for b in &mut zeroed[bin + 16..] {
         *b = 0;

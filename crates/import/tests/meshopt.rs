@@ -86,23 +86,7 @@ fn a_damaged_meshopt_stream_is_an_error_not_a_panic() {
     for (name, args) in [("ext", &["-cc"][..]), ("khr", &["-cc", "-ce", "khr"][..])] {
         let packed = support::cache_dir().join(format!("p1-damaged-source-{name}.glb"));
         gltfpack(&head.file, &packed, args);
-        let bytes = std::fs::read(&packed).unwrap();
-        // Mangle bytes of the binary chunk (the compressed streams) and cut the file short: errors, every one.
-        let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
-        let bin = 20 + json_len + 8;
-        let mut refused = 0;
-        for k in 0..200usize {
-            let mut b = bytes.clone();
-            let at = bin + (k * 7919) % (b.len() - bin);
-            b[at] ^= 0x5a;
-            if k % 3 == 0 {
-                b.truncate(bin + (k * 104_729) % (b.len() - bin));
-            }
-            if Scene::from_bytes("damaged.glb", &b).is_err() {
-                refused += 1;
-            }
-        }
-        // A flipped byte in a delta stream may still decode (to other numbers): not every one is refused.
+        let refused = support::refused_when_damaged(&std::fs::read(&packed).unwrap());
         println!("{name}: {refused} of 200 damaged files refused");
         assert!(refused > 50, "{name}: {refused}");
     }

@@ -424,3 +424,22 @@ impl GlbBin {
         self.views.len() - 1
     }
 }
+
+/// How many of 200 damaged copies of a glTF binary the reader refuses: each with a byte of its binary chunk (the
+/// compressed streams) flipped, every third also cut short. None may panic; a flipped byte in an entropy-coded or
+/// delta stream may still decode (to other numbers), so not every one is refused.
+pub fn refused_when_damaged(bytes: &[u8]) -> usize {
+    let json_len = u32::from_le_bytes([bytes[12], bytes[13], bytes[14], bytes[15]]) as usize;
+    let bin = 20 + json_len + 8;
+    (0..200usize)
+        .filter(|k| {
+            let mut b = bytes.to_vec();
+            let at = bin + (k * 7919) % (b.len() - bin);
+            b[at] ^= 0x5a;
+            if k % 3 == 0 {
+                b.truncate(bin + (k * 104_729) % (b.len() - bin));
+            }
+            hypoface_import::Scene::from_bytes("damaged.glb", &b).is_err()
+        })
+        .count()
+}
