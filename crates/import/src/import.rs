@@ -306,7 +306,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         return Err(not_a_head("the mesh has no extent (every vertex at one place)".into()));
     }
     let template = Template::new()?;
-    let grid = TriangleGrid::new(positions.clone(), triangles.clone());
+    // Every step that reads the mesh's shape works on it in an order of its own, not the file's.
+    let canonical = crate::canonical::canonical_mesh(&positions, &triangles);
+    let grid = TriangleGrid::new(canonical.positions.clone(), canonical.triangles.clone());
     let placement = place(&template, &grid).ok_or_else(|| not_a_head("the template could not be placed".into()))?;
     let to_file = placement.template_to_file;
     let to_template = to_file.inverse();
@@ -317,18 +319,19 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     // groove ends and the eyes' height (the eyeball's, or the narrower opening's), filled eyes' inner corners and
     // lid creases; points the user gave, in full. All are held in a second fit, so that their neighbours follow
     // them (the ones the mesh shows directly held firmer). The mesh in the template frame, once, for every cue.
-    let positions_t: Vec<Vec3> = positions.par_iter().map(|p| to_template.apply(*p)).collect();
+    let positions_t: Vec<Vec3> = canonical.positions.par_iter().map(|p| to_template.apply(*p)).collect();
+    let triangles_c = &canonical.triangles;
     let same = crate::similarity::Similarity::IDENTITY;
-    let openings = Openings::new(&positions_t, &triangles, &same);
+    let openings = Openings::new(&positions_t, triangles_c, &same);
     use landmarks::cue;
     let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
     if held.is_empty() {
-        let mut midline = landmarks::midline_profile(&template, &positions_t, &triangles, &same, &points);
+        let mut midline = landmarks::midline_profile(&template, &positions_t, triangles_c, &same, &points);
         // A filled mouth open at rest: its corners where the upper lip's edge runs out, in place of the midline's
         // guess between the lips.
         let mut rim_found = false;
         if let Some(edge) = midline.fill_edge {
-            let (rim, found) = landmarks::fill_rim_corners(&template, &positions_t, &triangles, &same, &points, edge);
+            let (rim, found) = landmarks::fill_rim_corners(&template, &positions_t, triangles_c, &same, &points, edge);
             rim_found = found.iter().any(|f| *f);
             for (name, _) in ["2.4", "2.5"].into_iter().zip(found).filter(|(_, found)| *found) {
                 if let Some(s) = name.parse().ok().and_then(|id| template.feature_samples.get(&id)) {
@@ -341,7 +344,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         held.extend(cue("chin edge", midline.chin_edge.into_iter().collect()));
         let pits = cue(
             "fold pit",
-            landmarks::mouth_corner_pits(&template, &positions_t, &triangles, &same, &points),
+            landmarks::mouth_corner_pits(&template, &positions_t, triangles_c, &same, &points),
         );
         // The contours' midpoints halfway in width to the corners (the fold's pits, else the fitted ones), where
         // the fill rim did not put them.
@@ -355,15 +358,15 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     }
     let eyes = cue("eye opening", landmarks::eye_openings(&template, &openings, &points));
     // The face's own piece of the mesh: the one under the fitted nose tip.
-    let piece = crate::loops::pieces(&triangles, positions.len());
+    let piece = crate::loops::pieces(triangles_c, canonical.positions.len());
     let face = template
         .feature_samples
         .get(&FeaturePointId::new(9, 3)?)
         .and_then(|s| grid.closest(to_file.apply(deformed(s, &points))))
-        .and_then(|c| triangles.get(c.triangle as usize))
+        .and_then(|c| triangles_c.get(c.triangle as usize))
         .map(|t| piece[t[0] as usize]);
     let face_piece: Vec<[u32; 3]> = match face {
-        Some(f) => triangles
+        Some(f) => triangles_c
             .iter()
             .filter(|t| piece[t[0] as usize] == f)
             .copied()
@@ -390,7 +393,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     held.extend(pits);
     held.extend(cue(
         "fissure groove",
-        landmarks::eye_creases(&template, &openings, &positions_t, &triangles, &same, &points, &eyes),
+        landmarks::eye_creases(&template, &openings, &positions_t, triangles_c, &same, &points, &eyes),
     ));
     // A welded opening's rim round an eyeball lies on the eyeball, behind the lids: there the eyeball gives the
     // height.
@@ -551,8 +554,8 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     // Which meshes are skin: the ones the fitted face lies on.
     let mut hits = vec![0usize; scene.meshes.len()];
     for c in &landings {
-        let v = triangles[c.triangle as usize][0] as usize;
-        hits[mesh_of_vertex[v] as usize] += 1;
+        let v = canonical.triangles[c.triangle as usize][0] as usize;
+        hits[mesh_of_vertex[canonical.file_vertex[v] as usize] as usize] += 1;
     }
     let total_hits: usize = hits.iter().sum();
     // Parts by connected component of the meshes that are not skin: eyeballs at the fitted pupils, teeth and

@@ -41,6 +41,7 @@
 //! # Ok::<(), hypoface_import::ImportError>(())
 //! ```
 
+mod canonical;
 mod depth_map;
 mod draco;
 mod edit;

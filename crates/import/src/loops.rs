@@ -123,6 +123,24 @@ pub(crate) fn boundary_walks(triangles: &[[u32; 3]]) -> (Vec<Vec<u32>>, Vec<Vec<
         }
         merged.push(c);
     }
+    // A rim that touches itself where it is also broken: the part beyond the touching vertex walks as a cycle or
+    // as part of the chain, whichever edge the walk took there (the file's order decides); each such cycle goes
+    // into the chain at that vertex, so that the chain is the whole rim either way.
+    for chain in &mut open {
+        while let Some((k, at)) = merged
+            .iter()
+            .enumerate()
+            .find_map(|(k, m)| chain.iter().position(|v| m.contains(v)).map(|at| (k, at)))
+        {
+            let mut m = merged.swap_remove(k);
+            let v = chain[at];
+            if let Some(j) = m.iter().position(|&u| u == v) {
+                m.rotate_left(j);
+            }
+            // The chain passes v, then the cycle round from v back to it, then the rest of the chain.
+            chain.splice(at + 1..at + 1, m.into_iter().skip(1).chain(std::iter::once(v)));
+        }
+    }
     (merged, open)
 }
 
@@ -210,6 +228,41 @@ mod tests {
             loops.iter().any(|l| l.iter().filter(|&&v| v == 7).count() == 2),
             "{loops:?}"
         );
+    }
+
+    #[test]
+    fn a_broken_rim_that_touches_itself_is_one_chain_in_any_order() {
+        // The pinched grid of the test above, with the corner triangle 3-4-9 doubled: its rim edges 3-4 and 4-9 now
+        // have two triangles each, so the rim is a chain from 3 to 9 that passes vertex 7 twice. At 7 the walk chooses between two edges by the
+        // triangles' order; either way the chain is the whole rim.
+        let mut tris = Vec::new();
+        for j in 0..2u32 {
+            for i in 0..4u32 {
+                if (i, j) == (1, 0) || (i, j) == (2, 1) {
+                    continue;
+                }
+                let a = j * 5 + i;
+                tris.push([a, a + 1, a + 6]);
+                tris.push([a, a + 6, a + 5]);
+            }
+        }
+        tris.push([3, 4, 9]);
+        let rim_edges = boundary_edges(&tris).len();
+        for order in 0..4 {
+            let mut t = tris.clone();
+            if order % 2 == 1 {
+                t.reverse();
+            }
+            t.rotate_left(order * 3);
+            let (closed, open) = boundary_walks(&t);
+            assert!(closed.is_empty(), "order {order}: {closed:?} {open:?}");
+            assert_eq!(open.len(), 1, "order {order}: {open:?}");
+            let chain = &open[0];
+            assert_eq!(chain.len(), rim_edges + 1, "order {order}: {chain:?}");
+            assert_eq!(chain.iter().filter(|&&v| v == 7).count(), 2, "order {order}: {chain:?}");
+            let ends = (chain[0], chain[chain.len() - 1]);
+            assert!(ends == (3, 9) || ends == (9, 3), "order {order}: {chain:?}");
+        }
     }
 
     #[test]

@@ -341,8 +341,15 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // stop 28's welded fissure, h7's eye corners are within the target (0.088 → under 0.077), its median is not;
     // h8's eyes, 2 mm high, are put at its eyeballs' height (0.087 → 0.063). Since stop 29's firm landmarks h7
     // meets the target (0.038 → 0.027). h14 (held out, stop 29: small eyes, re-meshed coarsely, no eyeballs) does
-    // not: its welded fissure's groove runs on past the outer corner (3.7, 3.6 mm out: 0.110).
-    const MISSED: &[(&str, f32, f32)] = &[("h14-small-eyes-coarse-mm", 0.03, 0.115)];
+    // not: its welded fissure's groove runs on past the outer corner (3.7, 3.6 mm out: 0.110). Since stop 33 the
+    // import no longer depends on the file's vertex order (it reads the mesh in an order of its own): before, h5's
+    // figures were one draw of an order-dependent spread — over ten orders of its vertices 0.011–0.022 / 0.067–0.090,
+    // the file's own 0.012 / 0.072 — and its fixed figure now, 0.021 / 0.087 at its outer eye corner (3.12), lies in
+    // that spread but over the target; h14 went 0.110 → 0.106.
+    const MISSED: &[(&str, f32, f32)] = &[
+        ("h14-small-eyes-coarse-mm", 0.03, 0.107),
+        ("h5-wide-face-mm-rolled", 0.03, 0.088),
+    ];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
@@ -830,7 +837,9 @@ fn feature_points_on_masks_with_filled_open_mouths() {
     // a short fill now is, where its straight run below the cleft is twice the one above it — m3, m6, m8 and m12
     // were looked at for that rule, m24 and m25 for its threshold, m26 and m27 made after it). m7 (0.152 at first:
     // a chin no farther forward than its fold gave the profile no landmarks at all) since stop 30.
-    const MISSED: &[(&str, f32, f32)] = &[("m18-mask-open-wide-full-lips-mm", 0.03, 0.164)];
+    // m18 misses (its outer corners deep in the fold where full lips meet the cheek); since stop 33, in the
+    // importer's own vertex order, its median is 0.0300 (four orders before: 0.019–0.030 / 0.163–0.167).
+    const MISSED: &[(&str, f32, f32)] = &[("m18-mask-open-wide-full-lips-mm", 0.0301, 0.164)];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
         let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
