@@ -114,8 +114,9 @@ impl DepthMap {
     }
 
     /// The bottom of a groove running across the column nearest `x`: the deepest cell within `half_height` of
-    /// `y`, from which the surface comes forward by at least `prominence` both above and below within `reach`.
-    pub fn groove_at(&self, x: f32, y: f32, half_height: f32, prominence: f32, reach: f32) -> Option<Vec3> {
+    /// `y`, and the groove's prominence there: how far the surface comes forward from it within `reach`, the
+    /// lesser of its rises above and below.
+    pub fn groove_at(&self, x: f32, y: f32, half_height: f32, reach: f32) -> Option<(Vec3, f32)> {
         let j = ((x - self.x0) / self.step).round();
         if !(0.0..self.columns as f32).contains(&j) {
             return None;
@@ -136,8 +137,10 @@ impl DepthMap {
         };
         let above = rise(&mut (i.saturating_sub(span)..i).rev());
         let below = rise(&mut (i + 1..(i + 1 + span).min(self.rows)));
-        (above >= prominence && below >= prominence)
-            .then(|| Vec3::new(self.x0 + j as f32 * self.step, self.y_top - i as f32 * self.step, z))
+        Some((
+            Vec3::new(self.x0 + j as f32 * self.step, self.y_top - i as f32 * self.step, z),
+            above.min(below),
+        ))
     }
 
     /// Whether every cell has surface, none of it deeper than `min_z`.
@@ -231,19 +234,16 @@ mod tests {
             translation: Vec3::ZERO,
         };
         let turned = DepthMap::new(&positions, &triangles, &quarter, (-0.9, 0.0), (0.9, 4.0), 0.05);
-        let groove = turned.groove_at(0.3, 1.2, 0.5, 0.3, 1.5).unwrap();
+        let (groove, rise) = turned.groove_at(0.3, 1.2, 0.5, 1.5).unwrap();
         assert!(
             (groove.y - 1.0).abs() < 0.06 && (groove.z + 0.5).abs() < 2e-3,
             "{groove}"
         );
-        assert!(
-            turned.groove_at(0.3, 2.0, 0.1, 0.3, 1.5).is_none(),
-            "the middle is no groove"
-        );
-        assert!(
-            turned.groove_at(5.0, 1.0, 0.5, 0.0, 1.5).is_none(),
-            "outside the window"
-        );
+        assert!((rise - 0.5).abs() < 0.02, "the fold rises by 0.5 both ways: {rise}");
+        // The middle (y = 2), a crest between the folds, is no groove: the surface does not come forward from it.
+        let middle = turned.groove_at(0.3, 2.0, 0.1, 1.5).map(|g| g.1);
+        assert!(middle.is_some_and(|r| r < 0.1), "the middle is no groove: {middle:?}");
+        assert!(turned.groove_at(5.0, 1.0, 0.5, 1.5).is_none(), "outside the window");
         // A window reaching past the sheet has cells with no surface.
         let wider = DepthMap::new(&positions, &triangles, &identity, (0.0, -0.9), (4.5, 0.9), 0.05);
         assert!(!wider.covered_within(-1.0));

@@ -532,12 +532,16 @@ const GROOVE_HALF_HEIGHT_ENS0: f32 = 0.03;
 const GROOVE_REACH_ENS0: f32 = 0.08;
 const GROOVE_MAX_RUN: f32 = 0.45;
 const GROOVE_DRIFT_ENS0: f32 = 0.06;
+/// The groove ends where it has faded to this share of the deepest it was since the opening's end (stop 33: h5's
+/// and h14's grooves ran on 3–4 mm past their corners down to the least prominence; of the shares tried, 0.2, 0.25
+/// and 0.3, only 0.25 met the targets on every generated head).
+const GROOVE_FADE: f32 = 0.25;
 
 /// The outer eye corners of eyes whose opening is welded shut towards its corners (a re-meshed or decimated head:
 /// the lids meet in a groove there): where the lids still part, a boundary loop around the fitted eye narrower than
 /// an opening (a fifth to 0.6 of the fitted corners' distance); from its outer end the fissure's groove is followed
 /// outwards across the depth map's columns for as long as it stays a groove near that height (not up into the
-/// lid's fold), and its end is the corner (in width). Eyes with an opening (in `found`) are left alone.
+/// lid's fold) and has not faded to a quarter of its depth, and its end is the corner (in width). Eyes with an opening (in `found`) are left alone.
 pub(crate) fn eye_creases(
     template: &Template,
     openings: &Openings,
@@ -575,17 +579,20 @@ pub(crate) fn eye_creases(
         let (end, direction) = if left { (eye.hi, 1.0f32) } else { (eye.lo, -1.0) };
         let mut at = end;
         let mut x = end.x;
+        // The deepest the groove has been on the way: where the lids part it is deep, and it fades out past the
+        // corner into the skin's creases, which can run on as deep as the least prominence.
+        let mut deepest = 0.0f32;
         while (x - end.x).abs() < GROOVE_MAX_RUN * width {
             x += direction * step;
-            match map.groove_at(
-                x,
-                at.y,
-                GROOVE_HALF_HEIGHT_ENS0 * e,
-                GROOVE_PROMINENCE_ENS0 * e,
-                GROOVE_REACH_ENS0 * e,
-            ) {
+            match map.groove_at(x, at.y, GROOVE_HALF_HEIGHT_ENS0 * e, GROOVE_REACH_ENS0 * e) {
                 // Not up into the lid's fold.
-                Some(g) if (g.y - end.y).abs() <= GROOVE_DRIFT_ENS0 * e => at = g,
+                Some((g, rise))
+                    if rise >= (GROOVE_PROMINENCE_ENS0 * e).max(GROOVE_FADE * deepest)
+                        && (g.y - end.y).abs() <= GROOVE_DRIFT_ENS0 * e =>
+                {
+                    deepest = deepest.max(rise);
+                    at = g;
+                }
                 _ => break,
             }
         }

@@ -246,6 +246,48 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Added in stop 33 before any change to the welded fissure's groove (h5's and h14's outer eye corners), and
+    // only measured: wide, narrow and small eyes, rolled and tilted, coarse and fine.
+    Variant {
+        name: "w1-narrow-eyes-rolled-mm",
+        settings: &["pupil_distance=61", "eye_width=29"],
+        cell_mm: 2.0,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.130_526, 0.991_445), // 15° about z
+        offset: Vec3::new(-4.0, 10.0, 3.0),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w2-broad-wide-eyes-cm",
+        settings: &["head_breadth=152", "cheekbone_width=140", "eye_width=31"],
+        cell_mm: 1.8,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.173_648, 0.0, 0.984_808), // 20° about y
+        offset: Vec3::new(1.0, 150.0, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w3-small-eyes-coarse-dm",
+        settings: &["eye_width=27", "pupil_distance=58"],
+        cell_mm: 2.4,
+        units: "dm",
+        turn: Quat::from_xyzw(-0.087_156, 0.0, 0.0, 0.996_195), // −10° about x
+        offset: Vec3::new(0.0, 15.0, 0.5),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w4-wide-set-eyes-rolled-m",
+        settings: &["eye_to_nose_base=47", "eye_width=30.5", "pupil_distance=65"],
+        cell_mm: 2.2,
+        units: "m",
+        turn: Quat::from_xyzw(0.0, 0.0, -0.216_440, 0.976_296), // −25° about z
+        offset: Vec3::new(0.02, 1.6, -0.01),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -345,11 +387,10 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // import no longer depends on the file's vertex order (it reads the mesh in an order of its own): before, h5's
     // figures were one draw of an order-dependent spread — over ten orders of its vertices 0.011–0.022 / 0.067–0.090,
     // the file's own 0.012 / 0.072 — and its fixed figure now, 0.021 / 0.087 at its outer eye corner (3.12), lies in
-    // that spread but over the target; h14 went 0.110 → 0.106.
-    const MISSED: &[(&str, f32, f32)] = &[
-        ("h14-small-eyes-coarse-mm", 0.03, 0.107),
-        ("h5-wide-face-mm-rolled", 0.03, 0.088),
-    ];
+    // that spread but over the target; h14 went 0.110 → 0.106. Both meet it since stop 33's groove ends where it
+    // has faded to a quarter of its depth (h5 0.087 → 0.050, h14 0.106 → 0.057): their grooves ran on past the
+    // corners into shallower creases.
+    const MISSED: &[(&str, f32, f32)] = &[];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
