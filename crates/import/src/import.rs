@@ -306,9 +306,11 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         return Err(not_a_head("the mesh has no extent (every vertex at one place)".into()));
     }
     let template = Template::new()?;
-    // Every step that reads the mesh's shape works on it in an order of its own, not the file's.
+    // Every step that reads the mesh's shape works on it in an order of its own, not the file's: the grid holds it
+    // (`grid.positions()`, `grid.triangles()`), `file_vertex` maps its vertices back.
     let canonical = crate::canonical::canonical_mesh(&positions, &triangles);
-    let grid = TriangleGrid::new(canonical.positions.clone(), canonical.triangles.clone());
+    let file_vertex = canonical.file_vertex;
+    let grid = TriangleGrid::new(canonical.positions, canonical.triangles);
     let placement = place(&template, &grid).ok_or_else(|| not_a_head("the template could not be placed".into()))?;
     let to_file = placement.template_to_file;
     let to_template = to_file.inverse();
@@ -319,8 +321,8 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     // groove ends and the eyes' height (the eyeball's, or the narrower opening's), filled eyes' inner corners and
     // lid creases; points the user gave, in full. All are held in a second fit, so that their neighbours follow
     // them (the ones the mesh shows directly held firmer). The mesh in the template frame, once, for every cue.
-    let positions_t: Vec<Vec3> = canonical.positions.par_iter().map(|p| to_template.apply(*p)).collect();
-    let triangles_c = &canonical.triangles;
+    let positions_t: Vec<Vec3> = grid.positions().par_iter().map(|p| to_template.apply(*p)).collect();
+    let triangles_c = grid.triangles();
     let same = crate::similarity::Similarity::IDENTITY;
     let openings = Openings::new(&positions_t, triangles_c, &same);
     use landmarks::cue;
@@ -358,7 +360,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     }
     let eyes = cue("eye opening", landmarks::eye_openings(&template, &openings, &points));
     // The face's own piece of the mesh: the one under the fitted nose tip.
-    let piece = crate::loops::pieces(triangles_c, canonical.positions.len());
+    let piece = crate::loops::pieces(triangles_c, positions_t.len());
     let face = template
         .feature_samples
         .get(&FeaturePointId::new(9, 3)?)
@@ -554,8 +556,8 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     // Which meshes are skin: the ones the fitted face lies on.
     let mut hits = vec![0usize; scene.meshes.len()];
     for c in &landings {
-        let v = canonical.triangles[c.triangle as usize][0] as usize;
-        hits[mesh_of_vertex[canonical.file_vertex[v] as usize] as usize] += 1;
+        let v = grid.triangles()[c.triangle as usize][0] as usize;
+        hits[mesh_of_vertex[file_vertex[v] as usize] as usize] += 1;
     }
     let total_hits: usize = hits.iter().sum();
     // Parts by connected component of the meshes that are not skin: eyeballs at the fitted pupils, teeth and

@@ -541,7 +541,8 @@ const GROOVE_FADE: f32 = 0.25;
 /// the lids meet in a groove there): where the lids still part, a boundary loop around the fitted eye narrower than
 /// an opening (a fifth to 0.6 of the fitted corners' distance); from its outer end the fissure's groove is followed
 /// outwards across the depth map's columns for as long as it stays a groove near that height (not up into the
-/// lid's fold) and has not faded to a quarter of its depth, and its end is the corner (in width). Eyes with an opening (in `found`) are left alone.
+/// lid's fold) and has not faded to [`GROOVE_FADE`] of its depth, and its end is the corner (in width). Eyes with an
+/// opening (in `found`) are left alone.
 pub(crate) fn eye_creases(
     template: &Template,
     openings: &Openings,

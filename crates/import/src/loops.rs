@@ -233,8 +233,8 @@ mod tests {
     #[test]
     fn a_broken_rim_that_touches_itself_is_one_chain_in_any_order() {
         // The pinched grid of the test above, with the corner triangle 3-4-9 doubled: its rim edges 3-4 and 4-9 now
-        // have two triangles each, so the rim is a chain from 3 to 9 that passes vertex 7 twice. At 7 the walk chooses between two edges by the
-        // triangles' order; either way the chain is the whole rim.
+        // have two triangles each, so the rim is a chain from 3 to 9 that passes vertex 7 twice. At 7 the walk
+        // chooses between two edges by the triangles' order; either way the chain is the whole rim.
         let mut tris = Vec::new();
         for j in 0..2u32 {
             for i in 0..4u32 {
