@@ -18,18 +18,21 @@ const ROUNDS_PER_STAGE: usize = 3;
 pub(crate) const LANDMARK_STAGES: [f32; 3] = [0.6, 0.2, 0.06];
 /// A landmark's weight against one surface sample, per net point.
 const LANDMARK_WEIGHT: f64 = 0.5;
-/// The weight of a landmark the mesh shows itself (a loop's corner, a fold pit, a groove's end, a mask's chin edge) or a
-/// person gave: four times that of one found less directly (the midline profile's extrema and the points moved with
-/// them to keep the fitted shape, an eyeball's height, a filled eye's creases and inner-corner pit), so that it is
-/// met where the template's shape disagrees (on MediaPipe's face the fold pits were met only within 2–6 mm at the
-/// single weight, and its chin's edge within 2 mm; its filled eyes' pits, held as firmly, pulled the inner eye
-/// corners off: 0.020 → 0.053 ENS0).
+/// The weight of a landmark the mesh shows itself (a loop's corner, a fold pit, a groove's end, a mask's chin edge,
+/// full lips' fold at the cheek) or a person gave: four times that of one found less directly (the midline
+/// profile's extrema and the points moved with them to keep the fitted shape, an eyeball's height, a filled eye's
+/// creases and inner-corner pit), so that it is met where the template's shape disagrees (on MediaPipe's face the
+/// fold pits were met only within 2–6 mm at the single weight, and its chin's edge within 2 mm; m18's lip folds,
+/// 6–7 mm behind the lips' front, within 4 mm; its filled eyes' pits, held as firmly, pulled the inner eye corners
+/// off: 0.020 → 0.053 ENS0).
 const FIRM_LANDMARK_WEIGHT: f64 = 2.0;
 
 /// A landmark's weight, by what placed it.
 fn weight(cue: &str) -> f64 {
     match cue {
-        "mouth slit" | "eye opening" | "fissure groove" | "fold pit" | "chin edge" | "given" => FIRM_LANDMARK_WEIGHT,
+        "mouth slit" | "eye opening" | "fissure groove" | "fold pit" | "lip fold" | "chin edge" | "given" => {
+            FIRM_LANDMARK_WEIGHT
+        }
         _ => LANDMARK_WEIGHT,
     }
 }

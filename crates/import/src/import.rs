@@ -340,7 +340,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
                     midline.landmarks.retain(|l| l.sample.vertex != s.vertex);
                 }
             }
-            held.extend(cue("fill rim", rim));
+            held.extend(rim);
         }
         held.extend(cue("midline profile", midline.landmarks));
         held.extend(cue("chin edge", midline.chin_edge.into_iter().collect()));

@@ -1086,13 +1086,22 @@ const RIM_LEAST_RUN_ENS0: f32 = 0.2;
 const LIP_SIDE_SEARCH_ENS0: f32 = 0.2;
 const LIP_SIDE_REACH_ENS0: f32 = 0.024;
 const LIP_SIDE_TURN: f32 = 0.3;
+/// Full lips standing out of the cheek: how far past the lips' front rounding off (ENS0) the fold where their side
+/// meets the cheek is looked for, the least share of the rounding's turn its (concave) turn must reach, and the
+/// least slope of the side between them (depth over width: 4 is 76° from the front).
+const LIP_FOLD_REACH_ENS0: f32 = 0.04;
+const LIP_FOLD_SHARE: f32 = 0.4;
+const LIP_FOLD_SLOPE: f32 = 4.0;
 
 /// The mouth's corners of a filled mouth open at rest (a mask's or a scan's, whose fill hides where the lips meet):
 /// the upper lip's edge (where the fill drops away below it, `edge` on the midline) is traced sideways on a depth
 /// map, each step taking the sharpest convex turn of the vertical section near the last one's height, until the
 /// turn runs out (under a quarter of its sharpest) as the opening narrows to the corner. Past that end, along its
 /// row, the sharpest convex turn is where the lips' front rounds off into the cheek: the outer lip contour's corner
-/// (8.3, 8.4), at the edge's height and on the surface; the inner corner (2.4, 2.5) lies as far inside it as the
+/// (8.3, 8.4), at the edge's height and on the surface — or, where full lips stand out of the cheek with a side
+/// that falls steeply (over 76° from the front) into a fold just past that rounding (a concave turn at least 0.4
+/// times as sharp within 0.04 ENS0, turning less again before that reach's end), at the fold, where the lips meet
+/// the cheek (cue "lip fold", the rest "fill rim"); the inner corner (2.4, 2.5) lies as far inside it as the
 /// fitted template's does. The other contour points are held in width with the corners (as on a slit). Returns the
 /// landmarks and which corners were found (left, right).
 pub(crate) fn fill_rim_corners(
@@ -1161,29 +1170,54 @@ pub(crate) fn fill_rim_corners(
         // The lips' side past the rim's end, along its row.
         let side_reach = LIP_SIDE_REACH_ENS0 * e;
         let cells = (LIP_SIDE_SEARCH_ENS0 * e / step).ceil() as i32;
-        let Some((_, outer)) = (0..=cells)
-            .filter_map(|c| {
-                let x = end.x + side * c as f32 * step;
-                let t = turn(x, end.y, side_reach, false)?;
-                Some((t, Vec3::new(x, end.y, z(x, end.y)?)))
-            })
-            .filter(|(t, _)| *t > LIP_SIDE_TURN)
-            .max_by(|a, b| a.0.total_cmp(&b.0))
+        let at = |c: i32| -> Option<(f32, Vec3)> {
+            let x = end.x + side * c as f32 * step;
+            let t = turn(x, end.y, side_reach, false)?;
+            Some((t, Vec3::new(x, end.y, z(x, end.y)?)))
+        };
+        let Some((rounding, (sharpest, mut outer))) = (0..=cells)
+            .filter_map(|c| at(c).map(|a| (c, a)))
+            .filter(|(_, (t, _))| *t > LIP_SIDE_TURN)
+            .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
         else {
             continue;
         };
+        // Full lips' side falling into a fold just past the rounding (the sharpest concave turn there, turning
+        // less again before the reach's end): the corner is at the fold.
+        let fold_cells = (LIP_FOLD_REACH_ENS0 * e / step).ceil() as i32;
+        let steepest = |to: i32| {
+            (rounding..to)
+                .filter_map(|c| Some((at(c)?.1.z - at(c + 1)?.1.z) / step))
+                .fold(0.0f32, f32::max)
+        };
+        let fold = (rounding + 1..=rounding + fold_cells)
+            .filter_map(|c| at(c).map(|a| (c, a)))
+            .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
+            .filter(|(c, (t, _))| {
+                *c < rounding + fold_cells && *t < -LIP_FOLD_SHARE * sharpest && steepest(*c) >= LIP_FOLD_SLOPE
+            });
+        if let Some((_, (_, p))) = fold {
+            outer = p;
+        }
         let x = outer.x - (fitted_outer.x - fitted_inner.x);
         let Some(corner) = z(x, end.y).map(|zz| Vec3::new(x, end.y, zz)) else {
             continue;
         };
         let (inner_name, outer_name) = if k == 0 { ("2.4", "8.3") } else { ("2.5", "8.4") };
-        out.extend(landmark(template, inner_name, corner, Vec3::ONE));
-        out.extend(landmark(template, outer_name, outer, Vec3::ONE));
+        out.extend(cue(
+            "fill rim",
+            landmark(template, inner_name, corner, Vec3::ONE).into_iter().collect(),
+        ));
+        let outer_cue = if fold.is_some() { "lip fold" } else { "fill rim" };
+        out.extend(cue(
+            outer_cue,
+            landmark(template, outer_name, outer, Vec3::ONE).into_iter().collect(),
+        ));
         inner[k] = corner;
         found[k] = true;
     }
     if found.iter().any(|f| *f) {
-        out.extend(contour_midpoints(template, points, inner[0], inner[1]));
+        out.extend(cue("fill rim", contour_midpoints(template, points, inner[0], inner[1])));
     }
     (out, found)
 }
@@ -1346,9 +1380,14 @@ mod tests {
     /// below the upper lip's edge at y0, dropping 2·(1 − (x/20)²) mm within 0.5 mm below the edge and rising back
     /// to the lower lip 6·√(1 − (x/20)²) mm below it.
     fn filled_mouth(template: &Template, shoulder_mm: Option<f32>) -> (Vec<Vec3>, Vec<[u32; 3]>, Vec3) {
+        filled_mouth_with(template, |x| shoulder_mm.map_or(0.0, |s| -(x.abs() - s).max(0.0)))
+    }
+
+    /// A filled mouth open at rest whose lips' front (depth across, 0 at the midline) is `front`.
+    fn filled_mouth_with(template: &Template, front: impl Fn(f32) -> f32) -> (Vec<Vec3>, Vec<[u32; 3]>, Vec3) {
         let edge = fitted(template, &template.points, "2.2").unwrap().1;
         let field = height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.5, |x, y| {
-            let front = shoulder_mm.map_or(0.0, |s| -(x.abs() - s).max(0.0));
+            let front = front(x);
             let (u, below) = (x / 20.0, edge.y - y);
             let open = 1.0 - u * u;
             let fill = if open > 0.0 && below > 0.0 && below < 6.0 * open.sqrt() {
@@ -1362,6 +1401,53 @@ mod tests {
             edge.z + front - fill
         });
         (field.0, field.1, Vec3::new(0.0, edge.y, edge.z))
+    }
+
+    #[test]
+    fn full_lips_whose_side_falls_steeply_into_a_fold_have_their_outer_corners_at_the_fold() {
+        let template = Template::new().unwrap();
+        let outer_of = |wall_slope: f32| {
+            // The lips' front flat to 24 mm out, their side falling at `wall_slope` for 1.5 mm, then the cheek
+            // going back gently.
+            let (positions, triangles, edge) = filled_mouth_with(&template, |x| {
+                let out = x.abs() - 24.0;
+                if out <= 0.0 {
+                    0.0
+                } else if out <= 1.5 {
+                    -wall_slope * out
+                } else {
+                    -wall_slope * 1.5 - 0.8 * (out - 1.5)
+                }
+            });
+            let (marks, found) = fill_rim_corners(
+                &template,
+                &positions,
+                &triangles,
+                &Similarity::IDENTITY,
+                &template.points,
+                edge,
+            );
+            assert_eq!(found, [true, true]);
+            ["8.3", "8.4"].map(|name| {
+                let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
+                let l = marks
+                    .iter()
+                    .find(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
+                    .unwrap();
+                (l.target, l.cue, edge)
+            })
+        };
+        // A side steeper than 76° from the front (slope 5): the corner at the fold, deep with it.
+        for ((p, cue, edge), side) in outer_of(5.0).into_iter().zip([1.0, -1.0]) {
+            assert_eq!(cue, "lip fold");
+            assert!((p.x - side * 25.5).abs() < 0.3, "{p}");
+            assert!((p.z - (edge.z - 7.5)).abs() < 1.0, "{p} {edge}");
+        }
+        // A gentler side (slope 2, 63°) is the lips' front rounding off into the cheek, as before.
+        for ((p, cue, _), side) in outer_of(2.0).into_iter().zip([1.0, -1.0]) {
+            assert_eq!(cue, "fill rim");
+            assert!((p.x - side * 24.0).abs() < 0.3, "{p}");
+        }
     }
 
     #[test]

@@ -288,6 +288,18 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Added in stop 34 before any change to the lips' side (m18's corners), and only measured: a closed mouth, wide
+    // with full lips.
+    Variant {
+        name: "w9-wide-full-lips-cm",
+        settings: &["mouth_width=58", "upper_lip_height=11", "lower_lip_height=12"],
+        cell_mm: 1.8,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.087_156, 0.0, 0.996_195), // 10° about y
+        offset: Vec3::new(0.0, 160.0, 2.0),
+        eyes: true,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -861,10 +873,123 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             170.0,
             false,
         ),
+        // Added in stop 34 before any change to the lips' side past the fill rim (m18's corners), and only
+        // measured: wide mouths with full lips, open, ajar and with a full lower lip.
+        (
+            Variant {
+                name: "w5-mask-open-wide-full-lips-cm",
+                settings: &["mouth_width=59", "upper_lip_height=11.5", "lower_lip_height=11"],
+                cell_mm: 1.7,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, -0.104_528, 0.0, 0.994_522), // −12° about y
+                offset: Vec3::new(1.0, -3.0, 2.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            270.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "w6-mask-open-wide-full-upper-lip-m",
+                settings: &["mouth_width=57", "upper_lip_height=12", "lips_to_chin=48"],
+                cell_mm: 1.6,
+                units: "m",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.087_156, 0.996_195), // 10° about z
+                offset: Vec3::new(0.0, 1.6, 0.05),
+                eyes: false,
+                body_vertices: 0,
+            },
+            260.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "w7-mask-ajar-wide-full-lips-mm",
+                settings: &["mouth_width=58", "upper_lip_height=10.5", "lower_lip_height=12"],
+                cell_mm: 1.8,
+                units: "mm",
+                turn: Quat::from_xyzw(0.052_336, 0.0, 0.0, 0.998_630), // 6° about x
+                offset: Vec3::new(-3.0, 12.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            200.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "w8-mask-open-wide-full-lips-filled-eyes-dm",
+                settings: &[
+                    "mouth_width=60",
+                    "upper_lip_height=11",
+                    "lower_lip_height=11.5",
+                    "lips_to_chin=49",
+                ],
+                cell_mm: 1.7,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.130_526, 0.0, 0.991_445), // 15° about y
+                offset: Vec3::new(0.1, 0.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            275.0,
+            true,
+        ),
+        // Added in stop 34 after w5–w8 were looked at, before the rule for the lips' side was written; only
+        // measured.
+        (
+            Variant {
+                name: "w10-mask-open-wide-full-lower-lip-mm",
+                settings: &["mouth_width=57.5", "upper_lip_height=10", "lower_lip_height=13"],
+                cell_mm: 1.6,
+                units: "mm",
+                turn: Quat::from_xyzw(0.0, 0.0, -0.087_156, 0.996_195), // −10° about z
+                offset: Vec3::new(0.0, -20.0, 5.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            265.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "w11-mask-ajar-wide-full-lips-cm",
+                settings: &[
+                    "mouth_width=59.5",
+                    "upper_lip_height=11",
+                    "lower_lip_height=11",
+                    "nose_protrusion=21",
+                ],
+                cell_mm: 1.8,
+                units: "cm",
+                turn: Quat::from_xyzw(-0.043_513, 0.069_690, 0.003_043, 0.996_615), // 8° about y after −5° about x
+                offset: Vec3::new(-1.0, 2.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            210.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "w12-mask-open-full-lips-m",
+                settings: &["mouth_width=55.5", "upper_lip_height=11.5", "lower_lip_height=12"],
+                cell_mm: 1.7,
+                units: "m",
+                turn: Quat::from_xyzw(0.0, -0.078_459, 0.0, 0.996_917), // −9° about y
+                offset: Vec3::new(0.03, 1.55, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            255.0,
+            false,
+        ),
     ];
-    // Not met, held at what was measured. m18 (held out, stop 31: a wide mouth with full lips) 0.163 at 8.4: its
-    // outer corners lie deep in the fold where the lips meet the cheek, behind what the front sees, and the lips'
-    // side the fill rim finds is the inner corner's.
+    // Met since stop 34: m18 (held out, stop 31: a wide mouth with full lips) 0.030 / 0.163 at 8.4, and w5–w8,
+    // w10–w12 made for it (0.026–0.031 / 0.127–0.170): their outer corners lie deep in the fold where the full
+    // lips' steep side meets the cheek, 6–7 mm behind the lips' front rounding off, which was taken for them; the
+    // fill rim now follows the side down into the fold ("lip fold", held firmly).
     // Met since stop 32: m20 (0.045 / 0.075), m21 (0.039 / 0.072) and m23 (0.034 / 0.077), with m29 (0.034 / 0.071,
     // made in stop 32 before any change): their contours' midpoints were kept at the template's share of the way
     // to the corners (0.43, its loop's vertex nearest the midpoint) and are now put halfway, as ISO/IEC 14496-2
@@ -878,9 +1003,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
     // a short fill now is, where its straight run below the cleft is twice the one above it — m3, m6, m8 and m12
     // were looked at for that rule, m24 and m25 for its threshold, m26 and m27 made after it). m7 (0.152 at first:
     // a chin no farther forward than its fold gave the profile no landmarks at all) since stop 30.
-    // m18 misses (its outer corners deep in the fold where full lips meet the cheek); since stop 33, in the
-    // importer's own vertex order, its median is 0.0300 (four orders before: 0.019–0.030 / 0.163–0.167).
-    const MISSED: &[(&str, f32, f32)] = &[("m18-mask-open-wide-full-lips-mm", 0.0301, 0.164)];
+    const MISSED: &[(&str, f32, f32)] = &[];
     let mut failed = Vec::new();
     for (v, open_jaw, filled_eyes) in MASKS {
         let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
