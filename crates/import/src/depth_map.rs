@@ -99,6 +99,11 @@ impl DepthMap {
         }
     }
 
+    /// The cells' spacing (template millimetres).
+    pub fn step(&self) -> f32 {
+        self.step
+    }
+
     fn at(&self, i: usize, j: usize) -> Option<f32> {
         self.depth.get(i * self.columns + j).copied().flatten()
     }

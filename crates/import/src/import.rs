@@ -348,15 +348,25 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             "fold pit",
             landmarks::mouth_corner_pits(&template, &positions_t, triangles_c, &same, &points),
         );
+        // Joined full lips whose side falls steeply into a fold at the cheek: their corners at the fold.
+        let lip_folds = if rim_found {
+            Vec::new()
+        } else {
+            cue(
+                "lip fold",
+                landmarks::lip_fold_corners(&template, &positions_t, triangles_c, &same, &points),
+            )
+        };
         // The contours' midpoints halfway in width to the corners (the fold's pits, else the fitted ones), where
-        // the fill rim did not put them.
-        if !rim_found {
+        // the fill rim or the lips' folds did not put them.
+        if !rim_found && lip_folds.is_empty() {
             held.extend(cue(
                 "contour midpoint",
                 landmarks::midpoints_to_corners(&template, &points, &pits),
             ));
         }
         held.extend(pits);
+        held.extend(lip_folds);
     }
     let eyes = cue("eye opening", landmarks::eye_openings(&template, &openings, &points));
     // The face's own piece of the mesh: the one under the fitted nose tip.

@@ -1168,37 +1168,10 @@ pub(crate) fn fill_rim_corners(
             continue;
         };
         // The lips' side past the rim's end, along its row.
-        let side_reach = LIP_SIDE_REACH_ENS0 * e;
         let cells = (LIP_SIDE_SEARCH_ENS0 * e / step).ceil() as i32;
-        let at = |c: i32| -> Option<(f32, Vec3)> {
-            let x = end.x + side * c as f32 * step;
-            let t = turn(x, end.y, side_reach, false)?;
-            Some((t, Vec3::new(x, end.y, z(x, end.y)?)))
-        };
-        let Some((rounding, (sharpest, mut outer))) = (0..=cells)
-            .filter_map(|c| at(c).map(|a| (c, a)))
-            .filter(|(_, (t, _))| *t > LIP_SIDE_TURN)
-            .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
-        else {
+        let Some((outer, folded)) = lips_side(&map, e, end, side, cells) else {
             continue;
         };
-        // Full lips' side falling into a fold just past the rounding (the sharpest concave turn there, turning
-        // less again before the reach's end): the corner is at the fold.
-        let fold_cells = (LIP_FOLD_REACH_ENS0 * e / step).ceil() as i32;
-        let steepest = |to: i32| {
-            (rounding..to)
-                .filter_map(|c| Some((at(c)?.1.z - at(c + 1)?.1.z) / step))
-                .fold(0.0f32, f32::max)
-        };
-        let fold = (rounding + 1..=rounding + fold_cells)
-            .filter_map(|c| at(c).map(|a| (c, a)))
-            .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
-            .filter(|(c, (t, _))| {
-                *c < rounding + fold_cells && *t < -LIP_FOLD_SHARE * sharpest && steepest(*c) >= LIP_FOLD_SLOPE
-            });
-        if let Some((_, (_, p))) = fold {
-            outer = p;
-        }
         let x = outer.x - (fitted_outer.x - fitted_inner.x);
         let Some(corner) = z(x, end.y).map(|zz| Vec3::new(x, end.y, zz)) else {
             continue;
@@ -1208,7 +1181,7 @@ pub(crate) fn fill_rim_corners(
             "fill rim",
             landmark(template, inner_name, corner, Vec3::ONE).into_iter().collect(),
         ));
-        let outer_cue = if fold.is_some() { "lip fold" } else { "fill rim" };
+        let outer_cue = if folded { "lip fold" } else { "fill rim" };
         out.extend(cue(
             outer_cue,
             landmark(template, outer_name, outer, Vec3::ONE).into_iter().collect(),
@@ -1220,6 +1193,99 @@ pub(crate) fn fill_rim_corners(
         out.extend(cue("fill rim", contour_midpoints(template, points, inner[0], inner[1])));
     }
     (out, found)
+}
+
+/// The lips' side along the row through `from` (template frame), going out (`side`: +1 to the left, −1 to the
+/// right) for up to `cells` of the map's step: the sharpest convex turn past `from`, where the lips' front rounds
+/// off into the cheek — or, where full lips' side falls from there steeply (over [`LIP_FOLD_SLOPE`]) into a fold
+/// (a concave turn at least [`LIP_FOLD_SHARE`] as sharp within [`LIP_FOLD_REACH_ENS0`], turning less again before
+/// that reach's end), the fold, where the lips meet the cheek. The point on the surface, and whether it is a fold.
+fn lips_side(map: &DepthMap, e: f32, from: Vec3, side: f32, cells: i32) -> Option<(Vec3, bool)> {
+    let step = map.step();
+    let reach = LIP_SIDE_REACH_ENS0 * e;
+    let z = |x: f32| map.depth_at(x, from.y);
+    let at = |c: i32| -> Option<(f32, Vec3)> {
+        let x = from.x + side * c as f32 * step;
+        let (a, m, b) = (z(x - reach)?, z(x)?, z(x + reach)?);
+        Some(((2.0 * m - a - b) / reach, Vec3::new(x, from.y, m)))
+    };
+    let (rounding, (sharpest, outer)) = (0..=cells)
+        .filter_map(|c| at(c).map(|a| (c, a)))
+        .filter(|(_, (t, _))| *t > LIP_SIDE_TURN)
+        .max_by(|a, b| a.1.0.total_cmp(&b.1.0))?;
+    let fold_cells = (LIP_FOLD_REACH_ENS0 * e / step).ceil() as i32;
+    let steepest = |to: i32| {
+        (rounding..to)
+            .filter_map(|c| Some((at(c)?.1.z - at(c + 1)?.1.z) / step))
+            .fold(0.0f32, f32::max)
+    };
+    let fold = (rounding + 1..=rounding + fold_cells)
+        .filter_map(|c| at(c).map(|a| (c, a)))
+        .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
+        .filter(|(c, (t, _))| {
+            *c < rounding + fold_cells && *t < -LIP_FOLD_SHARE * sharpest && steepest(*c) >= LIP_FOLD_SLOPE
+        });
+    Some(match fold {
+        Some((_, (_, p))) => (p, true),
+        None => (outer, false),
+    })
+}
+
+/// The mouth's corners of joined lips (a closed mouth with no slit) where full lips stand out of the cheek: along
+/// the lip line's row at each fitted corner, from 0.7 of its distance from the midline, the lips' side
+/// ([`lips_side`]); where it falls steeply into a fold, the outer corner (8.3, 8.4) is at the fold and the inner
+/// one (2.4, 2.5) as far inside it as the fitted template's, with the contours' midpoints halfway in width.
+/// Lips without such a side give none (their fitted corners stand).
+pub(crate) fn lip_fold_corners(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+) -> Vec<Landmark> {
+    let e = template.ens0_mm;
+    let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
+    let (Some(left), Some(right), Some(left_outer), Some(right_outer)) = (f("2.4"), f("2.5"), f("8.3"), f("8.4"))
+    else {
+        return Vec::new();
+    };
+    let step = 0.0025 * e;
+    let half = left_outer.x.abs().max(right_outer.x.abs()) + LIP_SIDE_SEARCH_ENS0 * e;
+    let (lo_y, hi_y) = (left.y.min(right.y), left.y.max(right.y));
+    let map = DepthMap::new(
+        positions,
+        triangles,
+        to_template,
+        (-half, lo_y - 0.02 * e),
+        (half, hi_y + 0.02 * e),
+        step,
+    );
+    let mut out = Vec::new();
+    let mut inner = [left, right];
+    let mut found = false;
+    for (k, (side, fitted_inner, fitted_outer)) in [(1.0f32, left, left_outer), (-1.0, right, right_outer)]
+        .into_iter()
+        .enumerate()
+    {
+        let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
+        let cells = ((fitted_outer.x.abs() + LIP_SIDE_SEARCH_ENS0 * e - from.x.abs()) / step).ceil() as i32;
+        let Some((outer, true)) = lips_side(&map, e, from, side, cells) else {
+            continue;
+        };
+        let x = outer.x - (fitted_outer.x - fitted_inner.x);
+        let Some(corner) = map.depth_at(x, from.y).map(|z| Vec3::new(x, from.y, z)) else {
+            continue;
+        };
+        let (inner_name, outer_name) = if k == 0 { ("2.4", "8.3") } else { ("2.5", "8.4") };
+        out.extend(landmark(template, inner_name, corner, Vec3::ONE));
+        out.extend(landmark(template, outer_name, outer, Vec3::ONE));
+        inner[k] = corner;
+        found = true;
+    }
+    if found {
+        out.extend(contour_midpoints(template, points, inner[0], inner[1]));
+    }
+    out
 }
 
 #[cfg(test)]

@@ -300,6 +300,33 @@ const HELD_OUT: &[Variant] = &[
         eyes: true,
         body_vertices: 0,
     },
+    // Added in stop 34 after the rule for the lips' fold was written (on m18, w5–w8, w10–w12 and w9); only
+    // measured: closed mouths with full lips, wide and less wide.
+    Variant {
+        name: "w15-wide-full-lips-rolled-mm",
+        settings: &[
+            "mouth_width=59",
+            "upper_lip_height=11.5",
+            "lower_lip_height=11.5",
+            "pupil_distance=64",
+        ],
+        cell_mm: 2.0,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.0, -0.139_173, 0.990_268), // −16° about z
+        offset: Vec3::new(5.0, -8.0, 0.0),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w16-full-lips-m",
+        settings: &["mouth_width=54", "upper_lip_height=11", "lower_lip_height=12.5"],
+        cell_mm: 1.8,
+        units: "m",
+        turn: Quat::from_xyzw(0.052_336, 0.0, 0.0, 0.998_630), // 6° about x
+        offset: Vec3::new(0.0, 1.65, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -984,6 +1011,41 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             },
             255.0,
             false,
+        ),
+        // Added in stop 34 after the rule for the lips' fold was written (on m18, w5–w8, w10–w12 and w9); only
+        // measured.
+        (
+            Variant {
+                name: "w13-mask-ajar-full-lips-dm",
+                settings: &["mouth_width=56", "upper_lip_height=11", "lower_lip_height=12.5"],
+                cell_mm: 1.7,
+                units: "dm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.104_528, 0.994_522), // 12° about z
+                offset: Vec3::new(0.0, 0.2, 0.1),
+                eyes: false,
+                body_vertices: 0,
+            },
+            205.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "w14-mask-open-wide-full-lips-filled-eyes-cm",
+                settings: &[
+                    "mouth_width=58.5",
+                    "upper_lip_height=12",
+                    "lower_lip_height=11.5",
+                    "lips_to_chin=47",
+                ],
+                cell_mm: 1.6,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, -0.139_173, 0.0, 0.990_268), // −16° about y
+                offset: Vec3::new(-3.0, 150.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            270.0,
+            true,
         ),
     ];
     // Met since stop 34: m18 (held out, stop 31: a wide mouth with full lips) 0.030 / 0.163 at 8.4, and w5–w8,
