@@ -229,3 +229,49 @@ fn a_damaged_draco_stream_is_an_error_not_a_panic() {
         "{e}"
     );
 }
+
+/// A head's blend shapes through Draco: glTF Transform compresses the positions and reorders the vertices, and
+/// keeps each morph target as a plain accessor in the decoded order. Every decoded vertex still carries its own
+/// offset (a smooth wave over the head, in the file's centimetres), with both connectivity methods.
+#[test]
+fn morph_targets_stay_with_their_vertices_through_draco() {
+    let head = variant_head(&COMPRESSED);
+    let scene = Scene::read(&head.file).unwrap();
+    let wave = |p: Vec3| {
+        Vec3::new(
+            0.2 * (p.x * 0.4).sin(),
+            0.3 * (p.z * 0.3).cos(),
+            0.1 * (p.y * 0.2).sin(),
+        )
+    };
+    let source = support::cache_dir().join("d1-morphed.glb");
+    std::fs::write(
+        &source,
+        hypoface_import::test_heads::scene_glb(&scene, &[("wave", &wave)]),
+    )
+    .unwrap();
+    for method in ["edgebreaker", "sequential"] {
+        let packed = support::cache_dir().join(format!("d1-morphed-{method}.glb"));
+        draco(&source, &packed, method, "14");
+        assert!(
+            required_extensions(&packed).contains("KHR_draco_mesh_compression"),
+            "{method}"
+        );
+        let back = Scene::read(&packed).unwrap();
+        let (mut checked, mut worst) = (0, 0.0f32);
+        for m in &back.meshes {
+            assert_eq!(m.morph_targets.len(), 1, "{method}: {}", m.name);
+            let (name, offsets) = &m.morph_targets[0];
+            assert_eq!(name, "wave");
+            assert_eq!(offsets.len(), m.positions.len(), "{method}: {}", m.name);
+            for (p, o) in m.positions.iter().zip(offsets) {
+                worst = worst.max((*o - wave(*p)).length());
+                checked += 1;
+            }
+        }
+        println!("{method}: {checked} vertices, worst offset {worst:.6} cm from the wave at its decoded place");
+        // 14-bit positions move a vertex by at most 0.002 cm here, the wave by under a tenth of that.
+        assert!(checked >= scene.vertex_count() / 2, "{method}: {checked} vertices");
+        assert!(worst < 1e-3, "{method}: an offset is {worst} cm from its vertex's");
+    }
+}
