@@ -148,9 +148,22 @@ impl TriangleGrid {
         ];
         let mut best: Option<Closest> = None;
         let max_ring = *self.dims.iter().max().unwrap_or(&1) as isize;
+        // How far `p` lies inside its home cell from the cell's nearest face (0 where it lies outside the grid).
+        let home_lo = self.min + Vec3::new(home[0] as f32, home[1] as f32, home[2] as f32) * self.cell;
+        let inside = (p - home_lo)
+            .min(home_lo + Vec3::splat(self.cell) - p)
+            .min_element()
+            .max(0.0);
+        // A cell is passed over when even its nearest corner lies farther than the best found so far (with a
+        // margin over rounding, so that the same triangle wins as when every cell is searched).
+        let farther = |d: f32, best: &Option<Closest>| best.is_some_and(|b| d > b.distance * (1.0 + 1e-5) + 1e-30);
         for ring in 0..=max_ring {
-            // Cells of ring r+1 and beyond lie at least r cells away.
-            let bound = (ring as f32 - 1.0).max(0.0) * self.cell;
+            // Cells of ring r ≥ 1 lie at least r − 1 cells and the home cell's nearest face away.
+            let bound = if ring == 0 {
+                0.0
+            } else {
+                (ring as f32 - 1.0) * self.cell + inside
+            };
             if best.is_some_and(|b| b.distance <= bound) || bound > max_distance {
                 break;
             }
@@ -164,6 +177,13 @@ impl TriangleGrid {
                     || z >= self.dims[2] as isize
                 {
                     return;
+                }
+                if best.is_some() {
+                    let lo = self.min + Vec3::new(x as f32, y as f32, z as f32) * self.cell;
+                    let gap = (lo - p).max(p - (lo + Vec3::splat(self.cell))).max(Vec3::ZERO);
+                    if farther(gap.length(), &best) {
+                        return;
+                    }
                 }
                 let cell = ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
                 let (s, e) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
@@ -296,6 +316,13 @@ mod tests {
         };
         for _ in 0..300 {
             let p = Vec3::new(rnd() * 50.0 - 10.0, rnd() * 50.0 - 10.0, rnd() * 30.0 - 15.0);
+            let found = g.closest(p).unwrap().distance;
+            assert!((found - brute(&g, p)).abs() < 1e-4, "{p}: {found} vs {}", brute(&g, p));
+        }
+        // Just off the sheet, where the search stops inside the home cell or its neighbours.
+        for _ in 0..300 {
+            let (x, y) = (rnd() * 29.0, rnd() * 29.0);
+            let p = Vec3::new(x, y, (x * 0.7).sin() * 2.0 + (y * 0.3).cos() + rnd() * 0.6 - 0.3);
             let found = g.closest(p).unwrap().distance;
             assert!((found - brute(&g, p)).abs() < 1e-4, "{p}: {found} vs {}", brute(&g, p));
         }
