@@ -13,6 +13,12 @@ pub(crate) struct TriangleGrid {
     /// Per cell, the triangles whose bounding box overlaps it (CSR: `starts[c]..starts[c + 1]` into `items`).
     starts: Vec<u32>,
     items: Vec<u32>,
+    /// Per triangle, a sphere round it (centre, radius): a triangle whose sphere lies farther than the best point
+    /// found so far is passed over.
+    spheres: Vec<(Vec3, f32)>,
+    /// Rounding's reach at the mesh's coordinates: a cell or sphere is passed over only when it lies farther than
+    /// the best point by more than this.
+    slack: f32,
 }
 
 /// The closest point found, the triangle it lies on and its distance.
@@ -98,6 +104,18 @@ impl TriangleGrid {
                 }
             }
         }
+        let spheres = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions[v as usize]);
+                let centre = (a + b + c) / 3.0;
+                let radius = (a - centre)
+                    .length()
+                    .max((b - centre).length())
+                    .max((c - centre).length());
+                (centre, radius)
+            })
+            .collect();
         TriangleGrid {
             positions,
             triangles,
@@ -106,6 +124,8 @@ impl TriangleGrid {
             dims,
             starts: counts,
             items,
+            spheres,
+            slack: (min.abs().max(max.abs()).max_element() + size.max_element()) * 1e-6,
         }
     }
 
@@ -148,15 +168,13 @@ impl TriangleGrid {
         ];
         let mut best: Option<Closest> = None;
         let max_ring = *self.dims.iter().max().unwrap_or(&1) as isize;
-        // How far `p` lies inside its home cell from the cell's nearest face (0 where it lies outside the grid).
+        // How far `p` lies inside its home cell from the cell's nearest face, less rounding's reach (0 where it
+        // lies outside the grid).
         let home_lo = self.min + Vec3::new(home[0] as f32, home[1] as f32, home[2] as f32) * self.cell;
-        let inside = (p - home_lo)
-            .min(home_lo + Vec3::splat(self.cell) - p)
-            .min_element()
-            .max(0.0);
+        let inside = ((p - home_lo).min(home_lo + Vec3::splat(self.cell) - p).min_element() - self.slack).max(0.0);
         // A cell is passed over when even its nearest corner lies farther than the best found so far (with a
         // margin over rounding, so that the same triangle wins as when every cell is searched).
-        let farther = |d: f32, best: &Option<Closest>| best.is_some_and(|b| d > b.distance * (1.0 + 1e-5) + 1e-30);
+        let farther = |d: f32, best: &Option<Closest>| best.is_some_and(|b| d > b.distance * (1.0 + 1e-5) + self.slack);
         for ring in 0..=max_ring {
             // Cells of ring r ≥ 1 lie at least r − 1 cells and the home cell's nearest face away.
             let bound = if ring == 0 {
@@ -188,6 +206,10 @@ impl TriangleGrid {
                 let cell = ((z as usize * self.dims[1]) + y as usize) * self.dims[0] + x as usize;
                 let (s, e) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
                 for &t in &self.items[s..e] {
+                    let (centre, radius) = self.spheres[t as usize];
+                    if farther((centre - p).length() - radius, &best) {
+                        continue;
+                    }
                     let [a, b, c] = self.triangles[t as usize];
                     let q = closest_on_triangle(
                         p,
