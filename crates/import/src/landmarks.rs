@@ -1517,6 +1517,62 @@ mod tests {
     }
 
     #[test]
+    fn joined_full_lips_have_their_corners_at_the_fold_and_other_lips_keep_the_fitted_ones() {
+        let template = Template::new().unwrap();
+        let lips = |wall_slope: f32| {
+            // Closed lips: their front flat to 24 mm out, the side falling at `wall_slope` for 1.5 mm, then the
+            // cheek going back gently.
+            let edge = fitted(&template, &template.points, "2.2").unwrap().1;
+            let (positions, triangles) = height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.5, |x, _| {
+                let out = x.abs() - 24.0;
+                edge.z
+                    - if out <= 0.0 {
+                        0.0
+                    } else if out <= 1.5 {
+                        wall_slope * out
+                    } else {
+                        wall_slope * 1.5 + 0.8 * (out - 1.5)
+                    }
+            });
+            (
+                lip_fold_corners(
+                    &template,
+                    &positions,
+                    &triangles,
+                    &Similarity::IDENTITY,
+                    &template.points,
+                ),
+                edge,
+            )
+        };
+        let (marks, edge) = lips(5.0);
+        let fitted_x = |name: &str| fitted(&template, &template.points, name).unwrap().1.x;
+        for (outer, inner, side) in [("8.3", "2.4", 1.0), ("8.4", "2.5", -1.0)] {
+            let at = |name: &str| {
+                let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
+                marks
+                    .iter()
+                    .find(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
+                    .unwrap()
+                    .target
+            };
+            let (o, i) = (at(outer), at(inner));
+            assert!(
+                (o.x - side * 25.5).abs() < 0.3 && (o.z - (edge.z - 7.5)).abs() < 1.0,
+                "{outer} {o}"
+            );
+            assert!(
+                (i.x - (o.x - (fitted_x(outer) - fitted_x(inner)))).abs() < 1e-3,
+                "{inner} {i}"
+            );
+        }
+        // The contour midpoints are held in width with the corners.
+        assert!(marks.iter().filter(|l| l.axes == Vec3::X).count() >= 8);
+        // A gentler side (63° from the front) is no fold: the fitted corners stand.
+        assert!(lips(2.0).0.is_empty());
+    }
+
+    #[test]
     fn a_filled_mouths_corners_are_where_its_rim_runs_out_and_the_lips_front_turns_back() {
         let template = Template::new().unwrap();
         let (positions, triangles, edge) = filled_mouth(&template, Some(24.0));
