@@ -1129,11 +1129,10 @@ pub(crate) fn fill_rim_corners(
         step,
     );
     let z = |x: f32, y: f32| map.depth_at(x, y);
-    // The slope change across (x, y) over `reach`, along y (`vertical`) or x: positive where the surface turns
-    // away (convex), as at an edge.
-    let turn = |x: f32, y: f32, reach: f32, vertical: bool| -> Option<f32> {
-        let (dx, dy) = if vertical { (0.0, reach) } else { (reach, 0.0) };
-        let (a, m, b) = (z(x - dx, y - dy)?, z(x, y)?, z(x + dx, y + dy)?);
+    // The slope change across (x, y) over `reach`, along y: positive where the surface turns away (convex), as at
+    // an edge.
+    let turn = |x: f32, y: f32, reach: f32| -> Option<f32> {
+        let (a, m, b) = (z(x, y - reach)?, z(x, y)?, z(x, y + reach)?);
         Some((2.0 * m - a - b) / reach)
     };
     let reach = RIM_REACH_ENS0 * e;
@@ -1154,7 +1153,7 @@ pub(crate) fn fill_rim_corners(
             let best = (-rows..=rows)
                 .filter_map(|r| {
                     let yr = y + r as f32 * step;
-                    turn(x, yr, reach, true).map(|t| (t, yr))
+                    turn(x, yr, reach).map(|t| (t, yr))
                 })
                 .max_by(|a, b| a.0.total_cmp(&b.0));
             let Some((t, yr)) = best.filter(|b| b.0 > RIM_TURN.max(RIM_RUN_OUT * peak)) else {
@@ -1203,24 +1202,31 @@ pub(crate) fn fill_rim_corners(
 fn lips_side(map: &DepthMap, e: f32, from: Vec3, side: f32, cells: i32) -> Option<(Vec3, bool)> {
     let step = map.step();
     let reach = LIP_SIDE_REACH_ENS0 * e;
+    let fold_cells = (LIP_FOLD_REACH_ENS0 * e / step).ceil() as usize;
     let z = |x: f32| map.depth_at(x, from.y);
-    let at = |c: i32| -> Option<(f32, Vec3)> {
-        let x = from.x + side * c as f32 * step;
-        let (a, m, b) = (z(x - reach)?, z(x)?, z(x + reach)?);
-        Some(((2.0 * m - a - b) / reach, Vec3::new(x, from.y, m)))
-    };
-    let (rounding, (sharpest, outer)) = (0..=cells)
-        .filter_map(|c| at(c).map(|a| (c, a)))
+    // The row's profile, cell by cell out from `from`: the turn there (positive where convex) and the surface point,
+    // far enough for a fold past a rounding at the last cell.
+    let profile: Vec<Option<(f32, Vec3)>> = (0..=cells.max(0) as usize + fold_cells)
+        .map(|c| {
+            let x = from.x + side * c as f32 * step;
+            let (a, m, b) = (z(x - reach)?, z(x)?, z(x + reach)?);
+            Some(((2.0 * m - a - b) / reach, Vec3::new(x, from.y, m)))
+        })
+        .collect();
+    let (rounding, (sharpest, outer)) = profile[..=cells.max(0) as usize]
+        .iter()
+        .enumerate()
+        .filter_map(|(c, a)| a.map(|a| (c, a)))
         .filter(|(_, (t, _))| *t > LIP_SIDE_TURN)
         .max_by(|a, b| a.1.0.total_cmp(&b.1.0))?;
-    let fold_cells = (LIP_FOLD_REACH_ENS0 * e / step).ceil() as i32;
-    let steepest = |to: i32| {
-        (rounding..to)
-            .filter_map(|c| Some((at(c)?.1.z - at(c + 1)?.1.z) / step))
+    let steepest = |to: usize| {
+        profile[rounding..=to]
+            .windows(2)
+            .filter_map(|w| Some((w[0]?.1.z - w[1]?.1.z) / step))
             .fold(0.0f32, f32::max)
     };
     let fold = (rounding + 1..=rounding + fold_cells)
-        .filter_map(|c| at(c).map(|a| (c, a)))
+        .filter_map(|c| profile[c].map(|a| (c, a)))
         .min_by(|a, b| a.1.0.total_cmp(&b.1.0))
         .filter(|(c, (t, _))| {
             *c < rounding + fold_cells && *t < -LIP_FOLD_SHARE * sharpest && steepest(*c) >= LIP_FOLD_SLOPE
@@ -1469,22 +1475,33 @@ mod tests {
         (field.0, field.1, Vec3::new(0.0, edge.y, edge.z))
     }
 
+    /// Lips' front across (depth, 0 at the midline): flat to 24 mm out, their side falling at `wall_slope` for
+    /// 1.5 mm, then the cheek going back gently.
+    fn lips_with_side(x: f32, wall_slope: f32) -> f32 {
+        let out = x.abs() - 24.0;
+        if out <= 0.0 {
+            0.0
+        } else if out <= 1.5 {
+            -wall_slope * out
+        } else {
+            -wall_slope * 1.5 - 0.8 * (out - 1.5)
+        }
+    }
+
+    /// The landmark held in all three axes at feature point `name`.
+    fn held<'a>(template: &Template, marks: &'a [Landmark], name: &str) -> &'a Landmark {
+        let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
+        marks
+            .iter()
+            .find(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
+            .unwrap()
+    }
+
     #[test]
     fn full_lips_whose_side_falls_steeply_into_a_fold_have_their_outer_corners_at_the_fold() {
         let template = Template::new().unwrap();
         let outer_of = |wall_slope: f32| {
-            // The lips' front flat to 24 mm out, their side falling at `wall_slope` for 1.5 mm, then the cheek
-            // going back gently.
-            let (positions, triangles, edge) = filled_mouth_with(&template, |x| {
-                let out = x.abs() - 24.0;
-                if out <= 0.0 {
-                    0.0
-                } else if out <= 1.5 {
-                    -wall_slope * out
-                } else {
-                    -wall_slope * 1.5 - 0.8 * (out - 1.5)
-                }
-            });
+            let (positions, triangles, edge) = filled_mouth_with(&template, |x| lips_with_side(x, wall_slope));
             let (marks, found) = fill_rim_corners(
                 &template,
                 &positions,
@@ -1495,11 +1512,7 @@ mod tests {
             );
             assert_eq!(found, [true, true]);
             ["8.3", "8.4"].map(|name| {
-                let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
-                let l = marks
-                    .iter()
-                    .find(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
-                    .unwrap();
+                let l = held(&template, &marks, name);
                 (l.target, l.cue, edge)
             })
         };
@@ -1520,19 +1533,10 @@ mod tests {
     fn joined_full_lips_have_their_corners_at_the_fold_and_other_lips_keep_the_fitted_ones() {
         let template = Template::new().unwrap();
         let lips = |wall_slope: f32| {
-            // Closed lips: their front flat to 24 mm out, the side falling at `wall_slope` for 1.5 mm, then the
-            // cheek going back gently.
+            // Closed lips.
             let edge = fitted(&template, &template.points, "2.2").unwrap().1;
             let (positions, triangles) = height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.5, |x, _| {
-                let out = x.abs() - 24.0;
-                edge.z
-                    - if out <= 0.0 {
-                        0.0
-                    } else if out <= 1.5 {
-                        wall_slope * out
-                    } else {
-                        wall_slope * 1.5 + 0.8 * (out - 1.5)
-                    }
+                edge.z + lips_with_side(x, wall_slope)
             });
             (
                 lip_fold_corners(
@@ -1548,15 +1552,10 @@ mod tests {
         let (marks, edge) = lips(5.0);
         let fitted_x = |name: &str| fitted(&template, &template.points, name).unwrap().1.x;
         for (outer, inner, side) in [("8.3", "2.4", 1.0), ("8.4", "2.5", -1.0)] {
-            let at = |name: &str| {
-                let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
-                marks
-                    .iter()
-                    .find(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
-                    .unwrap()
-                    .target
-            };
-            let (o, i) = (at(outer), at(inner));
+            let (o, i) = (
+                held(&template, &marks, outer).target,
+                held(&template, &marks, inner).target,
+            );
             assert!(
                 (o.x - side * 25.5).abs() < 0.3 && (o.z - (edge.z - 7.5)).abs() < 1.0,
                 "{outer} {o}"
@@ -1585,15 +1584,7 @@ mod tests {
             edge,
         );
         assert_eq!(found, [true, true]);
-        let at = |name: &str| {
-            let vertex = template.feature_samples[&name.parse::<FeaturePointId>().unwrap()].vertex;
-            marks
-                .iter()
-                .filter(|l| l.sample.vertex == vertex && l.axes == Vec3::ONE)
-                .map(|l| l.target)
-                .next()
-                .unwrap()
-        };
+        let at = |name: &str| held(&template, &marks, name).target;
         let fitted_x = |name: &str| fitted(&template, &template.points, name).unwrap().1.x;
         for (outer, inner, side) in [("8.3", "2.4", 1.0), ("8.4", "2.5", -1.0)] {
             // The outer corner on the shoulder, at the edge's height; the inner one as far inside it as the

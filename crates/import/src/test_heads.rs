@@ -396,8 +396,9 @@ fn cluster(positions: &[Vec3], triangles: &[[u32; 3]], cell: f32) -> (Vec<Vec3>,
 /// A morph target for [`scene_glb`]: its name and each vertex's offset as a function of its position (file units).
 pub type MorphFn<'a> = (&'a str, &'a dyn Fn(Vec3) -> Vec3);
 
-/// A scene as a glTF binary: one node and mesh per scene mesh, float positions, `u32` indices, and on every mesh the
-/// morph targets `morphs` (named in `extras.targetNames`). For tests of the glTF path with blend shapes.
+/// A scene as a glTF binary: one node and mesh per scene mesh, float positions, float vertex colours (`COLOR_0`)
+/// where a mesh has one per vertex, `u32` indices, and on every mesh the morph targets `morphs` (named in
+/// `extras.targetNames`). For tests of the glTF path with blend shapes and colours.
 pub fn scene_glb(scene: &crate::Scene, morphs: &[MorphFn<'_>]) -> Vec<u8> {
     let mut bin: Vec<u8> = Vec::new();
     let (mut views, mut accessors, mut meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -420,6 +421,10 @@ pub fn scene_glb(scene: &crate::Scene, morphs: &[MorphFn<'_>]) -> Vec<u8> {
     let mut index_views = Vec::new();
     for (i, m) in scene.meshes.iter().enumerate() {
         let position = vec3s(&mut bin, &m.positions);
+        let colour = (m.vertex_colors.len() == m.positions.len() && !m.positions.is_empty()).then(|| {
+            let c: Vec<Vec3> = m.vertex_colors.iter().map(|c| Vec3::from_array(*c)).collect();
+            vec3s(&mut bin, &c)
+        });
         let targets: Vec<usize> = morphs
             .iter()
             .map(|(_, f)| {
@@ -435,6 +440,9 @@ pub fn scene_glb(scene: &crate::Scene, morphs: &[MorphFn<'_>]) -> Vec<u8> {
         }
         index_views.push((start, bin.len() - start, m.triangles.len() * 3));
         let mut prim = serde_json::json!({"attributes": {"POSITION": position}, "indices": usize::MAX});
+        if let Some(c) = colour {
+            prim["attributes"]["COLOR_0"] = c.into();
+        }
         if !targets.is_empty() {
             prim["targets"] = targets.iter().map(|t| serde_json::json!({"POSITION": t})).collect();
         }

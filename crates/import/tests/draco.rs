@@ -7,12 +7,12 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use glam::{Quat, Vec3};
 use hypoface_import::{ImportError, ImportOptions, Mouth, Scene, import_head};
-use support::{Variant, errors, gltfpack, variant_head};
+use support::{Variant, errors, gltfpack, js_dir, variant_head};
 
 // Held out: built for this test (stop 32), before the decoder was run on anything.
 const COMPRESSED: Variant = Variant {
@@ -25,10 +25,6 @@ const COMPRESSED: Variant = Variant {
     eyes: true,
     body_vertices: 0,
 };
-
-fn js_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/js")
-}
 
 /// Runs `tests/js/draco.mjs` (Google's Draco coder through glTF Transform, installed by `./run`).
 fn draco(input: &Path, output: &Path, method: &str, bits: &str) {

@@ -142,36 +142,22 @@ fn khr_meshopt_output_decodes_to_exactly_what_ext_gives() {
     }
 }
 
-/// The head as a glTF binary with vertex colours (`COLOR_0`, float RGB, smooth bands of every hue across the face),
-/// positions as floats, one mesh per part.
-fn coloured_glb(head: &support::TestHead, path: &std::path::Path) {
-    let scene = Scene::read(&head.file).unwrap();
-    let mut bin: Vec<u8> = Vec::new();
-    let (mut views, mut accessors, mut meshes, mut nodes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut push = |bin: &mut Vec<u8>, bytes: Vec<u8>, target: Option<u32>| {
-        let start = bin.len();
-        bin.extend_from_slice(&bytes);
-        let mut view = serde_json::json!({"buffer": 0, "byteOffset": start, "byteLength": bytes.len()});
-        if let Some(t) = target {
-            view["target"] = t.into();
-        }
-        views.push(view);
-        views.len() - 1
-    };
-    for (i, m) in scene.meshes.iter().enumerate() {
+/// `KHR_meshopt_compression`'s COLOR filter (YCoCg, appendix B of the extension) as gltfpack writes it (`-cc -ce
+/// khr`, vertex colours at 8 and at 12 bits: 4- and 8-byte elements): the colours decode to what the same options
+/// give through `EXT_meshopt_compression` (plain quantized colours, no filter) within the filter's rounding, every
+/// position and triangle the same, and the head imports as well.
+#[test]
+fn khr_meshopt_colour_filter_decodes_to_the_colours_ext_gives() {
+    let head = variant_head(&PACKED);
+    // The head with vertex colours: smooth bands of every hue across each part.
+    let mut scene = Scene::read(&head.file).unwrap();
+    for m in &mut scene.meshes {
         let lo = m.positions.iter().fold(Vec3::INFINITY, |a, p| a.min(*p));
         let hi = m.positions.iter().fold(Vec3::NEG_INFINITY, |a, p| a.max(*p));
-        let floats = |v: &[f32]| v.iter().flat_map(|f| f.to_le_bytes()).collect::<Vec<u8>>();
-        let p: Vec<f32> = m.positions.iter().flat_map(|p| p.to_array()).collect();
-        let view = push(&mut bin, floats(&p), Some(34962));
-        accessors.push(
-            serde_json::json!({"bufferView": view, "componentType": 5126, "count": m.positions.len(),
-            "type": "VEC3", "min": lo.to_array(), "max": hi.to_array()}),
-        );
-        let c: Vec<f32> = m
+        m.vertex_colors = m
             .positions
             .iter()
-            .flat_map(|p| {
+            .map(|p| {
                 let s = (*p - lo) / (hi - lo).max(Vec3::splat(1e-6));
                 [
                     0.5 + 0.5 * (9.0 * s.x).sin(),
@@ -180,43 +166,9 @@ fn coloured_glb(head: &support::TestHead, path: &std::path::Path) {
                 ]
             })
             .collect();
-        let view = push(&mut bin, floats(&c), Some(34962));
-        accessors.push(
-            serde_json::json!({"bufferView": view, "componentType": 5126, "count": m.positions.len(),
-            "type": "VEC3"}),
-        );
-        let t: Vec<u8> = m.triangles.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
-        let view = push(&mut bin, t, Some(34963));
-        accessors.push(serde_json::json!({"bufferView": view, "componentType": 5125,
-            "count": m.triangles.len() * 3, "type": "SCALAR"}));
-        let n = accessors.len();
-        meshes.push(serde_json::json!({"name": m.name, "primitives": [{
-            "attributes": {"POSITION": n - 3, "COLOR_0": n - 2}, "indices": n - 1
-        }]}));
-        nodes.push(serde_json::json!({"name": m.name, "mesh": i}));
     }
-    let json = serde_json::json!({
-        "asset": {"version": "2.0", "generator": "hypoface tests"},
-        "scene": 0,
-        "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
-        "nodes": nodes,
-        "meshes": meshes,
-        "accessors": accessors,
-        "bufferViews": views,
-        "buffers": [{"byteLength": bin.len()}],
-    });
-    std::fs::write(path, support::glb_bytes(&serde_json::to_vec(&json).unwrap(), &bin)).unwrap();
-}
-
-/// `KHR_meshopt_compression`'s COLOR filter (YCoCg, appendix B of the extension) as gltfpack writes it (`-cc -ce
-/// khr`, vertex colours at 8 and at 12 bits: 4- and 8-byte elements): the colours decode to what the same options
-/// give through `EXT_meshopt_compression` (plain quantized colours, no filter) within the filter's rounding, every
-/// position and triangle the same, and the head imports as well.
-#[test]
-fn khr_meshopt_colour_filter_decodes_to_the_colours_ext_gives() {
-    let head = variant_head(&PACKED);
     let source = support::cache_dir().join("p1-coloured.glb");
-    coloured_glb(&head, &source);
+    std::fs::write(&source, hypoface_import::test_heads::scene_glb(&scene, &[])).unwrap();
     let colours: usize = Scene::read(&source)
         .unwrap()
         .meshes
@@ -277,7 +229,7 @@ fn khr_meshopt_colour_filter_decodes_to_the_colours_ext_gives() {
 /// colour is the same to the bit.
 #[test]
 fn the_reference_encoders_xor_channels_decode_to_the_bit() {
-    let js = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/js");
+    let js = support::js_dir();
     assert!(
         js.join("node_modules/meshoptimizer").exists(),
         "tests/js/node_modules has no meshoptimizer: ./run installs the tests' npm packages"

@@ -28,6 +28,11 @@ pub const MEASURED: &[&str] = &[
     "8.9", "8.10", "3.1", "3.2", "3.3", "3.4", "3.7", "3.8", "3.11", "3.12", "9.3", "9.15", "2.1",
 ];
 
+/// The tests' JavaScript clients and encoders (`tests/js`; `./run` installs their npm packages there).
+pub fn js_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/js")
+}
+
 pub fn cache_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/test-heads");
     std::fs::create_dir_all(&dir).expect("create target/test-heads");
