@@ -103,7 +103,9 @@ pub struct ImportedHead {
     pub to_mpeg4: Mat4,
     /// Every feature point the net needs, MPEG-4 frame; the ones in `missing` are estimates from the fit.
     pub feature_points: BTreeMap<FeaturePointId, Vec3>,
-    /// Each point's confidence, 0 (estimated, nothing in the mesh to find it on) to 1.
+    /// Each point's confidence, 0 to 1: the share of points of its kind (the same FDP, placed by the same cues or by
+    /// the fit alone) that lay within [`CONFIDENCE_WITHIN_ENS0`](crate::CONFIDENCE_WITHIN_ENS0) of their truth on
+    /// the calibration heads; 0 for a point with no mesh near it (in `missing`), 1 for a point given or edited.
     pub confidence: BTreeMap<FeaturePointId, f32>,
     /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
     /// "chin edge", "fold pit", "fill rim", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening",
@@ -510,10 +512,8 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         match on_mesh {
             Some((p, d)) if d <= near => {
                 fp_template.insert(*id, p);
-                confidence.insert(
-                    *id,
-                    (1.0 - d / near).clamp(0.05, 1.0) * (1.0 - fit_median_mm / (0.08 * ens0)).clamp(0.1, 1.0),
-                );
+                let placed_by = cues.get(id).map_or(&[][..], Vec::as_slice);
+                confidence.insert(*id, crate::confidence::measured_confidence(*id, placed_by));
             }
             _ => {
                 fp_template.insert(*id, fitted);

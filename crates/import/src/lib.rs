@@ -42,6 +42,7 @@
 //! ```
 
 mod canonical;
+mod confidence;
 mod depth_map;
 mod draco;
 mod edit;
@@ -66,6 +67,7 @@ mod template;
 pub mod test_heads;
 mod texture;
 
+pub use confidence::{CONFIDENCE_WITHIN_ENS0, cues_key};
 pub use edit::PointSet;
 pub use error::ImportError;
 pub use head_file::{HEAD_GLB, HEAD_JSON, HEAD_OBJ};

@@ -6,8 +6,12 @@
 
 mod support;
 
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+
 use glam::{Quat, Vec3};
-use hypoface_import::{ImportOptions, import_head};
+use hypoface_core::FeaturePointId;
+use hypoface_import::{CONFIDENCE_WITHIN_ENS0, ImportOptions, ImportedHead, cues_key, import_head};
 use support::{TestHead, Variant, errors, mediapipe_face, variant_head};
 
 const TUNING: &[Variant] = &[
@@ -327,6 +331,38 @@ const HELD_OUT: &[Variant] = &[
         eyes: true,
         body_vertices: 0,
     },
+    // Added in stop 35 after the confidences' calibration tables were written, and only measured (even-numbered:
+    // checked, not calibrated on).
+    Variant {
+        name: "h18-short-chin-wide-mouth-cm",
+        settings: &[
+            "mouth_width=55",
+            "lips_to_chin=44",
+            "upper_lip_height=9",
+            "jaw_width=118",
+        ],
+        cell_mm: 1.9,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.173_648, 0.0, 0.984_808), // 20° about y
+        offset: Vec3::new(-4.0, 155.0, 2.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w18-narrow-face-small-nose-dm",
+        settings: &[
+            "head_breadth=138",
+            "nose_width=30",
+            "nose_protrusion=18",
+            "pupil_distance=60",
+        ],
+        cell_mm: 2.1,
+        units: "dm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.087_156, 0.996_195), // 10° about z
+        offset: Vec3::new(0.5, 16.0, -1.0),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -338,6 +374,7 @@ fn measure(mut head: TestHead) -> (f32, f32) {
     let imported = import_head(&head.file, &ImportOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", head.name));
     let found = imported.feature_points_in_file();
     let head = &mut head;
+    record_placed(head, &imported, &found);
     let (median, max, worst, per) = errors(head, &found);
     println!(
         "{:32} units {:?} (truth {}), fit {:.2} mm, median {:.3} ENS0, max {:.3} ENS0 at {worst}, import {:.0} ms",
@@ -406,6 +443,141 @@ fn measure(mut head: TestHead) -> (f32, f32) {
     (median, max)
 }
 
+/// One point as the import placed it, for the confidences' calibration: its head, FDP, the key of the cues that
+/// placed it, whether it lay within `CONFIDENCE_WITHIN_ENS0` of its truth, and the confidence it was given.
+struct Placed {
+    head: String,
+    id: FeaturePointId,
+    cues: String,
+    within: bool,
+    confidence: f32,
+}
+
+thread_local! {
+    /// The points placed by this test's imports so far (each test runs on its own thread).
+    static PLACED: RefCell<Vec<Placed>> = const { RefCell::new(Vec::new()) };
+}
+
+fn record_placed(head: &TestHead, imported: &ImportedHead, found: &BTreeMap<FeaturePointId, Vec3>) {
+    let name = head.name.trim_start_matches("[held out] ");
+    let name = name.split(' ').next().unwrap_or(name).to_string();
+    PLACED.with_borrow_mut(|placed| {
+        // A point with no mesh near it is listed as missing, with confidence 0: an estimate, not calibrated.
+        for (id, truth) in head.truth.iter().filter(|(id, _)| !imported.missing.contains(id)) {
+            let Some(f) = found.get(id) else { continue };
+            placed.push(Placed {
+                head: name.clone(),
+                id: *id,
+                cues: cues_key(imported.cues.get(id).map_or(&[][..], Vec::as_slice)),
+                within: (*f - *truth).length() <= CONFIDENCE_WITHIN_ENS0 * head.ens0,
+                confidence: imported.confidence.get(id).copied().unwrap_or(0.0),
+            });
+        }
+    });
+}
+
+/// The heads the confidences are calibrated on: the odd-numbered ones (t1, h1, h3 …, w1 …, m3 …, g1). The
+/// even-numbered ones, MediaPipe's face and the default head's own file are kept out, to check them on.
+fn calibration_head(name: &str) -> bool {
+    let letters = name.chars().take_while(char::is_ascii_lowercase).count();
+    let digits: String = name[letters..].chars().take_while(char::is_ascii_digit).collect();
+    letters > 0 && digits.parse::<u32>().is_ok_and(|n| n % 2 == 1)
+}
+
+/// The end of a test of a family of heads. With `HYPOFACE_UPDATE_CONFIDENCE=1` it writes the family's calibration
+/// counts (from its calibration heads) to `data/confidence/FAMILY.tsv`. Always it checks the confidences given on
+/// the family's other heads against what happened there: the Brier score (mean squared difference between the
+/// confidence and 1 for a point within the tolerance, 0 for one outside) well under the one of the best constant
+/// (the heads' own rate, which no importer knows in advance), points within ranked above points outside (AUC), and
+/// the mean confidence close to the rate. A family of one head (MediaPipe's face, the default head's file) only has
+/// to beat a constant 0.5.
+fn calibrate(family: Option<&str>) {
+    let placed = PLACED.with_borrow_mut(std::mem::take);
+    if let (Some(family), Some(_)) = (family, std::env::var_os("HYPOFACE_UPDATE_CONFIDENCE")) {
+        let mut counts: BTreeMap<(FeaturePointId, &str), (u32, u32)> = BTreeMap::new();
+        let mut heads: Vec<&str> = Vec::new();
+        for p in placed.iter().filter(|p| calibration_head(&p.head)) {
+            let c = counts.entry((p.id, p.cues.as_str())).or_default();
+            c.0 += u32::from(p.within);
+            c.1 += 1;
+            if !heads.contains(&p.head.as_str()) {
+                heads.push(&p.head);
+            }
+        }
+        let mut text = format!(
+            "# hypoface-import: calibration counts of the feature points' confidence (src/confidence.rs), family\n\
+             # \"{family}\": of the points of each kind (FDP, the cues that placed it, - for the fit alone), how many lay\n\
+             # within {CONFIDENCE_WITHIN_ENS0} ENS0 of their truth, on how many heads. Written by\n\
+             # HYPOFACE_UPDATE_CONFIDENCE=1 cargo test --release -p hypoface-import --test accuracy\n\
+             # from the heads {}.\n# fdp\tcues\twithin\theads\n",
+            heads.join(", ")
+        );
+        for ((id, cues), (within, seen)) in &counts {
+            text.push_str(&format!("{id}\t{cues}\t{within}\t{seen}\n"));
+        }
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("data/confidence/{family}.tsv"));
+        std::fs::write(&path, text).unwrap();
+        println!("wrote {}", path.display());
+    }
+    let checked: Vec<&Placed> = placed.iter().filter(|p| !calibration_head(&p.head)).collect();
+    assert!(!checked.is_empty(), "no heads to check the confidences on");
+    let n = checked.len() as f64;
+    let outcome = |p: &Placed| if p.within { 1.0 } else { 0.0 };
+    let rate = checked.iter().map(|p| outcome(p)).sum::<f64>() / n;
+    let mean = checked.iter().map(|p| f64::from(p.confidence)).sum::<f64>() / n;
+    let brier = checked
+        .iter()
+        .map(|p| (f64::from(p.confidence) - outcome(p)).powi(2))
+        .sum::<f64>()
+        / n;
+    let constant = rate * (1.0 - rate);
+    // AUC: the chance that a point within is given more confidence than a point outside (ties count half).
+    let (inside, outside): (Vec<f32>, Vec<f32>) = (
+        checked.iter().filter(|p| p.within).map(|p| p.confidence).collect(),
+        checked.iter().filter(|p| !p.within).map(|p| p.confidence).collect(),
+    );
+    let auc = (!inside.is_empty() && !outside.is_empty()).then(|| {
+        let wins: f64 = inside
+            .iter()
+            .map(|a| {
+                outside
+                    .iter()
+                    .map(|b| {
+                        if a > b {
+                            1.0
+                        } else if a == b {
+                            0.5
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>()
+            })
+            .sum();
+        wins / (inside.len() * outside.len()) as f64
+    });
+    let mut heads: Vec<&str> = checked.iter().map(|p| p.head.as_str()).collect();
+    heads.dedup();
+    println!(
+        "confidence on {} checked heads ({} points): within {CONFIDENCE_WITHIN_ENS0} ENS0 {:.3}, mean confidence \
+         {mean:.3}, Brier {brier:.3} (best constant {constant:.3}), AUC {}",
+        heads.len(),
+        checked.len(),
+        rate,
+        auc.map_or("-".into(), |a| format!("{a:.3}"))
+    );
+    if heads.len() > 1 {
+        assert!(
+            brier < 0.7 * constant,
+            "Brier {brier:.3} against the constant's {constant:.3}"
+        );
+        assert!(auc.is_some_and(|a| a >= 0.85), "AUC {auc:?}");
+        assert!((mean - rate).abs() <= 0.08, "mean confidence {mean:.3}, rate {rate:.3}");
+    } else {
+        assert!(brier < 0.25, "Brier {brier:.3} against a constant 0.5's 0.25");
+    }
+}
+
 fn variant_truth(v: &Variant) -> TestHead {
     let mut head = variant_head(v);
     head.truth
@@ -444,6 +616,7 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
             }
         }
     }
+    calibrate(Some("variants"));
     assert!(failed.is_empty(), "{failed:?}");
 }
 
@@ -1047,6 +1220,35 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             270.0,
             true,
         ),
+        // Added in stop 35 after the confidences' calibration tables were written, and only measured.
+        (
+            Variant {
+                name: "m32-mask-open-broad-face-cm",
+                settings: &["head_breadth=150", "cheekbone_width=140", "mouth_width=53"],
+                cell_mm: 1.7,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, 0.104_528, 0.0, 0.994_522), // 12° about y
+                offset: Vec3::new(1.0, 3.0, 0.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            250.0,
+            false,
+        ),
+        (
+            Variant {
+                name: "m34-mask-ajar-long-nose-filled-eyes-mm",
+                settings: &["nose_protrusion=23", "lips_to_chin=50", "eye_to_nose_base=50"],
+                cell_mm: 2.0,
+                units: "mm",
+                turn: Quat::from_xyzw(-0.069_756, 0.0, 0.0, 0.997_564), // −8° about x
+                offset: Vec3::new(0.0, -20.0, 5.0),
+                eyes: false,
+                body_vertices: 0,
+            },
+            150.0,
+            true,
+        ),
     ];
     // Met since stop 34: m18 (held out, stop 31: a wide mouth with full lips) 0.030 / 0.163 at 8.4, and w5–w8,
     // w10–w12 made for it (0.026–0.031 / 0.127–0.170): their outer corners lie deep in the fold where the full
@@ -1099,6 +1301,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             failed.push(format!("{}: median {median:.3}, max {max:.3} ENS0", v.name));
         }
     }
+    calibrate(Some("masks"));
     assert!(failed.is_empty(), "{failed:?}");
 }
 
@@ -1113,6 +1316,7 @@ fn feature_points_on_mediapipes_canonical_face() {
     let head = mediapipe_face();
     let file = head.file.clone();
     let (median, max) = measure(head);
+    calibrate(None);
     assert!(median <= 0.03 && max <= 0.08, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
@@ -1214,8 +1418,11 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
         assert_eq!(imported.cues.get(&id), Some(&vec![cue.to_string()]), "{point}");
     }
     assert!(!imported.cues.contains_key(&id("9.3")));
-    let (median, max, worst, _) = errors(&head, &imported.feature_points_in_file());
+    let found = imported.feature_points_in_file();
+    let (median, max, worst, _) = errors(&head, &found);
     println!("assets/head.glb: median {median:.3} ENS0, max {max:.3} at {worst}");
+    record_placed(&head, &imported, &found);
+    calibrate(None);
     assert!(
         median <= 0.03 && max <= 0.08,
         "median {median:.3}, max {max:.3} at {worst}"
@@ -1270,5 +1477,6 @@ fn feature_points_on_glb_heads_of_other_proportions() {
             failed.push(format!("{name}: median {median:.3}, max {max:.3} ENS0"));
         }
     }
+    calibrate(Some("proportions"));
     assert!(failed.is_empty(), "{failed:?}");
 }
