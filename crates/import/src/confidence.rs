@@ -21,8 +21,8 @@ pub const CONFIDENCE_WITHIN_ENS0: f32 = 0.05;
 /// How many heads' worth a broader kind's rate weighs against a narrower kind's own counts.
 const PRIOR_WEIGHT: f32 = 4.0;
 
-/// The calibration counts, one file per family of heads (lines `fdp	cues	within	heads`; `#` starts a comment;
-/// cues joined by `+`, sorted, `-` for the fit alone).
+/// The calibration counts, one file per family of heads (tab-separated lines: FDP, cues, within, heads; `#` starts a
+/// comment; cues joined by `+`, sorted, `-` for the fit alone).
 const TABLES: &[&str] = &[
     include_str!("../data/confidence/variants.tsv"),
     include_str!("../data/confidence/masks.tsv"),
