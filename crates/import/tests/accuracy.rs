@@ -390,7 +390,7 @@ fn measure(mut head: TestHead) -> (f32, f32) {
     // HYPOFACE_ACCURACY_DETAIL=1: each point's offset from its truth (file axes, ENS0), to see which way it misses.
     if std::env::var_os("HYPOFACE_ACCURACY_DETAIL").is_some() {
         for (k, _) in per.iter() {
-            let id: hypoface_core::FeaturePointId = k.parse().unwrap();
+            let id: FeaturePointId = k.parse().unwrap();
             if let (Some(f), Some(t)) = (found.get(&id), head.truth.get(&id)) {
                 let d = (*f - *t) / head.ens0;
                 println!(
@@ -406,7 +406,7 @@ fn measure(mut head: TestHead) -> (f32, f32) {
     }
     // HYPOFACE_ACCURACY_DUMP=DIR: the truth and the found points (file coordinates) as DIR/NAME.json, to look at.
     if let Some(dir) = std::env::var_os("HYPOFACE_ACCURACY_DUMP") {
-        let list = |m: &std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3>| {
+        let list = |m: &BTreeMap<FeaturePointId, Vec3>| {
             m.iter()
                 .map(|(k, p)| format!("\"{k}\": [{}, {}, {}]", p.x, p.y, p.z))
                 .collect::<Vec<_>>()
@@ -1273,7 +1273,7 @@ fn feature_points_on_masks_with_filled_open_mouths() {
         let mut head = support::variant_head_with(v, Some(*open_jaw), *filled_eyes);
         head.truth
             .retain(|k, _| !NOT_TRUE_ON_VARIANTS.contains(&k.to_string().as_str()));
-        let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
+        let id = |s: &str| s.parse::<FeaturePointId>().unwrap();
         let gap = (head.truth[&id("2.2")] - head.truth[&id("2.3")]).length() / head.ens0;
         head.name = format!("[held out] {} (lips {gap:.2} ENS0 apart)", head.name);
         let file = head.file.clone();
@@ -1340,7 +1340,7 @@ fn feature_points_on_mediapipes_canonical_face() {
         ("3.3", "filled eye margin"),
         ("3.4", "filled eye margin"),
     ] {
-        let id: hypoface_core::FeaturePointId = point.parse().unwrap();
+        let id: FeaturePointId = point.parse().unwrap();
         assert!(
             imported.cues.get(&id).is_some_and(|c| c.iter().any(|c| c == cue)),
             "{point}: {cue} in {:?}",
@@ -1364,7 +1364,7 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("assets/head.json")).unwrap()).unwrap();
-    let truth: std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3> = json["feature_points"]
+    let truth: BTreeMap<FeaturePointId, Vec3> = json["feature_points"]
         .as_object()
         .unwrap()
         .iter()
@@ -1374,7 +1374,7 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
             (k.parse().unwrap(), Vec3::new(f(0), f(1), f(2)))
         })
         .collect();
-    let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
+    let id = |s: &str| s.parse::<FeaturePointId>().unwrap();
     let ens0 = ((truth[&id("3.5")] + truth[&id("3.6")]) * 0.5 - truth[&id("9.15")])
         .y
         .abs();
@@ -1414,7 +1414,7 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
         ("3.7", "eye opening"),
         ("3.8", "eye opening"),
     ] {
-        let id: hypoface_core::FeaturePointId = point.parse().unwrap();
+        let id: FeaturePointId = point.parse().unwrap();
         assert_eq!(imported.cues.get(&id), Some(&vec![cue.to_string()]), "{point}");
     }
     assert!(!imported.cues.contains_key(&id("9.3")));
@@ -1453,12 +1453,12 @@ fn feature_points_on_glb_heads_of_other_proportions() {
         let head = hypoface_head_gen::generate(&params).unwrap();
         let path = dir.join(format!("{name}.glb"));
         std::fs::write(&path, hypoface_head_gen::write_glb(&head, &head.normals().unwrap())).unwrap();
-        let truth: std::collections::BTreeMap<hypoface_core::FeaturePointId, Vec3> = head
+        let truth: BTreeMap<FeaturePointId, Vec3> = head
             .feature_points
             .iter()
             .map(|(k, v)| (*k, v.position * hypoface_head_gen::METRES_PER_MM))
             .collect();
-        let id = |s: &str| s.parse::<hypoface_core::FeaturePointId>().unwrap();
+        let id = |s: &str| s.parse::<FeaturePointId>().unwrap();
         let ens0 = ((truth[&id("3.5")] + truth[&id("3.6")]) * 0.5 - truth[&id("9.15")])
             .y
             .abs();
