@@ -134,11 +134,17 @@ pub fn run(cmd: &HeadCommand) -> anyhow::Result<ExitCode> {
 /// `hypoface head render --head`: an imported head's three views (with `--overlay`, its points and net).
 fn render_imported(a: &RenderArgs) -> anyhow::Result<ExitCode> {
     let path = a.head.as_ref().context("--head")?;
-    let face = hypoface::Face::import(path).with_context(|| format!("--head {}", path.display()))?;
+    let imported = hypoface::import::ImportedHead::open(path).with_context(|| format!("--head {}", path.display()))?;
+    let face = hypoface::Face::from_imported(&imported).with_context(|| format!("--head {}", path.display()))?;
     let normals = face.normals(&face.mesh.positions)?;
     let colors = face.mesh.vertex_colors();
     let neutral = face.neutral_pose()?.points;
     let points: Vec<glam::Vec3> = face.feature_points.values().copied().collect();
+    let confidence: Vec<f32> = face
+        .feature_points
+        .keys()
+        .map(|id| imported.confidence.get(id).copied().unwrap_or(0.0))
+        .collect();
     let views = hypoface_render::MeshViews {
         positions: &face.mesh.positions,
         normals: &normals,
@@ -147,6 +153,7 @@ fn render_imported(a: &RenderArgs) -> anyhow::Result<ExitCode> {
         net: &face.net,
         net_points: &neutral,
         feature_points: &points,
+        feature_point_confidence: &confidence,
     };
     for p in hypoface_render::render_mesh_views(&views, &a.out, a.overlay)? {
         println!("{}", p.display());
@@ -220,6 +227,24 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
         }
         for t in &head.textures {
             println!("texture: {t}");
+        }
+        let mut doubtful: Vec<(hypoface::FeaturePointId, f32)> = head
+            .confidence
+            .iter()
+            .filter(|(id, c)| **c < 0.5 && !head.missing.contains(id))
+            .map(|(id, c)| (*id, *c))
+            .collect();
+        doubtful.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if !doubtful.is_empty() {
+            println!(
+                "to check (confidence under 0.5; `hypoface play --head {} --edit-points` moves them): {}",
+                a.out.display(),
+                doubtful
+                    .iter()
+                    .map(|(id, c)| format!("{id} {:.2}", (c * 100.0).floor() / 100.0))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
         }
     }
     Ok(ExitCode::SUCCESS)

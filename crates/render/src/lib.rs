@@ -29,4 +29,4 @@ pub use error::RenderError;
 pub(crate) use error::{image_error, io_error};
 pub use figures::render_lip_figures;
 pub use raster::{NO_LABEL, View, dot, polyline, render, render_labels};
-pub use views::{MeshViews, render_mesh_views, render_views};
+pub use views::{MeshViews, confidence_rgb, render_mesh_views, render_views};

@@ -25,10 +25,28 @@ pub struct MeshViews<'a> {
     pub net_points: &'a [Vec3],
     /// Feature points to mark (for the overlay).
     pub feature_points: &'a [Vec3],
+    /// Each feature point's confidence, in the same order (an imported head's, 0 to 1), to colour it by
+    /// ([`confidence_rgb`]); empty: every point red.
+    pub feature_point_confidence: &'a [f32],
+}
+
+/// The colour of a feature point by its confidence (an imported head's: the chance that it lies within 0.05 ENS0
+/// of its true place): green at 0.8 and over, amber from 0.5, red under 0.5 (worth checking), grey at 0 (missing:
+/// nothing in the mesh near it, an estimate).
+pub fn confidence_rgb(confidence: f32) -> [u8; 3] {
+    if confidence >= 0.8 {
+        [40, 200, 70]
+    } else if confidence >= 0.5 {
+        [245, 160, 30]
+    } else if confidence > 0.0 {
+        [230, 40, 40]
+    } else {
+        [170, 170, 170]
+    }
 }
 
 /// Renders the head from the front, three-quarter and side into PNG files in `dir`; with `overlay`, the feature points
-/// (red) and the hypothetical-face net (yellow, occluded parts hidden) are drawn over it (the paper's Fig. 2a/2d).
+/// (red; an imported head's coloured by confidence, see [`MeshViews::feature_point_confidence`]) and the hypothetical-face net (yellow, occluded parts hidden) are drawn over it (the paper's Fig. 2a/2d).
 pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBuf>, RenderError> {
     let normals = head.normals()?;
     let colors = head.colors();
@@ -44,6 +62,7 @@ pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBu
             net: &head.net,
             net_points: &neutral,
             feature_points: &points,
+            feature_point_confidence: &[],
         },
         dir,
         overlay,
@@ -83,9 +102,13 @@ pub fn render_mesh_views(m: &MeshViews<'_>, dir: &Path, overlay: bool) -> Result
                     }
                 }
             }
-            for &p in m.feature_points {
+            for (k, &p) in m.feature_points.iter().enumerate() {
                 if let Some((x, y)) = visible(p + (p - Vec3::new(0.0, p.y, -10.0)).normalize_or_zero() * 1.0) {
-                    dot(&mut img, x, y, 2.5, [230, 40, 40]);
+                    let colour = m
+                        .feature_point_confidence
+                        .get(k)
+                        .map_or([230, 40, 40], |&c| confidence_rgb(c));
+                    dot(&mut img, x, y, 2.5, colour);
                 }
             }
         }

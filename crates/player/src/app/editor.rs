@@ -325,7 +325,8 @@ impl PlayerApp {
             } else if missing {
                 egui::Color32::from_rgb(200, 200, 200)
             } else {
-                egui::Color32::from_rgb(230, 40, 40)
+                let [r, g, b] = hypoface_render::confidence_rgb(editor.head.confidence.get(id).copied().unwrap_or(0.0));
+                egui::Color32::from_rgb(r, g, b)
             };
             if editor.selected == Some(*id) {
                 painter.circle_stroke(q, 6.0, egui::Stroke::new(2.0, egui::Color32::WHITE));
@@ -388,10 +389,20 @@ impl PlayerApp {
         });
         ui.label(egui::RichText::new(&editor.status).small());
         ui.label(
-            egui::RichText::new("red: found, grey: estimated, blue: placed by hand")
-                .small()
-                .weak(),
+            egui::RichText::new(
+                "found: green (confidence ≥ 0.8), amber (≥ 0.5), red (under 0.5: check it); grey: estimated, blue: \
+                 placed by hand",
+            )
+            .small()
+            .weak(),
         );
+        let to_check = editor
+            .head
+            .confidence
+            .iter()
+            .filter(|(id, c)| **c < 0.5 && !editor.head.missing.contains(id) && !editor.head.edited.contains(id))
+            .count();
+        ui.label(egui::RichText::new(format!("{to_check} found points under 0.5 to check")).small());
     }
 }
 
