@@ -400,6 +400,7 @@ impl ImportedHead {
                 .iter()
                 .map(|(k, c)| Ok((id(k)?, c.clone())))
                 .collect::<Result<_, ImportError>>()?,
+            fit_gap_ens0: BTreeMap::new(),
             missing: json.missing.iter().map(id).collect::<Result<_, _>>()?,
             edited: json.edited.iter().map(id).collect::<Result<_, _>>()?,
             left_out: json.left_out.clone(),

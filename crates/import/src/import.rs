@@ -113,6 +113,10 @@ pub struct ImportedHead {
     /// slit or fill rim placed it);
     /// "given" by `--points`, "edited" in the window); the others were placed by fitting the template's surface alone.
     pub cues: BTreeMap<FeaturePointId, Vec<String>>,
+    /// How far each found point's place on the fitted template lay from the mesh before it was put on it (ENS0): a
+    /// fit that lies on the mesh there is surer of it. One of the confidence's inputs; a fresh import's only (not
+    /// saved in `head.json`: empty when read back).
+    pub fit_gap_ens0: BTreeMap<FeaturePointId, f32>,
     /// The points as found on the file's mesh (MPEG-4 frame), before closing lips that are apart at rest.
     pub found_points: BTreeMap<FeaturePointId, Vec3>,
     /// Points the mesh does not have (no surface there): they come from the template's fit alone.
@@ -497,6 +501,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     // Feature points: the template's own vertices, deformed, put on the mesh; the other net points as fitted.
     let mut fp_template: BTreeMap<FeaturePointId, Vec3> = BTreeMap::new();
     let mut confidence = BTreeMap::new();
+    let mut fit_gap_ens0 = BTreeMap::new();
     let mut missing = Vec::new();
     let near = 0.12 * ens0;
     for (id, neutral) in &template.feature_points {
@@ -513,7 +518,8 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             Some((p, d)) if d <= near => {
                 fp_template.insert(*id, p);
                 let placed_by = cues.get(id).map_or(&[][..], Vec::as_slice);
-                confidence.insert(*id, crate::confidence::measured_confidence(*id, placed_by));
+                fit_gap_ens0.insert(*id, d / ens0);
+                confidence.insert(*id, crate::confidence::measured_confidence(*id, placed_by, d / ens0));
             }
             _ => {
                 fp_template.insert(*id, fitted);
@@ -787,6 +793,7 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
         found_points,
         confidence,
         cues,
+        fit_gap_ens0,
         missing,
         positions: positions_mpeg4,
         triangles,

@@ -67,7 +67,7 @@ mod template;
 pub mod test_heads;
 mod texture;
 
-pub use confidence::{CONFIDENCE_WITHIN_ENS0, cues_key};
+pub use confidence::{CONFIDENCE_WITHIN_ENS0, UNMEASURED_CONFIDENCE, confidence_is_measured, cues_key, fit_gap_class};
 pub use edit::PointSet;
 pub use error::ImportError;
 pub use head_file::{HEAD_GLB, HEAD_JSON, HEAD_OBJ};

@@ -46,7 +46,11 @@ pub(crate) struct Template {
 
 impl Template {
     pub fn new() -> Result<Template, ImportError> {
-        let head = generate_with_levels(&HeadParams::default(), 1)?;
+        // The template is the default head at one level; its feature points are the default head's as it is made
+        // and exported (two levels), generated beside it.
+        let params = HeadParams::default();
+        let (head, exported) = rayon::join(|| generate_with_levels(&params, 1), || generate_with_levels(&params, 2));
+        let (head, exported) = (head?, exported?);
         let binding = head.bind()?;
         let points = head.neutral_points()?;
         let fp = |n: &str| -> Vec3 {
@@ -77,30 +81,50 @@ impl Template {
                 p.x.abs() < half_width * 1.15 && p.y > chin.y - 20.0 && p.y < brow.y + 12.0 && p.z > eye_l.z - 12.0;
             if front { face.push(s) } else { rest.push(s) }
         }
-        let feature_samples = head
-            .feature_points
-            .iter()
-            .filter_map(|(k, v)| {
-                let i = v.vertex? as usize;
-                Some((*k, sample(&binding, i, *head.mesh.positions.get(i)?)?))
-            })
-            .collect();
-        let bound = head
+        let bound: Vec<Option<Sample>> = head
             .mesh
             .positions
             .iter()
             .enumerate()
             .map(|(k, p)| sample(&binding, k, *p))
             .collect();
+        let triangles = head.mesh.all_triangles();
+        let mut feature_points: BTreeMap<FeaturePointId, Vec3> =
+            head.feature_points.iter().map(|(k, v)| (*k, v.position)).collect();
+        let mut feature_samples = BTreeMap::new();
+        for (k, v) in &head.feature_points {
+            let Some(i) = v.vertex else { continue };
+            let Some(Some(at_vertex)) = bound.get(i as usize) else {
+                continue;
+            };
+            // A point on an edge loop (lips, lids, the nose's wings) is the same cage vertex at every level. The
+            // others snap to the skin vertex nearest a reference position (brows, cheeks, jaw, ears, forehead, the
+            // nose's sides), another vertex at each level — up to 4 mm from the exported head's at this one: they
+            // are put where the exported head has them, on this one's skin, bound as their triangle's corners blend.
+            let moved = exported
+                .feature_points
+                .get(k)
+                .filter(|e| e.vertex != Some(i))
+                .and_then(|e| blended_sample(&bound, &triangles, &head.mesh.parts, e.position, i));
+            match moved {
+                Some(s) => {
+                    feature_points.insert(*k, s.position);
+                    feature_samples.insert(*k, s);
+                }
+                None => {
+                    feature_samples.insert(*k, at_vertex.clone());
+                }
+            }
+        }
         Ok(Template {
             positions: head.mesh.positions.clone(),
-            triangles: head.mesh.all_triangles(),
+            triangles,
             rigid_groups: head.mesh.rigid_groups.clone(),
             materials: head.materials(),
             bound,
             feature_samples,
             points,
-            feature_points: head.feature_points.iter().map(|(k, v)| (*k, v.position)).collect(),
+            feature_points,
             parts: head.mesh.parts.clone(),
             net: head.net,
             face,
@@ -130,9 +154,107 @@ fn sample(binding: &Binding, k: usize, position: Vec3) -> Option<Sample> {
     })
 }
 
+/// The sample at the point of the template's plain skin closest to `target`: the closest triangle whose corners are
+/// all plain skin and bound, its corners' samples blended by the point's barycentric coordinates (the binding is
+/// linear, so the blend deforms as the surface between them does). `vertex` names it (for the cues that hold it).
+fn blended_sample(
+    bound: &[Option<Sample>],
+    triangles: &[[u32; 3]],
+    parts: &[PartLabel],
+    target: Vec3,
+    vertex: u32,
+) -> Option<Sample> {
+    let corner = |v: u32| -> Option<&Sample> {
+        (parts.get(v as usize) == Some(&PartLabel::Skin))
+            .then(|| bound.get(v as usize)?.as_ref())
+            .flatten()
+    };
+    let (_, q, tri) = triangles
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = [corner(t[0])?, corner(t[1])?, corner(t[2])?];
+            let q = crate::spatial::closest_on_triangle(target, a.position, b.position, c.position);
+            Some(((q - target).length_squared(), q, [a, b, c]))
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0))?;
+    let w = barycentric(q, tri[0].position, tri[1].position, tri[2].position);
+    let mut weights: BTreeMap<u32, f32> = BTreeMap::new();
+    let mut residual = Vec3::ZERO;
+    for (s, b) in tri.iter().zip(w) {
+        for (j, wj) in &s.weights {
+            *weights.entry(*j).or_default() += b * wj;
+        }
+        residual += s.residual * b;
+    }
+    Some(Sample {
+        vertex,
+        position: q,
+        weights: weights.into_iter().collect(),
+        residual,
+    })
+}
+
+/// Barycentric coordinates of `q` (on the triangle's plane) in triangle abc; a degenerate triangle gives its first
+/// corner.
+fn barycentric(q: Vec3, a: Vec3, b: Vec3, c: Vec3) -> [f32; 3] {
+    let (ab, ac, aq) = (b - a, c - a, q - a);
+    let (d00, d01, d11) = (ab.dot(ab), ab.dot(ac), ac.dot(ac));
+    let (d20, d21) = (aq.dot(ab), aq.dot(ac));
+    let det = d00 * d11 - d01 * d01;
+    if det.abs() <= f32::EPSILON * d00.max(d11).powi(2) {
+        return [1.0, 0.0, 0.0];
+    }
+    let v = (d11 * d20 - d01 * d21) / det;
+    let w = (d00 * d21 - d01 * d20) / det;
+    [1.0 - v - w, v, w]
+}
+
 /// A deformed sample: Σ wⱼ·Pⱼ + residual.
 pub(crate) fn deformed(s: &Sample, points: &[Vec3]) -> Vec3 {
     s.weights.iter().fold(s.residual, |acc, (j, w)| {
         acc + points.get(*j as usize).copied().unwrap_or(Vec3::ZERO) * *w
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code")]
+
+    use super::*;
+
+    #[test]
+    fn barycentric_coordinates_rebuild_the_point() {
+        let (a, b, c) = (
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(4.0, 0.0, 1.0),
+            Vec3::new(0.0, 3.0, 2.0),
+        );
+        let w = barycentric(a * 0.2 + b * 0.5 + c * 0.3, a, b, c);
+        for (got, want) in w.iter().zip([0.2, 0.5, 0.3]) {
+            assert!((got - want).abs() < 1e-5, "{w:?}");
+        }
+        assert_eq!(barycentric(Vec3::ONE, a, a, a), [1.0, 0.0, 0.0]);
+    }
+
+    /// The template's feature points are the exported default head's (two levels): on the edge loops the same
+    /// vertices, the others at the exported head's points (each within what the second level's smoothing moves the
+    /// surface), and each sample, deformed by the
+    /// template's own neutral net, lands on its point.
+    #[test]
+    fn the_templates_feature_points_are_the_exported_heads() {
+        let t = Template::new().unwrap();
+        let exported = hypoface_head_gen::generate(&HeadParams::default()).unwrap();
+        let mut moved = 0;
+        for (id, s) in &t.feature_samples {
+            let e = exported.feature_points[id].position;
+            let p = t.feature_points[id];
+            // Apart by what the second level's smoothing moves the surface (the chin's bottom most, 1 mm).
+            assert!((p - e).length() < 0.025 * t.ens0_mm, "{id}: {p} against {e}");
+            assert!((deformed(s, &t.points) - p).length() < 1e-3, "{id}");
+            moved += usize::from(s.position != t.positions[s.vertex as usize]);
+        }
+        // Brows, cheeks, the jaw's sides, ears, forehead and back, the nose's sides: 26 (the others snap to a
+        // vertex both levels share).
+        assert!(moved >= 20, "{moved}");
+    }
 }

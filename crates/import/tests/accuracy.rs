@@ -11,7 +11,9 @@ use std::collections::BTreeMap;
 
 use glam::{Quat, Vec3};
 use hypoface_core::FeaturePointId;
-use hypoface_import::{CONFIDENCE_WITHIN_ENS0, ImportOptions, ImportedHead, cues_key, import_head};
+use hypoface_import::{
+    CONFIDENCE_WITHIN_ENS0, ImportOptions, ImportedHead, confidence_is_measured, cues_key, fit_gap_class, import_head,
+};
 use support::{TestHead, Variant, errors, mediapipe_face, variant_head};
 
 const TUNING: &[Variant] = &[
@@ -449,6 +451,7 @@ struct Placed {
     head: String,
     id: FeaturePointId,
     cues: String,
+    closeness: u8,
     within: bool,
     confidence: f32,
 }
@@ -462,13 +465,19 @@ fn record_placed(head: &TestHead, imported: &ImportedHead, found: &BTreeMap<Feat
     let name = head.name.trim_start_matches("[held out] ");
     let name = name.split(' ').next().unwrap_or(name).to_string();
     PLACED.with_borrow_mut(|placed| {
-        // A point with no mesh near it is listed as missing, with confidence 0: an estimate, not calibrated.
-        for (id, truth) in head.truth.iter().filter(|(id, _)| !imported.missing.contains(id)) {
+        // A point with no mesh near it is listed as missing, with confidence 0: an estimate, not calibrated; one
+        // the generated heads place by the default face's proportions has no truth on them.
+        for (id, truth) in head
+            .truth
+            .iter()
+            .filter(|(id, _)| !imported.missing.contains(id) && confidence_is_measured(**id))
+        {
             let Some(f) = found.get(id) else { continue };
             placed.push(Placed {
                 head: name.clone(),
                 id: *id,
                 cues: cues_key(imported.cues.get(id).map_or(&[][..], Vec::as_slice)),
+                closeness: fit_gap_class(imported.fit_gap_ens0.get(id).copied().unwrap_or(f32::INFINITY)),
                 within: (*f - *truth).length() <= CONFIDENCE_WITHIN_ENS0 * head.ens0,
                 confidence: imported.confidence.get(id).copied().unwrap_or(0.0),
             });
@@ -494,10 +503,10 @@ fn calibration_head(name: &str) -> bool {
 fn calibrate(family: Option<&str>) {
     let placed = PLACED.with_borrow_mut(std::mem::take);
     if let (Some(family), Some(_)) = (family, std::env::var_os("HYPOFACE_UPDATE_CONFIDENCE")) {
-        let mut counts: BTreeMap<(FeaturePointId, &str), (u32, u32)> = BTreeMap::new();
+        let mut counts: BTreeMap<(FeaturePointId, &str, u8), (u32, u32)> = BTreeMap::new();
         let mut heads: Vec<&str> = Vec::new();
         for p in placed.iter().filter(|p| calibration_head(&p.head)) {
-            let c = counts.entry((p.id, p.cues.as_str())).or_default();
+            let c = counts.entry((p.id, p.cues.as_str(), p.closeness)).or_default();
             c.0 += u32::from(p.within);
             c.1 += 1;
             if !heads.contains(&p.head.as_str()) {
@@ -506,14 +515,15 @@ fn calibrate(family: Option<&str>) {
         }
         let mut text = format!(
             "# hypoface-import: calibration counts of the feature points' confidence (src/confidence.rs), family\n\
-             # \"{family}\": of the points of each kind (FDP, the cues that placed it, - for the fit alone), how many lay\n\
+             # \"{family}\": of the points of each kind (FDP, the cues that placed it, - for the fit alone, how close the\n\
+             # fitted template lay to the mesh: hypoface_import::fit_gap_class), how many lay\n\
              # within {CONFIDENCE_WITHIN_ENS0} ENS0 of their truth, on how many heads. Written by\n\
              # HYPOFACE_UPDATE_CONFIDENCE=1 cargo test --release -p hypoface-import --test accuracy\n\
-             # from the heads {}.\n# fdp\tcues\twithin\theads\n",
+             # from the heads {}.\n# fdp\tcues\tcloseness\twithin\theads\n",
             heads.join(", ")
         );
-        for ((id, cues), (within, seen)) in &counts {
-            text.push_str(&format!("{id}\t{cues}\t{within}\t{seen}\n"));
+        for ((id, cues, closeness), (within, seen)) in &counts {
+            text.push_str(&format!("{id}\t{cues}\t{closeness}\t{within}\t{seen}\n"));
         }
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("data/confidence/{family}.tsv"));
         std::fs::write(&path, text).unwrap();

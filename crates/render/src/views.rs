@@ -31,12 +31,15 @@ pub struct MeshViews<'a> {
 }
 
 /// The colour of a feature point by its confidence (an imported head's: the chance that it lies within 0.05 ENS0
-/// of its true place): green at 0.8 and over, amber from 0.5, red under 0.5 (worth checking), grey at 0 (missing:
-/// nothing in the mesh near it, an estimate).
+/// of its true place): green at 0.8 and over, amber over 0.5, white at exactly 0.5 (not measured: no test head
+/// gives its kind a true place), red under 0.5 (worth checking), grey at 0 (missing: nothing in the mesh near it,
+/// an estimate).
 pub fn confidence_rgb(confidence: f32) -> [u8; 3] {
     if confidence >= 0.8 {
         [40, 200, 70]
-    } else if confidence >= 0.5 {
+    } else if confidence == 0.5 {
+        [240, 240, 240]
+    } else if confidence > 0.5 {
         [245, 160, 30]
     } else if confidence > 0.0 {
         [230, 40, 40]

@@ -390,8 +390,8 @@ impl PlayerApp {
         ui.label(egui::RichText::new(&editor.status).small());
         ui.label(
             egui::RichText::new(
-                "found: green (confidence ≥ 0.8), amber (≥ 0.5), red (under 0.5: check it); grey: estimated, blue: \
-                 placed by hand",
+                "found: green (confidence ≥ 0.8), amber (over 0.5), white (0.5: not measured), red (under 0.5: check \
+                 it); grey: estimated, blue: placed by hand",
             )
             .small()
             .weak(),
