@@ -47,10 +47,9 @@ pub(crate) struct Template {
 impl Template {
     pub fn new() -> Result<Template, ImportError> {
         // The template is the default head at one level; its feature points are the default head's as it is made
-        // and exported (two levels), generated beside it.
-        let params = HeadParams::default();
-        let (head, exported) = rayon::join(|| generate_with_levels(&params, 1), || generate_with_levels(&params, 2));
-        let (head, exported) = (head?, exported?);
+        // and exported (two levels: `EXPORTED_FEATURE_POINTS`).
+        let head = generate_with_levels(&HeadParams::default(), 1)?;
+        let exported = exported_feature_points();
         let binding = head.bind()?;
         let points = head.neutral_points()?;
         let fp = |n: &str| -> Vec3 {
@@ -102,10 +101,9 @@ impl Template {
             // nose's sides), another vertex at each level — up to 4 mm from the exported head's at this one: they
             // are put where the exported head has them, on this one's skin, bound as their triangle's corners blend.
             let moved = exported
-                .feature_points
                 .get(k)
-                .filter(|e| e.vertex != Some(i))
-                .and_then(|e| blended_sample(&bound, &triangles, &head.mesh.parts, e.position, i));
+                .filter(|e| e.0 != Some(i))
+                .and_then(|e| blended_sample(&bound, &triangles, &head.mesh.parts, e.1, i));
             match moved {
                 Some(s) => {
                     feature_points.insert(*k, s.position);
@@ -132,6 +130,32 @@ impl Template {
             ens0_mm,
         })
     }
+}
+
+/// The default head's feature points as `hypoface-head-gen` makes and exports it (two subdivision levels, as
+/// `assets/head.glb`): tab-separated lines of FDP, vertex (`-` for none), x, y, z (mm). Written by the test
+/// `the_exported_feature_points_are_the_generators` with `HYPOFACE_UPDATE_TEMPLATE=1`, which fails where the
+/// generator has changed them; read here instead of generating the two-level head (85 ms) at every import.
+const EXPORTED_FEATURE_POINTS: &str = include_str!("../data/template-feature-points.tsv");
+
+/// [`EXPORTED_FEATURE_POINTS`] read: vertex and position by FDP (a line that does not read is left out; the
+/// test checks every line).
+fn exported_feature_points() -> BTreeMap<FeaturePointId, (Option<u32>, Vec3)> {
+    EXPORTED_FEATURE_POINTS
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .filter_map(|line| {
+            let f: Vec<&str> = line.split('\t').collect();
+            let [id, vertex, x, y, z] = f[..] else { return None };
+            let vertex = if vertex == "-" {
+                None
+            } else {
+                Some(vertex.parse().ok()?)
+            };
+            let p = Vec3::new(x.parse().ok()?, y.parse().ok()?, z.parse().ok()?);
+            Some((id.parse().ok()?, (vertex, p)))
+        })
+        .collect()
 }
 
 fn sample(binding: &Binding, k: usize, position: Vec3) -> Option<Sample> {
@@ -240,6 +264,35 @@ mod tests {
     /// vertices, the others at the exported head's points (each within what the second level's smoothing moves the
     /// surface), and each sample, deformed by the
     /// template's own neutral net, lands on its point.
+    #[test]
+    fn the_exported_feature_points_are_the_generators() {
+        let head = hypoface_head_gen::generate(&HeadParams::default()).unwrap();
+        let mut text = String::from(
+            "# The default head's feature points as hypoface-head-gen exports it (two levels): FDP, vertex, x, y, z (mm).\n\
+             # Written by HYPOFACE_UPDATE_TEMPLATE=1 cargo test -p hypoface-import --lib the_exported_feature_points.\n",
+        );
+        for (id, p) in &head.feature_points {
+            let v = p.vertex.map_or("-".to_string(), |v| v.to_string());
+            text.push_str(&format!(
+                "{id}\t{v}\t{}\t{}\t{}\n",
+                p.position.x, p.position.y, p.position.z
+            ));
+        }
+        if std::env::var_os("HYPOFACE_UPDATE_TEMPLATE").is_some() {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/template-feature-points.tsv");
+            std::fs::write(path, &text).unwrap();
+        }
+        assert_eq!(
+            EXPORTED_FEATURE_POINTS, text,
+            "the generator's feature points changed: run with HYPOFACE_UPDATE_TEMPLATE=1"
+        );
+        let read = exported_feature_points();
+        assert_eq!(read.len(), head.feature_points.len());
+        for (id, p) in &head.feature_points {
+            assert_eq!(read[id], (p.vertex, p.position), "{id}");
+        }
+    }
+
     #[test]
     fn the_templates_feature_points_are_the_exported_heads() {
         let t = Template::new().unwrap();
