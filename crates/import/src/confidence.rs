@@ -22,6 +22,11 @@ use hypoface_core::FeaturePointId;
 
 /// The tolerance a confidence is the chance of: 0.05 ENS0, about 2.5 mm on an adult face.
 pub const CONFIDENCE_WITHIN_ENS0: f32 = 0.05;
+/// The loosest template fit (median distance of the fitted face from the mesh, template millimetres) of the heads
+/// the confidences were measured on: theirs lay within 0.36 mm (the accuracy test checks each under this bound). A
+/// head fitted less closely is unlike them, and its confidences are likely too high (MediaPipe's real mask: fit
+/// 1.22 mm; 0.93 said, 0.78 right). [`ImportedHead::confidence_calibrated`](crate::ImportedHead::confidence_calibrated).
+pub const CALIBRATED_FIT_MM: f32 = 0.5;
 /// The confidence of a point no calibration head gives a true place for ([`confidence_is_measured`]): as likely
 /// right as wrong, for all anyone has measured.
 pub const UNMEASURED_CONFIDENCE: f32 = 0.5;

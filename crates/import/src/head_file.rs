@@ -108,6 +108,7 @@ impl ImportedHead {
             "mouth": mouth_name(self.mouth),
             "added": self.added,
             "fit_median_mm": self.fit_median_mm,
+            "confidence_calibrated": self.confidence_calibrated(),
             "import_ms": self.import_ms,
         })
     }

@@ -154,6 +154,12 @@ pub struct ImportedHead {
 }
 
 impl ImportedHead {
+    /// Whether the template lies on this mesh as closely as it did on the heads its confidences were measured on
+    /// ([`CALIBRATED_FIT_MM`](crate::CALIBRATED_FIT_MM)); where it does not, they are likely too high.
+    pub fn confidence_calibrated(&self) -> bool {
+        self.fit_median_mm <= crate::CALIBRATED_FIT_MM
+    }
+
     /// The feature points in the input file's own coordinates (glTF scene space, OBJ as written).
     /// The points as found on the mesh, before the lips were closed at rest (where they were apart).
     pub fn feature_points_in_file(&self) -> BTreeMap<FeaturePointId, Vec3> {

@@ -67,7 +67,9 @@ mod template;
 pub mod test_heads;
 mod texture;
 
-pub use confidence::{CONFIDENCE_WITHIN_ENS0, UNMEASURED_CONFIDENCE, confidence_is_measured, cues_key, fit_gap_class};
+pub use confidence::{
+    CALIBRATED_FIT_MM, CONFIDENCE_WITHIN_ENS0, UNMEASURED_CONFIDENCE, confidence_is_measured, cues_key, fit_gap_class,
+};
 pub use edit::PointSet;
 pub use error::ImportError;
 pub use head_file::{HEAD_GLB, HEAD_JSON, HEAD_OBJ};

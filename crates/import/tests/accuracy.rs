@@ -12,7 +12,8 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec3};
 use hypoface_core::FeaturePointId;
 use hypoface_import::{
-    CONFIDENCE_WITHIN_ENS0, ImportOptions, ImportedHead, confidence_is_measured, cues_key, fit_gap_class, import_head,
+    CALIBRATED_FIT_MM, CONFIDENCE_WITHIN_ENS0, ImportOptions, ImportedHead, confidence_is_measured, cues_key,
+    fit_gap_class, import_head,
 };
 use support::{TestHead, Variant, errors, mediapipe_face, variant_head};
 
@@ -464,6 +465,14 @@ thread_local! {
 fn record_placed(head: &TestHead, imported: &ImportedHead, found: &BTreeMap<FeaturePointId, Vec3>) {
     let name = head.name.trim_start_matches("[held out] ");
     let name = name.split(' ').next().unwrap_or(name).to_string();
+    // The heads the confidences are measured on are fitted within the bound that says a head is like them.
+    if calibration_head(&name) {
+        assert!(
+            imported.confidence_calibrated(),
+            "{name}: fit {} mm, over {CALIBRATED_FIT_MM}",
+            imported.fit_median_mm
+        );
+    }
     PLACED.with_borrow_mut(|placed| {
         // A point with no mesh near it is listed as missing, with confidence 0: an estimate, not calibrated; one
         // the generated heads place by the default face's proportions has no truth on them.
@@ -1327,6 +1336,12 @@ fn feature_points_on_mediapipes_canonical_face() {
     let file = head.file.clone();
     let (median, max) = measure(head);
     calibrate(None);
+    // Its fit (1.2 mm) is looser than any calibration head's: the import says its confidences are likely too high.
+    assert!(
+        !import_head(&file, &ImportOptions::default())
+            .unwrap()
+            .confidence_calibrated()
+    );
     assert!(median <= 0.03 && max <= 0.08, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.

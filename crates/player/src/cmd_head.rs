@@ -235,6 +235,14 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
             .map(|(id, c)| (*id, *c))
             .collect();
         doubtful.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if !head.confidence_calibrated() {
+            println!(
+                "confidences: measured on heads the template fitted within {} mm; this one's fit is {:.2} mm, so \
+                 they are likely too high",
+                hypoface::import::CALIBRATED_FIT_MM,
+                head.fit_median_mm
+            );
+        }
         if !doubtful.is_empty() {
             println!(
                 "to check (confidence under 0.5; `hypoface play --head {} --edit-points` moves them): {}",

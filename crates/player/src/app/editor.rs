@@ -403,6 +403,16 @@ impl PlayerApp {
             .filter(|(id, c)| **c < 0.5 && !editor.head.missing.contains(id) && !editor.head.edited.contains(id))
             .count();
         ui.label(egui::RichText::new(format!("{to_check} found points under 0.5 to check")).small());
+        if !editor.head.confidence_calibrated() {
+            ui.label(
+                egui::RichText::new(format!(
+                    "fitted {:.2} mm off (the confidences were measured within {} mm): likely too high",
+                    editor.head.fit_median_mm,
+                    hypoface::import::CALIBRATED_FIT_MM
+                ))
+                .small(),
+            );
+        }
     }
 }
 
