@@ -27,6 +27,8 @@ pub const CONFIDENCE_WITHIN_ENS0: f32 = 0.05;
 /// head fitted less closely is unlike them, and its confidences are likely too high (MediaPipe's real mask: fit
 /// 1.22 mm; 0.93 said, 0.78 right). [`ImportedHead::confidence_calibrated`](crate::ImportedHead::confidence_calibrated).
 pub const CALIBRATED_FIT_MM: f32 = 0.5;
+/// Found points under this confidence are worth checking by hand ([`ImportedHead::points_to_check`](crate::ImportedHead::points_to_check)).
+pub const CHECK_BELOW_CONFIDENCE: f32 = 0.5;
 /// The confidence of a point no calibration head gives a true place for ([`confidence_is_measured`]): as likely
 /// right as wrong, for all anyone has measured.
 pub const UNMEASURED_CONFIDENCE: f32 = 0.5;

@@ -104,8 +104,10 @@ pub struct ImportedHead {
     /// Every feature point the net needs, MPEG-4 frame; the ones in `missing` are estimates from the fit.
     pub feature_points: BTreeMap<FeaturePointId, Vec3>,
     /// Each point's confidence, 0 to 1: the share of points of its kind (the same FDP, placed by the same cues or by
-    /// the fit alone) that lay within [`CONFIDENCE_WITHIN_ENS0`](crate::CONFIDENCE_WITHIN_ENS0) of their truth on
-    /// the calibration heads; 0 for a point with no mesh near it (in `missing`), 1 for a point given or edited.
+    /// the fit alone, as close to the mesh: `fit_gap_ens0`) that lay within
+    /// [`CONFIDENCE_WITHIN_ENS0`](crate::CONFIDENCE_WITHIN_ENS0) of their truth on the calibration heads;
+    /// [`UNMEASURED_CONFIDENCE`](crate::UNMEASURED_CONFIDENCE) where no calibration head gives the point a true place,
+    /// 0 for a point with no mesh near it (in `missing`), 1 for a point given or edited.
     pub confidence: BTreeMap<FeaturePointId, f32>,
     /// What in the mesh placed each point, where something did ("mouth slit", "eye opening", "midline profile",
     /// "chin edge", "fold pit", "fill rim", "eyeball", "filled eye pit", "filled eye margin", "fissure groove", "welded opening",
@@ -158,6 +160,21 @@ impl ImportedHead {
     /// ([`CALIBRATED_FIT_MM`](crate::CALIBRATED_FIT_MM)); where it does not, they are likely too high.
     pub fn confidence_calibrated(&self) -> bool {
         self.fit_median_mm <= crate::CALIBRATED_FIT_MM
+    }
+
+    /// The found points worth checking by hand: confidence under
+    /// [`CHECK_BELOW_CONFIDENCE`](crate::CHECK_BELOW_CONFIDENCE), neither missing nor edited, least sure first.
+    pub fn points_to_check(&self) -> Vec<(FeaturePointId, f32)> {
+        let mut doubtful: Vec<(FeaturePointId, f32)> = self
+            .confidence
+            .iter()
+            .filter(|(id, c)| {
+                **c < crate::CHECK_BELOW_CONFIDENCE && !self.missing.contains(id) && !self.edited.contains(id)
+            })
+            .map(|(id, c)| (*id, *c))
+            .collect();
+        doubtful.sort_by(|a, b| a.1.total_cmp(&b.1));
+        doubtful
     }
 
     /// The feature points in the input file's own coordinates (glTF scene space, OBJ as written).
@@ -524,8 +541,9 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
             Some((p, d)) if d <= near => {
                 fp_template.insert(*id, p);
                 let placed_by = cues.get(id).map_or(&[][..], Vec::as_slice);
-                fit_gap_ens0.insert(*id, d / ens0);
-                confidence.insert(*id, crate::confidence::measured_confidence(*id, placed_by, d / ens0));
+                let gap_ens0 = d / ens0;
+                fit_gap_ens0.insert(*id, gap_ens0);
+                confidence.insert(*id, crate::confidence::measured_confidence(*id, placed_by, gap_ens0));
             }
             _ => {
                 fp_template.insert(*id, fitted);

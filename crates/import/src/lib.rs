@@ -68,7 +68,8 @@ pub mod test_heads;
 mod texture;
 
 pub use confidence::{
-    CALIBRATED_FIT_MM, CONFIDENCE_WITHIN_ENS0, UNMEASURED_CONFIDENCE, confidence_is_measured, cues_key, fit_gap_class,
+    CALIBRATED_FIT_MM, CHECK_BELOW_CONFIDENCE, CONFIDENCE_WITHIN_ENS0, UNMEASURED_CONFIDENCE, confidence_is_measured,
+    cues_key, fit_gap_class,
 };
 pub use edit::PointSet;
 pub use error::ImportError;

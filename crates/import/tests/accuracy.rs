@@ -1336,16 +1336,12 @@ fn feature_points_on_mediapipes_canonical_face() {
     let file = head.file.clone();
     let (median, max) = measure(head);
     calibrate(None);
-    // Its fit (1.2 mm) is looser than any calibration head's: the import says its confidences are likely too high.
-    assert!(
-        !import_head(&file, &ImportOptions::default())
-            .unwrap()
-            .confidence_calibrated()
-    );
     assert!(median <= 0.03 && max <= 0.08, "median {median:.3}, max {max:.3} ENS0");
     // Its filled mouth is cut open at the profile's cleft, its lip edges met on the lip line, and the mouth parts it
     // lacks are added; its eyes are filled (the surface runs between the lids), so no eyeballs are put behind them.
     let imported = import_head(&file, &ImportOptions::default()).unwrap();
+    // Its fit (1.2 mm) is looser than any calibration head's: the import says its confidences are likely too high.
+    assert!(!imported.confidence_calibrated());
     assert_eq!(imported.mouth, hypoface_import::Mouth::Cut);
     assert!(!imported.added.iter().any(|a| a == "eyes"), "{:?}", imported.added);
     // What placed its points: the fold's pits its mouth corners, the membrane's end (the midline profile) its lower

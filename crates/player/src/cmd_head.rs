@@ -228,13 +228,6 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
         for t in &head.textures {
             println!("texture: {t}");
         }
-        let mut doubtful: Vec<(hypoface::FeaturePointId, f32)> = head
-            .confidence
-            .iter()
-            .filter(|(id, c)| **c < 0.5 && !head.missing.contains(id))
-            .map(|(id, c)| (*id, *c))
-            .collect();
-        doubtful.sort_by(|a, b| a.1.total_cmp(&b.1));
         if !head.confidence_calibrated() {
             println!(
                 "confidences: measured on heads the template fitted within {} mm; this one's fit is {:.2} mm, so \
@@ -243,9 +236,11 @@ fn import(a: &ImportArgs) -> anyhow::Result<ExitCode> {
                 head.fit_median_mm
             );
         }
+        let doubtful = head.points_to_check();
         if !doubtful.is_empty() {
             println!(
-                "to check (confidence under 0.5; `hypoface play --head {} --edit-points` moves them): {}",
+                "to check (confidence under {}; `hypoface play --head {} --edit-points` moves them): {}",
+                hypoface::import::CHECK_BELOW_CONFIDENCE,
                 a.out.display(),
                 doubtful
                     .iter()

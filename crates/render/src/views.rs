@@ -49,7 +49,8 @@ pub fn confidence_rgb(confidence: f32) -> [u8; 3] {
 }
 
 /// Renders the head from the front, three-quarter and side into PNG files in `dir`; with `overlay`, the feature points
-/// (red; an imported head's coloured by confidence, see [`MeshViews::feature_point_confidence`]) and the hypothetical-face net (yellow, occluded parts hidden) are drawn over it (the paper's Fig. 2a/2d).
+/// (red; an imported head's coloured by confidence, see [`MeshViews::feature_point_confidence`]) and the
+/// hypothetical-face net (yellow, occluded parts hidden) are drawn over it (the paper's Fig. 2a/2d).
 pub fn render_views(head: &Head, dir: &Path, overlay: bool) -> Result<Vec<PathBuf>, RenderError> {
     let normals = head.normals()?;
     let colors = head.colors();

@@ -396,13 +396,14 @@ impl PlayerApp {
             .small()
             .weak(),
         );
-        let to_check = editor
-            .head
-            .confidence
-            .iter()
-            .filter(|(id, c)| **c < 0.5 && !editor.head.missing.contains(id) && !editor.head.edited.contains(id))
-            .count();
-        ui.label(egui::RichText::new(format!("{to_check} found points under 0.5 to check")).small());
+        ui.label(
+            egui::RichText::new(format!(
+                "{} found points under {} to check",
+                editor.head.points_to_check().len(),
+                hypoface::import::CHECK_BELOW_CONFIDENCE
+            ))
+            .small(),
+        );
         if !editor.head.confidence_calibrated() {
             ui.label(
                 egui::RichText::new(format!(
