@@ -356,7 +356,12 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let openings = Openings::new(&positions_t, triangles_c, &same);
     use landmarks::cue;
     let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
-    if held.is_empty() {
+    if !held.is_empty() {
+        held.extend(cue(
+            "midline profile",
+            landmarks::slit_upper_lip_border(&template, &positions_t, triangles_c, &same, &points),
+        ));
+    } else {
         let mut midline = landmarks::midline_profile(&template, &positions_t, triangles_c, &same, &points);
         // A filled mouth open at rest: its corners where the upper lip's edge runs out, in place of the midline's
         // guess between the lips.

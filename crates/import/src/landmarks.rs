@@ -126,12 +126,26 @@ pub(crate) fn cue(cue: &'static str, landmarks: Vec<Landmark>) -> Vec<Landmark> 
 /// The mouth's corners where the lips end at a slit (a boundary loop across the fitted lip line about as wide as
 /// the fitted mouth), in width and height.
 pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec3]) -> Vec<Landmark> {
+    let Some(slit) = find_slit(template, openings, points) else {
+        return Vec::new();
+    };
+    let axes = Vec3::new(1.0, 1.0, 0.0);
+    let mut out: Vec<Landmark> = [("2.4", slit.hi), ("2.5", slit.lo)]
+        .iter()
+        .filter_map(|(n, p)| landmark(template, n, *p, axes))
+        .collect();
+    out.extend(contour_midpoints(template, points, slit.hi, slit.lo));
+    out
+}
+
+/// The slit between the lips: the boundary loop across the fitted lip line about as wide as the fitted mouth.
+fn find_slit<'a>(template: &Template, openings: &'a Openings, points: &[Vec3]) -> Option<Opening<'a>> {
     let (Some((_, left)), Some((_, right)), Some((_, mid))) = (
         fitted(template, points, "2.4"),
         fitted(template, points, "2.5"),
         fitted(template, points, "2.2"),
     ) else {
-        return Vec::new();
+        return None;
     };
     let width = (left.x - right.x).abs();
     let e = template.ens0_mm;
@@ -143,16 +157,7 @@ pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec
     // A broken rim is not taken for the mouth: a welded mouth's rim behind its lips (where their inner faces meet
     // the mouth's inside) breaks where the weld's slivers double an edge, and cutting that mouth open along its lip
     // line seals it, where taking the broken rim for a slit did not (h10: 0/253 bilabials showing nothing).
-    let Some(slit) = openings.nearest(mid, true, &accept) else {
-        return Vec::new();
-    };
-    let axes = Vec3::new(1.0, 1.0, 0.0);
-    let mut out: Vec<Landmark> = [("2.4", slit.hi), ("2.5", slit.lo)]
-        .iter()
-        .filter_map(|(n, p)| landmark(template, n, *p, axes))
-        .collect();
-    out.extend(contour_midpoints(template, points, slit.hi, slit.lo));
-    out
+    openings.nearest(mid, true, &accept)
 }
 
 /// The lip contours' midpoints halfway to the mouth's corners where no slit or fill rim gave them: the corners
@@ -817,6 +822,23 @@ impl Profile {
         )
     }
 
+    /// Behind the chord from the nose tip `tip` to `cleft` (the lip line): the deepest point of the nose's base
+    /// (the subnasale).
+    pub fn subnasale(&self, tip: Vec3, cleft: Vec3) -> Option<Vec3> {
+        let d = (cleft - tip).normalize_or_zero();
+        self.samples
+            .iter()
+            .filter(|s| s.0 < tip.y && s.0 > cleft.y)
+            .filter_map(|&(y, z)| {
+                let p = Vec3::new(0.0, y, z?);
+                let r = p - tip;
+                let across = r - d * r.dot(d);
+                (across.z < 0.0).then_some((across.length(), p))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, p)| p)
+    }
+
     fn straight_run<'a>(samples: impl Iterator<Item = &'a (f32, Option<f32>)>, from: Vec3, tol: f32) -> Vec3 {
         let mut run: Vec<Vec3> = Vec::new();
         let mut end = from;
@@ -1028,25 +1050,31 @@ pub(crate) fn midline_profile(
             out.extend(bottom);
         }
     }
-    // Behind the chord from the nose tip to the cleft: the deepest point of the nose's base.
-    let d = (cleft - tip).normalize_or_zero();
-    let subnasale = profile
-        .samples
-        .iter()
-        .filter(|s| s.0 < tip.y && s.0 > cleft.y)
-        .filter_map(|&(y, z)| {
-            let p = Vec3::new(0.0, y, z?);
-            let r = p - tip;
-            let across = r - d * r.dot(d);
-            (across.z < 0.0).then_some((across.length(), p))
-        })
-        .max_by(|a, b| a.0.total_cmp(&b.0));
-    out.extend(subnasale.and_then(|(_, p)| landmark(template, "9.15", p, axes)));
-    // The upper lip's border (8.1): where the lip's front, straight above its foremost point (from 0.05 ENS0 above
-    // it, past the point's rounding), turns into the philtrum that slopes up and back to the subnasale; the upper
-    // outer contour moves with it in height. A profile with no maximum of its own on the upper lip gives none.
+    let subnasale = profile.subnasale(tip, cleft);
+    out.extend(subnasale.and_then(|p| landmark(template, "9.15", p, axes)));
+    out.extend(upper_lip_border(template, points, &profile, subnasale, front));
+    MidlineCues {
+        landmarks: out,
+        chin_edge,
+        fill_edge,
+    }
+}
+
+/// The upper lip's border (8.1) on the midline profile: where the lip's front, straight above its foremost point
+/// (`front`, a height; from 0.05 ENS0 above it, past the point's rounding), turns into the philtrum that slopes up
+/// and back to the subnasale; the upper outer contour (8.5, 8.6, 8.9, 8.10) moves with it in height. A profile with
+/// no maximum of its own on the upper lip gives none.
+fn upper_lip_border(
+    template: &Template,
+    points: &[Vec3],
+    profile: &Profile,
+    subnasale: Option<Vec3>,
+    front: Option<f32>,
+) -> Vec<Landmark> {
+    let e = template.ens0_mm;
+    let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
     let border = match (subnasale, front) {
-        (Some((_, sn)), Some(front)) => {
+        (Some(sn), Some(front)) => {
             let from_y = front + BORDER_ABOVE_FRONT_ENS0 * e;
             profile
                 .samples
@@ -1058,8 +1086,9 @@ pub(crate) fn midline_profile(
         }
         _ => None,
     };
+    let mut out = Vec::new();
     if let (Some(border), Some(fitted_border)) = (border, f("8.1")) {
-        out.extend(landmark(template, "8.1", border, axes));
+        out.extend(landmark(template, "8.1", border, Vec3::new(0.0, 1.0, 1.0)));
         let dy = border.y - fitted_border.y;
         for n in ["8.5", "8.6", "8.9", "8.10"] {
             if let Some(p) = f(n) {
@@ -1067,12 +1096,65 @@ pub(crate) fn midline_profile(
             }
         }
     }
-    MidlineCues {
-        landmarks: out,
-        chin_edge,
-        fill_edge,
-    }
+    out
 }
+
+/// The upper lip's border (8.1, and the upper outer contour's height with it) on a mouth with a slit (its lips
+/// end at a boundary loop): on the midline profile from the nose tip to past the lower lip's front, the lip line
+/// is the minimum nearest the fitted upper inner lip (closed lips dip by as little as 0.2 mm where they meet, so
+/// the extrema here need only 0.002 ENS0 of prominence), the upper lip's foremost point the last maximum above it,
+/// the subnasale the deepest point behind the chord from the nose tip to the lip line, and the border as
+/// [`midline_profile`] finds it on joined lips. The fit alone keeps the template's lip height (8 mm): a fuller
+/// upper lip's border was put 3.5 mm low (11.5 mm), a longer lower face's 1.8 mm.
+pub(crate) fn slit_upper_lip_border(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+) -> Vec<Landmark> {
+    let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
+    let (Some(tip), Some(mid)) = (f("9.3"), f("2.2")) else {
+        return Vec::new();
+    };
+    let e = template.ens0_mm;
+    let top = tip.y + 0.1 * e;
+    let profile = Profile::new(
+        positions,
+        triangles,
+        to_template,
+        top,
+        mid.y - SLIT_PROFILE_BELOW_ENS0 * e,
+        PROFILE_STEP_ENS0 * e,
+    );
+    let ex = profile.extrema(top, SLIT_PROMINENCE_ENS0 * e);
+    let Some(&(tip_y, tip_z, true)) = ex.first() else {
+        return Vec::new();
+    };
+    // The lip line on the midline: the profile's minimum nearest the fitted one (where closed lips meet, or the
+    // slit between them falls away to the mouth's inside). A profile that breaks off into the slit gives none.
+    let Some(&(cleft_y, cleft_z, _)) = ex
+        .iter()
+        .filter(|x| !x.2 && x.0 < tip_y && (x.0 - mid.y).abs() < 0.15 * e)
+        .min_by(|a, b| (a.0 - mid.y).abs().total_cmp(&(b.0 - mid.y).abs()))
+    else {
+        return Vec::new();
+    };
+    let lip_line = Vec3::new(0.0, cleft_y, cleft_z);
+    let front = ex
+        .iter()
+        .rev()
+        .find(|x| x.2 && x.0 < tip_y && x.0 > cleft_y)
+        .map(|x| x.0);
+    let subnasale = profile.subnasale(Vec3::new(0.0, tip_y, tip_z), lip_line);
+    upper_lip_border(template, points, &profile, subnasale, front)
+}
+
+/// A slit mouth's profile: the least prominence of its extrema (ENS0: where closed lips meet, the profile dips
+/// by as little as 0.2 mm).
+const SLIT_PROMINENCE_ENS0: f32 = 0.002;
+/// How far below the fitted upper inner lip a slit mouth's profile is read (ENS0): past the lower lip's front.
+const SLIT_PROFILE_BELOW_ENS0: f32 = 0.25;
 
 /// Tracing a filled mouth's rim: the step across (ENS0), how far the edge may climb or fall from one step to the
 /// next (ENS0), and the share of its sharpest turn under which it has run out.

@@ -366,6 +366,32 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Added in stop 36 before the Cupid's bow's truth and template points were changed, and only measured.
+    Variant {
+        name: "h20-wide-mouth-full-upper-lip-dm",
+        settings: &["mouth_width=56", "upper_lip_height=11.5", "nose_base_to_lips=19"],
+        cell_mm: 1.7,
+        units: "dm",
+        turn: Quat::from_xyzw(0.130_526, 0.0, 0.0, 0.991_445), // 15° about x
+        offset: Vec3::new(0.0, 15.0, 0.3),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w20-small-mouth-thin-lips-cm",
+        settings: &[
+            "mouth_width=46",
+            "upper_lip_height=7",
+            "lower_lip_height=8.5",
+            "head_length=196",
+        ],
+        cell_mm: 1.9,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, -0.104_528, 0.0, 0.994_522), // −12° about y
+        offset: Vec3::new(2.0, -3.0, 0.0),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -1267,6 +1293,21 @@ fn feature_points_on_masks_with_filled_open_mouths() {
             },
             150.0,
             true,
+        ),
+        // Added in stop 36 before the Cupid's bow's truth and template points were changed, and only measured.
+        (
+            Variant {
+                name: "m36-mask-open-wide-mouth-full-lips-m",
+                settings: &["mouth_width=57", "upper_lip_height=10.5", "lower_lip_height=12"],
+                cell_mm: 1.8,
+                units: "m",
+                turn: Quat::from_xyzw(0.0, 0.0, -0.061_049, 0.998_135), // −7° about z
+                offset: Vec3::new(0.0, 1.7, 0.02),
+                eyes: false,
+                body_vertices: 0,
+            },
+            240.0,
+            false,
         ),
     ];
     // Met since stop 34: m18 (held out, stop 31: a wide mouth with full lips) 0.030 / 0.163 at 8.4, and w5–w8,
