@@ -1579,6 +1579,83 @@ mod tests {
             .unwrap()
     }
 
+    /// A midline strip through piecewise-straight (y, z) nodes (in order of falling y), 0.05 mm rows.
+    fn profile_strip(nodes: &[(f32, f32)]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+        let (top, bottom) = (nodes[0].0, nodes[nodes.len() - 1].0);
+        let rows = ((top - bottom) / 0.05) as usize + 1;
+        strip(rows, top, bottom, |y| {
+            nodes
+                .windows(2)
+                .find(|w| y <= w[0].0 && y >= w[1].0)
+                .map_or(nodes[nodes.len() - 1].1, |w| {
+                    w[0].1 + (w[1].1 - w[0].1) * (w[0].0 - y) / (w[0].0 - w[1].0)
+                })
+        })
+    }
+
+    #[test]
+    fn a_slit_mouths_upper_lip_border_is_where_the_lips_straight_front_turns_into_the_philtrum() {
+        let template = Template::new().unwrap();
+        let f = |n: &str| fitted(&template, &template.points, n).unwrap().1;
+        let (tip, mid) = (f("9.3"), f("2.2"));
+        let z = mid.z;
+        // The nose tip, the subnasale 16 mm above the lip line, the philtrum rising forward to the border 10 mm
+        // above it (the template's lip is 8 mm), the lip's straight front to its foremost point 2 mm above the
+        // line, a 0.4 mm dip where the closed lips meet at the line, the lower lip below.
+        let lips = |dip: f32| {
+            profile_strip(&[
+                (tip.y + 8.0, tip.z - 10.0),
+                (tip.y, tip.z),
+                (mid.y + 16.0, z - 2.0),
+                (mid.y + 10.0, z + 1.0),
+                (mid.y + 2.0, z + 2.6),
+                (mid.y, z + 2.6 - dip),
+                (mid.y - 3.0, z + 2.8),
+                (mid.y - 16.0, z - 3.0),
+            ])
+        };
+        let (positions, triangles) = lips(0.4);
+        let marks = slit_upper_lip_border(
+            &template,
+            &positions,
+            &triangles,
+            &Similarity::IDENTITY,
+            &template.points,
+        );
+        let border = marks
+            .iter()
+            .find(|l| l.sample.vertex == template.feature_samples[&"8.1".parse().unwrap()].vertex)
+            .unwrap();
+        assert!(
+            (border.target.y - (mid.y + 10.0)).abs() < 0.6,
+            "{} {}",
+            border.target,
+            mid
+        );
+        // The upper outer contour moves with it in height only.
+        let dy = border.target.y - f("8.1").y;
+        for n in ["8.5", "8.6", "8.9", "8.10"] {
+            let vertex = template.feature_samples[&n.parse().unwrap()].vertex;
+            let l = marks.iter().find(|l| l.sample.vertex == vertex).unwrap();
+            assert_eq!(l.axes, Vec3::Y);
+            assert!((l.target.y - (f(n).y + dy)).abs() < 1e-3, "{n}");
+        }
+        // Lips that do not dip where they meet give no lip line on the profile, and no border.
+        let (positions, triangles) = lips(-0.1);
+        let none = slit_upper_lip_border(
+            &template,
+            &positions,
+            &triangles,
+            &Similarity::IDENTITY,
+            &template.points,
+        );
+        assert!(
+            none.is_empty(),
+            "{:?}",
+            none.iter().map(|l| l.target).collect::<Vec<_>>()
+        );
+    }
+
     #[test]
     fn full_lips_whose_side_falls_steeply_into_a_fold_have_their_outer_corners_at_the_fold() {
         let template = Template::new().unwrap();

@@ -392,6 +392,32 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Chosen in stop 36 before the slit's border cue was written, and first run after it landed: only measured.
+    Variant {
+        name: "h22-full-upper-lip-long-lower-face-mm",
+        settings: &[
+            "upper_lip_height=10.5",
+            "lower_lip_height=11.5",
+            "nose_base_to_lips=23",
+            "lips_to_chin=50",
+        ],
+        cell_mm: 1.8,
+        units: "mm",
+        turn: Quat::from_xyzw(0.0, 0.087_156, 0.0, 0.996_195), // 10° about y
+        offset: Vec3::new(-3.0, 12.0, 4.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w22-wide-mouth-wide-eyes-m",
+        settings: &["mouth_width=58", "upper_lip_height=9.5", "pupil_distance=66"],
+        cell_mm: 2.0,
+        units: "m",
+        turn: Quat::from_xyzw(-0.087_156, 0.0, 0.0, 0.996_195), // −10° about x
+        offset: Vec3::new(0.1, 1.6, -0.05),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -1307,6 +1333,21 @@ fn feature_points_on_masks_with_filled_open_mouths() {
                 body_vertices: 0,
             },
             240.0,
+            false,
+        ),
+        // Chosen in stop 36 before the slit's border cue was written, and first run after it landed: only measured.
+        (
+            Variant {
+                name: "m38-mask-ajar-full-upper-lip-cm",
+                settings: &["upper_lip_height=11", "mouth_width=51"],
+                cell_mm: 1.8,
+                units: "cm",
+                turn: Quat::from_xyzw(0.0, 0.0, 0.069_756, 0.997_564), // 8° about z
+                offset: Vec3::new(-1.0, 4.0, 0.5),
+                eyes: false,
+                body_vertices: 0,
+            },
+            170.0,
             false,
         ),
     ];
