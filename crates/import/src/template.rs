@@ -100,10 +100,17 @@ impl Template {
             // others snap to the skin vertex nearest a reference position (brows, cheeks, jaw, ears, forehead, the
             // nose's sides), another vertex at each level — up to 4 mm from the exported head's at this one: they
             // are put where the exported head has them, on this one's skin, bound as their triangle's corners blend.
+            // The Cupid's bow's peaks (between the border's vertices, `data/template-feature-points.tsv`) lie on
+            // the border, where the upper lip's triangles meet the skin's.
+            let parts: &[PartLabel] = if is_cupids_bow(k) {
+                &[PartLabel::Skin, PartLabel::UpperLip]
+            } else {
+                &[PartLabel::Skin]
+            };
             let moved = exported
                 .get(k)
                 .filter(|e| e.0 != Some(i))
-                .and_then(|e| blended_sample(&bound, &triangles, &head.mesh.parts, e.1, i));
+                .and_then(|e| blended_sample(&bound, &triangles, &head.mesh.parts, parts, e.1, i));
             match moved {
                 Some(s) => {
                     feature_points.insert(*k, s.position);
@@ -158,6 +165,11 @@ fn exported_feature_points() -> BTreeMap<FeaturePointId, (Option<u32>, Vec3)> {
         .collect()
 }
 
+/// The Cupid's bow's peaks (8.9, 8.10).
+fn is_cupids_bow(id: &FeaturePointId) -> bool {
+    id.group == 8 && matches!(id.index, 9 | 10)
+}
+
 fn sample(binding: &Binding, k: usize, position: Vec3) -> Option<Sample> {
     let r = binding.records.get(k)?;
     if r.patch == NO_PATCH {
@@ -178,18 +190,21 @@ fn sample(binding: &Binding, k: usize, position: Vec3) -> Option<Sample> {
     })
 }
 
-/// The sample at the point of the template's plain skin closest to `target`: the closest triangle whose corners are
-/// all plain skin and bound, its corners' samples blended by the point's barycentric coordinates (the binding is
+/// The sample at the point of the template's surface closest to `target`: the closest triangle whose corners are
+/// all of the `allowed` parts (plain skin; the upper lip too for the Cupid's bow) and bound, its corners' samples blended by the point's barycentric coordinates (the binding is
 /// linear, so the blend deforms as the surface between them does). `vertex` names it (for the cues that hold it).
 fn blended_sample(
     bound: &[Option<Sample>],
     triangles: &[[u32; 3]],
     parts: &[PartLabel],
+    allowed: &[PartLabel],
     target: Vec3,
     vertex: u32,
 ) -> Option<Sample> {
     let corner = |v: u32| -> Option<&Sample> {
-        (parts.get(v as usize) == Some(&PartLabel::Skin))
+        parts
+            .get(v as usize)
+            .is_some_and(|p| allowed.contains(p))
             .then(|| bound.get(v as usize)?.as_ref())
             .flatten()
     };
@@ -271,12 +286,18 @@ mod tests {
             "# The default head's feature points as hypoface-head-gen exports it (two levels): FDP, vertex, x, y, z (mm).\n\
              # Written by HYPOFACE_UPDATE_TEMPLATE=1 cargo test -p hypoface-import --lib the_exported_feature_points.\n",
         );
+        // The Cupid's bow's peaks where the border's curve has them, not at its highest vertex.
+        let bow: BTreeMap<FeaturePointId, Vec3> = crate::test_heads::cupids_bow(&head, &head.mesh.positions)
+            .into_iter()
+            .collect();
+        let want = |id: &FeaturePointId, p: &hypoface_head_gen::FeaturePoint| match bow.get(id) {
+            Some(b) => (None, *b),
+            None => (p.vertex, p.position),
+        };
         for (id, p) in &head.feature_points {
-            let v = p.vertex.map_or("-".to_string(), |v| v.to_string());
-            text.push_str(&format!(
-                "{id}\t{v}\t{}\t{}\t{}\n",
-                p.position.x, p.position.y, p.position.z
-            ));
+            let (vertex, position) = want(id, p);
+            let v = vertex.map_or("-".to_string(), |v| v.to_string());
+            text.push_str(&format!("{id}\t{v}\t{}\t{}\t{}\n", position.x, position.y, position.z));
         }
         if std::env::var_os("HYPOFACE_UPDATE_TEMPLATE").is_some() {
             let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/template-feature-points.tsv");
@@ -289,8 +310,9 @@ mod tests {
         let read = exported_feature_points();
         assert_eq!(read.len(), head.feature_points.len());
         for (id, p) in &head.feature_points {
-            assert_eq!(read[id], (p.vertex, p.position), "{id}");
+            assert_eq!(read[id], want(id, p), "{id}");
         }
+        assert_eq!(bow.len(), 2);
     }
 
     #[test]
@@ -298,8 +320,11 @@ mod tests {
         let t = Template::new().unwrap();
         let exported = hypoface_head_gen::generate(&HeadParams::default()).unwrap();
         let mut moved = 0;
+        let bow: BTreeMap<FeaturePointId, Vec3> = crate::test_heads::cupids_bow(&exported, &exported.mesh.positions)
+            .into_iter()
+            .collect();
         for (id, s) in &t.feature_samples {
-            let e = exported.feature_points[id].position;
+            let e = bow.get(id).copied().unwrap_or(exported.feature_points[id].position);
             let p = t.feature_points[id];
             // Apart by what the second level's smoothing moves the surface (the chin's bottom most, 1 mm).
             assert!((p - e).length() < 0.025 * t.ens0_mm, "{id}: {p} against {e}");
@@ -307,7 +332,7 @@ mod tests {
             moved += usize::from(s.position != t.positions[s.vertex as usize]);
         }
         // Brows, cheeks, the jaw's sides, ears, forehead and back, the nose's sides: 26 (the others snap to a
-        // vertex both levels share).
+        // vertex both levels share); the Cupid's bow's peaks, 2.
         assert!(moved >= 20, "{moved}");
     }
 }

@@ -121,7 +121,7 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         .iter()
         .map(|(k, p)| (*k, to_file.transform_point3(posed(p).unwrap_or(p.position))))
         .collect();
-    for (id, p) in contour_midpoints(&head, &positions) {
+    for (id, p) in points_between_vertices(&head, &positions) {
         truth.insert(id, to_file.transform_point3(p));
     }
     let fp = |n: &str| -> Vec3 {
@@ -137,6 +137,15 @@ pub fn variant_head(spec: &VariantSpec) -> Result<VariantHead, ImportError> {
         ens0,
         vertices: base - 1,
     })
+}
+
+/// The points ISO/IEC 14496-2 defines that lie between the generated head's vertices (its own are the nearest or
+/// highest loop vertex): the lip contours' midpoints and the Cupid's bow's peaks, where `positions` put the loops.
+/// The truth of every generated test head has these in place of the generator's.
+pub fn points_between_vertices(head: &hypoface_head_gen::Head, positions: &[Vec3]) -> Vec<(FeaturePointId, Vec3)> {
+    let mut out = contour_midpoints(head, positions);
+    out.extend(cupids_bow(head, positions));
+    out
 }
 
 /// The lip contours' midpoints as ISO/IEC 14496-2 defines them (2.6 the midpoint of 2.2 and 2.4 on the inner upper
@@ -181,6 +190,69 @@ fn contour_midpoints(head: &hypoface_head_gen::Head, positions: &[Vec3]) -> Vec<
         }
     }
     out
+}
+
+/// The Cupid's bow's peaks (8.10 on the left, 8.9 on the right: ISO/IEC 14496-2's upper lip peaks) on the
+/// generated vermilion border (the mouth's loop 1, where `positions` put it): on each upper side, the curve through
+/// the highest loop vertex and its two neighbours (quadratic in x, for height and depth) at its own highest point.
+/// The generator's own points are the highest vertex (`features.rs`): on a wide mouth its loop's vertices lie
+/// 3.9 mm apart there and the two beside the smooth peak (at 0.21 of the half-width) nearly tie, so which one is
+/// higher flips with a head's proportions — a truth quantized at the loop's spacing. The template's points are
+/// these too (`data/template-feature-points.tsv`).
+pub fn cupids_bow(head: &hypoface_head_gen::Head, positions: &[Vec3]) -> Vec<(FeaturePointId, Vec3)> {
+    let loops = &head.skin.mouth;
+    let m = loops.len();
+    let mut out = Vec::new();
+    if m < 8 || loops.rings.len() < 2 {
+        return out;
+    }
+    let (q, h) = (m / 4, m / 2);
+    let at = |k: usize| positions.get(loops.rings[1][k % m] as usize).copied();
+    // Each upper side from the middle to (not including) the corner: the left (q → h) and the right (q → 0).
+    for (name, side) in [("8.10", (q..h).collect::<Vec<_>>()), ("8.9", (1..=q).rev().collect())] {
+        let chain: Option<Vec<Vec3>> = side.iter().map(|&k| at(k)).collect();
+        let Some(chain) = chain.filter(|c| c.len() >= 3) else {
+            continue;
+        };
+        let top = (1..chain.len() - 1)
+            .max_by(|&a, &b| chain[a].y.total_cmp(&chain[b].y))
+            .unwrap_or(1);
+        let (a, b, c) = (chain[top - 1], chain[top], chain[top + 1]);
+        if let (Some(p), Ok(id)) = (quadratic_peak(a, b, c), name.parse::<FeaturePointId>()) {
+            out.push((id, p));
+        }
+    }
+    out
+}
+
+/// The highest point of the curve through `a`, `b`, `c` (y and z quadratic in x), `b` the highest of the three:
+/// between `a` and `c`; `None` where two share an x.
+fn quadratic_peak(a: Vec3, b: Vec3, c: Vec3) -> Option<Vec3> {
+    let (xa, xb, xc) = (a.x, b.x, c.x);
+    if (xa - xb).abs() < 1e-6 || (xb - xc).abs() < 1e-6 || (xa - xc).abs() < 1e-6 {
+        return None;
+    }
+    // Lagrange's basis at x.
+    let basis = |x: f32| {
+        [
+            (x - xb) * (x - xc) / ((xa - xb) * (xa - xc)),
+            (x - xa) * (x - xc) / ((xb - xa) * (xb - xc)),
+            (x - xa) * (x - xb) / ((xc - xa) * (xc - xb)),
+        ]
+    };
+    // y = α x² + β x + γ: its top at −β / 2α (α < 0 where b is the highest).
+    let alpha = a.y / ((xa - xb) * (xa - xc)) + b.y / ((xb - xa) * (xb - xc)) + c.y / ((xc - xa) * (xc - xb));
+    let beta = -(a.y * (xb + xc) / ((xa - xb) * (xa - xc))
+        + b.y * (xa + xc) / ((xb - xa) * (xb - xc))
+        + c.y * (xa + xb) / ((xc - xa) * (xc - xb)));
+    let x = if alpha < 0.0 { -beta / (2.0 * alpha) } else { xb };
+    let x = x.clamp(xa.min(xc), xa.max(xc));
+    let w = basis(x);
+    Some(Vec3::new(
+        x,
+        w[0] * a.y + w[1] * b.y + w[2] * c.y,
+        w[0] * a.z + w[1] * b.z + w[2] * c.z,
+    ))
 }
 
 /// A feature point of the generated head where the pose put it.
@@ -476,4 +548,41 @@ pub fn scene_glb(scene: &crate::Scene, morphs: &[MorphFn<'_>]) -> Vec<u8> {
 /// A GLB container around a JSON chunk and a binary chunk (none when `bin` is empty), for tests that write glTF.
 pub fn glb_bytes(json: &[u8], bin: &[u8]) -> Vec<u8> {
     crate::gltf::glb_container(json, bin)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, reason = "test code")]
+
+    use super::*;
+
+    #[test]
+    fn a_quadratic_peak_is_the_top_of_the_curve_through_three_points() {
+        // y = 5 − (x − 1.3)², z = 2 + 0.5·x (a straight line is its own quadratic).
+        let at = |x: f32| Vec3::new(x, 5.0 - (x - 1.3) * (x - 1.3), 2.0 + 0.5 * x);
+        let p = quadratic_peak(at(0.0), at(1.0), at(2.0)).unwrap();
+        assert!((p - Vec3::new(1.3, 5.0, 2.65)).length() < 1e-4, "{p}");
+        // In either order along the loop.
+        let q = quadratic_peak(at(2.0), at(1.0), at(0.0)).unwrap();
+        assert!((q - p).length() < 1e-4, "{q}");
+        // A top past the outer points is held between them.
+        let far = |x: f32| Vec3::new(x, -(x - 9.0) * (x - 9.0), 0.0);
+        assert_eq!(quadratic_peak(far(0.0), far(1.0), far(2.0)).unwrap().x, 2.0);
+        assert!(quadratic_peak(at(1.0), at(1.0), at(2.0)).is_none());
+    }
+
+    #[test]
+    fn the_cupids_bow_peaks_lie_between_the_loops_vertices_and_mirror() {
+        let head = hypoface_head_gen::generate(&HeadParams::default()).unwrap();
+        let bow: BTreeMap<FeaturePointId, Vec3> = cupids_bow(&head, &head.mesh.positions).into_iter().collect();
+        let (l, r) = (bow[&"8.10".parse().unwrap()], bow[&"8.9".parse().unwrap()]);
+        assert!(
+            (l.x + r.x).abs() < 1e-3 && (l.y - r.y).abs() < 1e-3 && (l.z - r.z).abs() < 1e-3,
+            "{l} {r}"
+        );
+        // At or above the generator's highest vertex, within a loop spacing of it.
+        let vertex = head.feature_points[&"8.10".parse().unwrap()].position;
+        assert!(l.y >= vertex.y - 1e-4 && (l - vertex).length() < 4.0, "{l} {vertex}");
+        assert!(l.x > 0.0, "{l}");
+    }
 }

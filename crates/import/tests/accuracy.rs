@@ -1477,6 +1477,13 @@ fn the_default_heads_own_glb_imports_with_its_parts() {
             (k.parse().unwrap(), Vec3::new(f(0), f(1), f(2)))
         })
         .collect();
+    // The lip contours' midpoints and the Cupid's bow's peaks where the standard has them on the generated loops,
+    // as on the other generated heads (the head's own points are loop vertices).
+    let generated = hypoface_head_gen::generate(&hypoface_head_gen::HeadParams::default()).unwrap();
+    let mut truth = truth;
+    for (id, p) in hypoface_import::test_heads::points_between_vertices(&generated, &generated.mesh.positions) {
+        truth.insert(id, p / 1000.0);
+    }
     let id = |s: &str| s.parse::<FeaturePointId>().unwrap();
     let ens0 = ((truth[&id("3.5")] + truth[&id("3.6")]) * 0.5 - truth[&id("9.15")])
         .y
@@ -1556,10 +1563,17 @@ fn feature_points_on_glb_heads_of_other_proportions() {
         let head = hypoface_head_gen::generate(&params).unwrap();
         let path = dir.join(format!("{name}.glb"));
         std::fs::write(&path, hypoface_head_gen::write_glb(&head, &head.normals().unwrap())).unwrap();
+        // The lip contours' midpoints and the Cupid's bow's peaks where the standard has them (as on the other
+        // generated heads; since stop 36, before it the loop vertices nearest them).
         let truth: BTreeMap<FeaturePointId, Vec3> = head
             .feature_points
             .iter()
-            .map(|(k, v)| (*k, v.position * hypoface_head_gen::METRES_PER_MM))
+            .map(|(k, v)| (*k, v.position))
+            .chain(hypoface_import::test_heads::points_between_vertices(
+                &head,
+                &head.mesh.positions,
+            ))
+            .map(|(k, p)| (k, p * hypoface_head_gen::METRES_PER_MM))
             .collect();
         let id = |s: &str| s.parse::<FeaturePointId>().unwrap();
         let ens0 = ((truth[&id("3.5")] + truth[&id("3.6")]) * 0.5 - truth[&id("9.15")])
