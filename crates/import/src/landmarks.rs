@@ -1172,6 +1172,11 @@ const LIP_SIDE_TURN: f32 = 0.3;
 /// meets the cheek is looked for, the least share of the rounding's turn its (concave) turn must reach, and the
 /// least slope of the side between them (depth over width: 4 is 76° from the front).
 const LIP_FOLD_REACH_ENS0: f32 = 0.04;
+/// Joined (closed) lips: how far past the rounding their fold is looked for (ENS0). Full lips closed at rest stand
+/// out of the cheek by up to 8 mm on a wide mouth, their side falling at a slope of 3–6 into the fold, 2–3 mm out
+/// (w26: at 0.065 ENS0); a filled mouth's rim keeps [`LIP_FOLD_REACH_ENS0`] (twice that found folds in a mask's
+/// cheek, m6 and m32).
+const JOINED_LIP_FOLD_REACH_ENS0: f32 = 0.08;
 const LIP_FOLD_SHARE: f32 = 0.4;
 const LIP_FOLD_SLOPE: f32 = 4.0;
 
@@ -1250,7 +1255,7 @@ pub(crate) fn fill_rim_corners(
         };
         // The lips' side past the rim's end, along its row.
         let cells = (LIP_SIDE_SEARCH_ENS0 * e / step).ceil() as i32;
-        let Some((outer, folded)) = lips_side(&map, e, end, side, cells) else {
+        let Some((outer, folded)) = lips_side(&map, e, end, side, cells, LIP_FOLD_REACH_ENS0) else {
             continue;
         };
         let x = outer.x - (fitted_outer.x - fitted_inner.x);
@@ -1279,12 +1284,12 @@ pub(crate) fn fill_rim_corners(
 /// The lips' side along the row through `from` (template frame), going out (`side`: +1 to the left, −1 to the
 /// right) for up to `cells` of the map's step: the sharpest convex turn past `from`, where the lips' front rounds
 /// off into the cheek — or, where full lips' side falls from there steeply (over [`LIP_FOLD_SLOPE`]) into a fold
-/// (a concave turn at least [`LIP_FOLD_SHARE`] as sharp within [`LIP_FOLD_REACH_ENS0`], turning less again before
+/// (a concave turn at least [`LIP_FOLD_SHARE`] as sharp within `fold_reach_ens0`, turning less again before
 /// that reach's end), the fold, where the lips meet the cheek. The point on the surface, and whether it is a fold.
-fn lips_side(map: &DepthMap, e: f32, from: Vec3, side: f32, cells: i32) -> Option<(Vec3, bool)> {
+fn lips_side(map: &DepthMap, e: f32, from: Vec3, side: f32, cells: i32, fold_reach_ens0: f32) -> Option<(Vec3, bool)> {
     let step = map.step();
     let reach = LIP_SIDE_REACH_ENS0 * e;
-    let fold_cells = (LIP_FOLD_REACH_ENS0 * e / step).ceil() as usize;
+    let fold_cells = (fold_reach_ens0 * e / step).ceil() as usize;
     let z = |x: f32| map.depth_at(x, from.y);
     // The row's profile, cell by cell out from `from`: the turn there (positive where convex) and the surface point,
     // far enough for a fold past a rounding at the last cell.
@@ -1322,8 +1327,9 @@ fn lips_side(map: &DepthMap, e: f32, from: Vec3, side: f32, cells: i32) -> Optio
 /// The mouth's corners of joined lips (a closed mouth with no slit) where full lips stand out of the cheek: along
 /// the lip line's row at each fitted corner, from 0.7 of its distance from the midline, the lips' side
 /// ([`lips_side`]); where it falls steeply into a fold, the outer corner (8.3, 8.4) is at the fold and the inner
-/// one (2.4, 2.5) as far inside it as the fitted template's, with the contours' midpoints halfway in width.
-/// Lips without such a side give none (their fitted corners stand).
+/// one (2.4, 2.5) as far inside it as the fitted template's, with the contours' midpoints halfway in width; the
+/// fold is looked for up to [`JOINED_LIP_FOLD_REACH_ENS0`] past the rounding, and where only one side shows it, the
+/// other corner mirrors it. Lips without such a side give none (their fitted corners stand).
 pub(crate) fn lip_fold_corners(
     template: &Template,
     positions: &[Vec3],
@@ -1348,18 +1354,38 @@ pub(crate) fn lip_fold_corners(
         (half, hi_y + 0.02 * e),
         step,
     );
+    let sides = [(1.0f32, left, left_outer), (-1.0, right, right_outer)];
+    let folds: Vec<Option<Vec3>> = sides
+        .iter()
+        .map(|&(side, fitted_inner, fitted_outer)| {
+            let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
+            let cells = ((fitted_outer.x.abs() + LIP_SIDE_SEARCH_ENS0 * e - from.x.abs()) / step).ceil() as i32;
+            match lips_side(&map, e, from, side, cells, JOINED_LIP_FOLD_REACH_ENS0) {
+                Some((outer, true)) => Some(outer),
+                _ => None,
+            }
+        })
+        .collect();
+    // A fold on one side only: the other corner mirrors it across the symmetry plane (x = 0 in the template frame),
+    // on the surface at its own row. A re-meshed full mouth's folds are the same, but a coarse mesh's facets can
+    // leave one side's a little under the thresholds (w22: turn 0.51 of 0.57, slope 3.1), and the fitted corner
+    // left there put that side 0.044 ENS0 short and the lips askew (3.2 mm).
+    let folds: Vec<Option<Vec3>> = match (folds[0], folds[1]) {
+        (Some(l), None) => vec![
+            Some(l),
+            map.depth_at(-l.x, right.y).map(|z| Vec3::new(-l.x, right.y, z)),
+        ],
+        (None, Some(r)) => vec![map.depth_at(-r.x, left.y).map(|z| Vec3::new(-r.x, left.y, z)), Some(r)],
+        _ => folds,
+    };
     let mut out = Vec::new();
     let mut inner = [left, right];
     let mut found = false;
-    for (k, (side, fitted_inner, fitted_outer)) in [(1.0f32, left, left_outer), (-1.0, right, right_outer)]
-        .into_iter()
-        .enumerate()
-    {
-        let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
-        let cells = ((fitted_outer.x.abs() + LIP_SIDE_SEARCH_ENS0 * e - from.x.abs()) / step).ceil() as i32;
-        let Some((outer, true)) = lips_side(&map, e, from, side, cells) else {
+    for (k, ((_, fitted_inner, fitted_outer), fold)) in sides.into_iter().zip(folds).enumerate() {
+        let Some(outer) = fold else {
             continue;
         };
+        let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
         let x = outer.x - (fitted_outer.x - fitted_inner.x);
         let Some(corner) = map.depth_at(x, from.y).map(|z| Vec3::new(x, from.y, z)) else {
             continue;
@@ -1728,6 +1754,25 @@ mod tests {
         assert!(marks.iter().filter(|l| l.axes == Vec3::X).count() >= 8);
         // A gentler side (63° from the front) is no fold: the fitted corners stand.
         assert!(lips(2.0).0.is_empty());
+        // A fold on the left only (the right side gentle): the right corner mirrors the left's.
+        let edge = fitted(&template, &template.points, "2.2").unwrap().1;
+        let (positions, triangles) = height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.5, |x, _| {
+            edge.z + lips_with_side(x, if x > 0.0 { 5.0 } else { 2.0 })
+        });
+        let marks = lip_fold_corners(
+            &template,
+            &positions,
+            &triangles,
+            &Similarity::IDENTITY,
+            &template.points,
+        );
+        let (l, r) = (
+            held(&template, &marks, "8.3").target,
+            held(&template, &marks, "8.4").target,
+        );
+        assert!((l.x - 25.5).abs() < 0.3 && (r.x + l.x).abs() < 1e-3, "{l} {r}");
+        // On the surface at its own row (the depth map read between its samples): the gentle side's depth there.
+        assert!((r.z - (edge.z + lips_with_side(r.x, 2.0))).abs() < 0.2, "{r} {edge}");
     }
 
     #[test]

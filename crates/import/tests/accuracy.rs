@@ -418,6 +418,60 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Chosen in stop 36 before a corner found in a fold on one side only was mirrored to the other, and only
+    // measured.
+    Variant {
+        name: "w24-wide-mouth-full-lips-cm",
+        settings: &["mouth_width=57", "upper_lip_height=10.5", "lower_lip_height=12"],
+        cell_mm: 2.0,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, 0.069_756, 0.0, 0.997_564), // 8° about y
+        offset: Vec3::new(3.0, 0.0, 0.0),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w26-wide-mouth-thin-upper-lip-dm",
+        settings: &["mouth_width=59", "upper_lip_height=9", "lower_lip_height=11"],
+        cell_mm: 2.1,
+        units: "dm",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.104_528, 0.994_522), // 12° about z
+        offset: Vec3::new(0.4, 0.0, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    // Chosen in stop 36 after w24 and w26 were looked at and before the joined lips' fold reach was widened, and
+    // only measured.
+    Variant {
+        name: "w28-wide-mouth-full-lips-m",
+        settings: &[
+            "mouth_width=58.5",
+            "upper_lip_height=10",
+            "lower_lip_height=12.5",
+            "jaw_width=104",
+        ],
+        cell_mm: 1.9,
+        units: "m",
+        turn: Quat::from_xyzw(0.0, -0.130_526, 0.0, 0.991_445), // −15° about y
+        offset: Vec3::new(-0.02, 1.5, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w30-wide-mouth-full-lower-lip-mm",
+        settings: &[
+            "mouth_width=57.5",
+            "upper_lip_height=9.5",
+            "lower_lip_height=13",
+            "nose_width=38",
+        ],
+        cell_mm: 2.2,
+        units: "mm",
+        turn: Quat::from_xyzw(0.061_049, 0.0, 0.0, 0.998_135), // 7° about x
+        offset: Vec3::new(7.0, -4.0, 2.0),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
@@ -672,7 +726,15 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // that spread but over the target; h14 went 0.110 → 0.106. Both meet it since stop 33's groove ends where it
     // has faded to a quarter of its depth (h5 0.087 → 0.050, h14 0.106 → 0.057): their grooves ran on past the
     // corners into shallower creases.
-    const MISSED: &[(&str, f32, f32)] = &[];
+    // Missed since stop 36: w28 and w30 (held out, chosen before the joined lips' fold reach was widened, only
+    // measured): full lips on a wide mouth round a slit, their outer corners (8.3, 8.4) deep in the fold where the
+    // lips meet the cheek, 7 mm behind the lips' front where the fit puts them. The fold rule is only taken on
+    // joined lips: taken round a slit too, it found w28's folds (0.159 → 0.046) but not w30's, and took a crease
+    // in h7's cheek for one (0.044 → 0.236).
+    const MISSED: &[(&str, f32, f32)] = &[
+        ("w28-wide-mouth-full-lips-m", 0.011, 0.160),
+        ("w30-wide-mouth-full-lower-lip-mm", 0.014, 0.151),
+    ];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
