@@ -226,6 +226,18 @@ impl Performance {
     /// Speaks `text` sentence by sentence on a worker thread: the first [`Segment`] arrives after one sentence's
     /// synthesis and encoding, the rest while it plays. Each sentence's behaviour is planned on that sentence.
     pub fn stream(text: &str, settings: &SpeakSettings, face: &FaceGeometry) -> Result<PerformanceStream, Error> {
+        Self::stream_paced(text, settings, face, StreamPacer::default())
+    }
+
+    /// [`Performance::stream`] paced by `pacer` from its first sentence on: a lead set on it before the call holds
+    /// the second sentence back already (set on [`PerformanceStream::pacer`] after [`Performance::stream`], it may
+    /// come too late: the worker can have passed the first sentence by then).
+    pub fn stream_paced(
+        text: &str,
+        settings: &SpeakSettings,
+        face: &FaceGeometry,
+        pacer: StreamPacer,
+    ) -> Result<PerformanceStream, Error> {
         if text.trim().is_empty() {
             return Err(Error::InvalidArgument("the text is empty".into()));
         }
@@ -239,7 +251,6 @@ impl Performance {
         let sentences = pieces.len();
         let (tx, rx) = std::sync::mpsc::channel();
         let (settings, face) = (settings.clone(), face.clone());
-        let pacer = StreamPacer::default();
         let worker_pacer = pacer.clone();
         let worker = std::thread::Builder::new()
             .name("hypoface-speech".into())

@@ -77,10 +77,15 @@ fn a_paced_stream_waits_for_playback_and_stops_when_closed() {
         });
         rx
     };
-    let stream = Performance::stream(text, &SpeakSettings::default(), &face.geometry).unwrap();
+    // Paced from the start (a lead set after `stream` returns may come after the worker passed the first sentence).
+    let paced = || {
+        let pacer = hypoface::StreamPacer::default();
+        pacer.set_lead_ms(Some(1.0));
+        let stream = Performance::stream_paced(text, &SpeakSettings::default(), &face.geometry, pacer).unwrap();
+        (stream.pacer(), stream)
+    };
+    let (pacer, stream) = paced();
     assert_eq!(stream.sentence_count(), 3);
-    let pacer = stream.pacer();
-    pacer.set_lead_ms(Some(1.0));
     let rx = consume(stream);
     assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 0);
     // Playback is at 0 and the second sentence starts more than 1 ms ahead: it is held back.
@@ -92,9 +97,7 @@ fn a_paced_stream_waits_for_playback_and_stops_when_closed() {
     assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 1);
     assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 2);
     // Closed while it waits: the worker stops, the stream ends.
-    let stream = Performance::stream(text, &SpeakSettings::default(), &face.geometry).unwrap();
-    let pacer = stream.pacer();
-    pacer.set_lead_ms(Some(1.0));
+    let (pacer, stream) = paced();
     let rx = consume(stream);
     assert_eq!(rx.recv_timeout(Duration::from_secs(20)).unwrap().unwrap(), 0);
     pacer.close();

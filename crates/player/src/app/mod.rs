@@ -261,7 +261,9 @@ impl PlayerApp {
         let started = Instant::now();
         // The library speaks sentence by sentence on its worker; a second thread forwards each sentence to the UI
         // and wakes it, so the first sentence plays while the rest is synthesized.
-        let stream = match Performance::stream(&text, &settings, &face) {
+        let pacer = hypoface::StreamPacer::default();
+        pacer.set_lead_ms(Some(SYNTHESIS_LEAD_MS));
+        let stream = match Performance::stream_paced(&text, &settings, &face, pacer.clone()) {
             Ok(s) => s,
             Err(e) => {
                 self.error = Some(format!("{e:#}"));
@@ -269,8 +271,6 @@ impl PlayerApp {
             }
         };
         let sentences = stream.sentence_count();
-        let pacer = stream.pacer();
-        pacer.set_lead_ms(Some(SYNTHESIS_LEAD_MS));
         let (tx, rx) = mpsc::channel();
         let ctx = self.ctx.clone();
         let spawned = std::thread::Builder::new()
