@@ -1355,28 +1355,23 @@ pub(crate) fn lip_fold_corners(
         step,
     );
     let sides = [(1.0f32, left, left_outer), (-1.0, right, right_outer)];
-    let folds: Vec<Option<Vec3>> = sides
-        .iter()
-        .map(|&(side, fitted_inner, fitted_outer)| {
-            let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
-            let cells = ((fitted_outer.x.abs() + LIP_SIDE_SEARCH_ENS0 * e - from.x.abs()) / step).ceil() as i32;
-            match lips_side(&map, e, from, side, cells, JOINED_LIP_FOLD_REACH_ENS0) {
-                Some((outer, true)) => Some(outer),
-                _ => None,
-            }
-        })
-        .collect();
+    let folds = sides.map(|(side, fitted_inner, fitted_outer)| {
+        let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
+        let cells = ((fitted_outer.x.abs() + LIP_SIDE_SEARCH_ENS0 * e - from.x.abs()) / step).ceil() as i32;
+        match lips_side(&map, e, from, side, cells, JOINED_LIP_FOLD_REACH_ENS0) {
+            Some((outer, true)) => Some(outer),
+            _ => None,
+        }
+    });
     // A fold on one side only: the other corner mirrors it across the symmetry plane (x = 0 in the template frame),
     // on the surface at its own row. A re-meshed full mouth's folds are the same, but a coarse mesh's facets can
     // leave one side's a little under the thresholds (w22: turn 0.51 of 0.57, slope 3.1), and the fitted corner
     // left there put that side 0.044 ENS0 short and the lips askew (3.2 mm).
-    let folds: Vec<Option<Vec3>> = match (folds[0], folds[1]) {
-        (Some(l), None) => vec![
-            Some(l),
-            map.depth_at(-l.x, right.y).map(|z| Vec3::new(-l.x, right.y, z)),
-        ],
-        (None, Some(r)) => vec![map.depth_at(-r.x, left.y).map(|z| Vec3::new(-r.x, left.y, z)), Some(r)],
-        _ => folds,
+    let mirrored = |p: Vec3, y: f32| map.depth_at(-p.x, y).map(|z| Vec3::new(-p.x, y, z));
+    let folds = match folds {
+        [Some(l), None] => [Some(l), mirrored(l, right.y)],
+        [None, Some(r)] => [mirrored(r, left.y), Some(r)],
+        both_or_none => both_or_none,
     };
     let mut out = Vec::new();
     let mut inner = [left, right];
@@ -1385,9 +1380,8 @@ pub(crate) fn lip_fold_corners(
         let Some(outer) = fold else {
             continue;
         };
-        let from = Vec3::new(fitted_inner.x * 0.7, fitted_inner.y, 0.0);
-        let x = outer.x - (fitted_outer.x - fitted_inner.x);
-        let Some(corner) = map.depth_at(x, from.y).map(|z| Vec3::new(x, from.y, z)) else {
+        let (x, y) = (outer.x - (fitted_outer.x - fitted_inner.x), fitted_inner.y);
+        let Some(corner) = map.depth_at(x, y).map(|z| Vec3::new(x, y, z)) else {
             continue;
         };
         let (inner_name, outer_name) = if k == 0 { ("2.4", "8.3") } else { ("2.5", "8.4") };
