@@ -472,6 +472,53 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Chosen in stop 37 before the outer mouth corners round a slit were looked for on the surface (w28 and w30
+    // missed there), and only measured.
+    Variant {
+        name: "h24-narrow-mouth-full-lips-cm",
+        settings: &["mouth_width=50", "upper_lip_height=10", "lower_lip_height=12"],
+        cell_mm: 1.8,
+        units: "cm",
+        turn: Quat::from_xyzw(0.078_459, 0.0, 0.0, 0.996_917), // 9° about x
+        offset: Vec3::new(0.0, 2.0, -1.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "h26-wide-mouth-thin-lips-m",
+        settings: &["mouth_width=57", "upper_lip_height=7.5", "lower_lip_height=9"],
+        cell_mm: 2.1,
+        units: "m",
+        turn: Quat::from_xyzw(0.0, 0.0, -0.069_756, 0.997_564), // −8° about z
+        offset: Vec3::new(0.03, -0.2, 0.1),
+        eyes: false,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w32-wide-mouth-full-lips-dm",
+        settings: &[
+            "mouth_width=59.5",
+            "upper_lip_height=10.5",
+            "lower_lip_height=12.5",
+            "cheekbone_width=128",
+        ],
+        cell_mm: 2.0,
+        units: "dm",
+        turn: Quat::from_xyzw(0.0, 0.121_869, 0.0, 0.992_546), // 14° about y
+        offset: Vec3::new(0.5, 0.3, 0.0),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w34-full-lower-lip-short-chin-mm",
+        settings: &["mouth_width=56", "lower_lip_height=13.5", "lips_to_chin=42"],
+        cell_mm: 1.9,
+        units: "mm",
+        turn: Quat::from_xyzw(-0.052_336, 0.0, 0.0, 0.998_630), // −6° about x
+        offset: Vec3::new(-5.0, 0.0, 8.0),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
