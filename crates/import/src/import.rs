@@ -355,7 +355,10 @@ fn import_one(scene: &Scene, options: &ImportOptions) -> Result<ImportedHead, Im
     let same = crate::similarity::Similarity::IDENTITY;
     let openings = Openings::new(&positions_t, triangles_c, &same);
     use landmarks::cue;
-    let mut held = cue("mouth slit", landmarks::mouth_slit(&template, &openings, &points));
+    let mut held = cue(
+        "mouth slit",
+        landmarks::mouth_slit(&template, &openings, &positions_t, triangles_c, &same, &points),
+    );
     if !held.is_empty() {
         held.extend(cue(
             "midline profile",

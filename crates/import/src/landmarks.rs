@@ -124,8 +124,20 @@ pub(crate) fn cue(cue: &'static str, landmarks: Vec<Landmark>) -> Vec<Landmark> 
 }
 
 /// The mouth's corners where the lips end at a slit (a boundary loop across the fitted lip line about as wide as
-/// the fitted mouth), in width and height.
-pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec3]) -> Vec<Landmark> {
+/// the fitted mouth): the inner ones (2.4, 2.5) at the slit's ends, in width and height; the outer ones (8.3, 8.4)
+/// as far out and up from them as the template's are from its own inner corners, on the surface (the front-most
+/// one there, `positions` and `triangles` in the template frame through `to_template`). Full lips round a slit
+/// fall steeply at their sides into the fold where they meet the cheek, and their outer corners lie down that side
+/// (w28: 6 mm behind the slit's end, 1.6 mm out); the fit kept them at the lips' front. The contours' midpoints
+/// halfway to these corners.
+pub(crate) fn mouth_slit(
+    template: &Template,
+    openings: &Openings,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    points: &[Vec3],
+) -> Vec<Landmark> {
     let Some(slit) = find_slit(template, openings, points) else {
         return Vec::new();
     };
@@ -134,8 +146,43 @@ pub(crate) fn mouth_slit(template: &Template, openings: &Openings, points: &[Vec
         .iter()
         .filter_map(|(n, p)| landmark(template, n, *p, axes))
         .collect();
-    out.extend(contour_midpoints(template, points, slit.hi, slit.lo));
+    let outer = [("2.4", "8.3", slit.hi), ("2.5", "8.4", slit.lo)].map(|(inner, outer, at)| {
+        let p = slit_outer_corner(template, positions, triangles, to_template, inner, outer, at)?;
+        out.extend(landmark(template, outer, p, Vec3::ONE));
+        Some(p.x)
+    });
+    out.extend(contour_midpoints(template, points, slit.hi, slit.lo, outer));
     out
+}
+
+/// The outer corner (`outer`) beside a slit's end `at` (template frame), where the template's `inner` corner is:
+/// offset as the template's own, on the front-most surface there.
+fn slit_outer_corner(
+    template: &Template,
+    positions: &[Vec3],
+    triangles: &[[u32; 3]],
+    to_template: &Similarity,
+    inner: &str,
+    outer: &str,
+    at: Vec3,
+) -> Option<Vec3> {
+    let own = |n: &str| {
+        n.parse()
+            .ok()
+            .and_then(|id: FeaturePointId| template.feature_points.get(&id).copied())
+    };
+    let offset = own(outer)? - own(inner)?;
+    let (x, y) = (at.x + offset.x, at.y + offset.y);
+    let (e, step) = (template.ens0_mm, 0.001 * template.ens0_mm);
+    let map = DepthMap::new(
+        positions,
+        triangles,
+        to_template,
+        (x - 0.004 * e, y - 0.004 * e),
+        (x + 0.004 * e, y + 0.004 * e),
+        step,
+    );
+    map.depth_at(x, y).map(|z| Vec3::new(x, y, z))
 }
 
 /// The slit between the lips: the boundary loop across the fitted lip line about as wide as the fitted mouth.
@@ -172,7 +219,7 @@ pub(crate) fn midpoints_to_corners(template: &Template, points: &[Vec3], corners
             .or_else(|| fitted(template, points, name).map(|(_, p)| p))
     };
     match (corner("2.4"), corner("2.5")) {
-        (Some(left), Some(right)) => contour_midpoints(template, points, left, right),
+        (Some(left), Some(right)) => contour_midpoints(template, points, left, right, [None; 2]),
         _ => Vec::new(),
     }
 }
@@ -183,20 +230,27 @@ const MIDPOINT_SHARE: f32 = 0.5;
 /// The lip contours' midpoints as ISO/IEC 14496-2 Annex C defines them (2.6 the midpoint of the inner upper
 /// contour's middle 2.2 and its corner 2.4, 8.5 of 8.1 and 8.3 on the outer one, and so on): each halfway in width
 /// between its middle (as fitted) and its corner (`left`, `right`: the inner corners found; the outer contour's
-/// corners 8.3, 8.4 moved in width as far as the inner ones from their fitted places), its height and depth left to
-/// the fit. The template's own points are its loop's vertices nearest those (0.43 of the way on its mouth), so the
-/// fit alone would keep them short of the middle of a mouth, and more so of a wide one.
-fn contour_midpoints(template: &Template, points: &[Vec3], left: Vec3, right: Vec3) -> Vec<Landmark> {
+/// corners 8.3, 8.4 where `outer` gives their width (left, right), else moved in width as far as the inner ones from
+/// their fitted places), its height and depth left to the fit. The template's own points are its loop's vertices
+/// nearest those (0.43 of the way on its mouth), so the fit alone would keep them short of the middle of a mouth,
+/// and more so of a wide one.
+fn contour_midpoints(
+    template: &Template,
+    points: &[Vec3],
+    left: Vec3,
+    right: Vec3,
+    outer: [Option<f32>; 2],
+) -> Vec<Landmark> {
     let f = |n: &str| fitted(template, points, n).map(|(_, p)| p);
     let mut out = Vec::new();
-    for (corner, found, outer_corner, [inner_up, inner_down, outer_up, outer_down]) in [
-        ("2.4", left, "8.3", ["2.6", "2.8", "8.5", "8.7"]),
-        ("2.5", right, "8.4", ["2.7", "2.9", "8.6", "8.8"]),
+    for (corner, found, outer_corner, outer_found, [inner_up, inner_down, outer_up, outer_down]) in [
+        ("2.4", left, "8.3", outer[0], ["2.6", "2.8", "8.5", "8.7"]),
+        ("2.5", right, "8.4", outer[1], ["2.7", "2.9", "8.6", "8.8"]),
     ] {
         let (Some(c), Some(oc)) = (f(corner), f(outer_corner)) else {
             continue;
         };
-        let outer_x = oc.x + (found.x - c.x);
+        let outer_x = outer_found.unwrap_or(oc.x + (found.x - c.x));
         for (name, middle, corner_x) in [
             (inner_up, "2.2", found.x),
             (inner_down, "2.3", found.x),
@@ -1276,7 +1330,10 @@ pub(crate) fn fill_rim_corners(
         found[k] = true;
     }
     if found.iter().any(|f| *f) {
-        out.extend(cue("fill rim", contour_midpoints(template, points, inner[0], inner[1])));
+        out.extend(cue(
+            "fill rim",
+            contour_midpoints(template, points, inner[0], inner[1], [None; 2]),
+        ));
     }
     (out, found)
 }
@@ -1391,7 +1448,7 @@ pub(crate) fn lip_fold_corners(
         found = true;
     }
     if found {
-        out.extend(contour_midpoints(template, points, inner[0], inner[1]));
+        out.extend(contour_midpoints(template, points, inner[0], inner[1], [None; 2]));
     }
     out
 }
