@@ -1827,6 +1827,56 @@ mod tests {
     }
 
     #[test]
+    fn a_slits_outer_corners_lie_beside_its_ends_as_the_templates_do_on_the_surface() {
+        let template = Template::new().unwrap();
+        let own = |n: &str| template.feature_points[&n.parse::<FeaturePointId>().unwrap()];
+        let edge = fitted(&template, &template.points, "2.2").unwrap().1;
+        // Full lips whose steep side (slope 5) begins 0.5 mm outside the slit's ends, at the lips' front.
+        let surface = |x: f32| edge.z + lips_with_side(x + x.signum(), 5.0);
+        let (positions, triangles) =
+            height_field((-45.0, 45.0), (edge.y - 15.0, edge.y + 15.0), 0.25, |x, _| surface(x));
+        for (inner, outer, side) in [("2.4", "8.3", 1.0f32), ("2.5", "8.4", -1.0)] {
+            let at = Vec3::new(side * 22.5, edge.y + 0.4, edge.z - 2.0);
+            let offset = own(outer) - own(inner);
+            let p = slit_outer_corner(
+                &template,
+                &positions,
+                &triangles,
+                &Similarity::IDENTITY,
+                inner,
+                outer,
+                at,
+            )
+            .unwrap();
+            // Out and up as the template's; in depth on the lips' side, not at the slit's own depth.
+            assert!(
+                (p.x - (at.x + offset.x)).abs() < 1e-4 && (p.y - (at.y + offset.y)).abs() < 1e-4,
+                "{p}"
+            );
+            assert!(
+                side * offset.x > 1.0 && (p.z - surface(p.x)).abs() < 0.3,
+                "{p} {}",
+                surface(p.x)
+            );
+            assert!(p.z < edge.z - 1.0, "{p}");
+        }
+        // Off the mesh: none.
+        let far = Vec3::new(80.0, edge.y, edge.z);
+        assert!(
+            slit_outer_corner(
+                &template,
+                &positions,
+                &triangles,
+                &Similarity::IDENTITY,
+                "2.4",
+                "8.3",
+                far
+            )
+            .is_none()
+        );
+    }
+
+    #[test]
     fn a_filled_mouths_corners_are_where_its_rim_runs_out_and_the_lips_front_turns_back() {
         let template = Template::new().unwrap();
         let (positions, triangles, edge) = filled_mouth(&template, Some(24.0));
