@@ -519,6 +519,33 @@ const HELD_OUT: &[Variant] = &[
         eyes: false,
         body_vertices: 0,
     },
+    // Chosen in stop 37 before a slit's ends were taken where its edges' wedge closes (past a re-meshed slit's
+    // last vertex), and only measured.
+    Variant {
+        name: "h28-mouth-54-lips-9-11-cm",
+        settings: &[
+            "mouth_width=54",
+            "upper_lip_height=9",
+            "lower_lip_height=11",
+            "nose_width=36",
+        ],
+        cell_mm: 1.9,
+        units: "cm",
+        turn: Quat::from_xyzw(0.0, -0.078_459, 0.0, 0.996_917), // −9° about y
+        offset: Vec3::new(1.0, -1.0, 0.5),
+        eyes: true,
+        body_vertices: 0,
+    },
+    Variant {
+        name: "w36-mouth-52-long-lower-face-m",
+        settings: &["mouth_width=52", "lips_to_chin=54", "upper_lip_height=8.5"],
+        cell_mm: 2.2,
+        units: "m",
+        turn: Quat::from_xyzw(0.0, 0.0, 0.052_336, 0.998_630), // 6° about z
+        offset: Vec3::new(-0.01, 0.02, 0.0),
+        eyes: false,
+        body_vertices: 0,
+    },
 ];
 
 /// Points the generated heads give no anatomical truth for: the generator snaps 2.1 (chin bottom) and 9.15
