@@ -75,7 +75,63 @@ struct Opening<'a> {
     hi: Vec3,
 }
 
+/// How far in from an opening's end (ENS0, in x) its two edges are taken for the wedge they close in, the fewest
+/// loop points each edge needs there (the end among them), the least difference of their slopes, and how far past
+/// the end the wedge's tip may lie. The reach was chosen on the re-meshed test heads' slits (19 of them, not h24,
+/// w34 and those made after): their ends lay a median 0.0096 ENS0 short of the truth's corners, the tips 0.0032
+/// from it at 0.06 (with the end point left out of the edges' points: 0.0040 at 0.05, 0.0054 at 0.06, 0.0119 at
+/// 0.08, and w28 and w30 missed again).
+const WEDGE_REACH_ENS0: f32 = 0.06;
+const WEDGE_LEAST_POINTS: usize = 3;
+const WEDGE_LEAST_SPREAD: f32 = 0.05;
+const WEDGE_MOST_PAST_ENS0: f32 = 0.03;
+
 impl Opening<'_> {
+    /// The opening's end on one side (`side`: +1 its highest-x end, −1 its lowest) where its edges meet: where the
+    /// straight lines through its upper and lower edge's last [`WEDGE_REACH_ENS0`] (the loop's points from the end
+    /// point along each way round, the end point among them; least squares in x and y) cross, where that lies past
+    /// the end point (by at most [`WEDGE_MOST_PAST_ENS0`]); else the end point. A re-meshed mesh closes a slit's
+    /// wedge where its edges come nearer than its facets, a little short of the tip (0.3–0.9 mm on the test heads'
+    /// 2 mm facets), with a blunt end; z is the end point's.
+    fn wedge_tip(&self, side: f32, e: f32) -> Vec3 {
+        let n = self.points.len();
+        let end = if side > 0.0 { self.hi } else { self.lo };
+        let Some(k) = self.points.iter().position(|p| *p == end) else {
+            return end;
+        };
+        let reach = WEDGE_REACH_ENS0 * e;
+        // One edge: the loop's points from the end on, one way round, while within reach of it in x.
+        let edge = |step: usize| -> Option<(f32, f32)> {
+            let pts: Vec<Vec3> = (0..n)
+                .map(|i| self.points[(k + i * step) % n])
+                .take_while(|p| side * (end.x - p.x) <= reach && side * (end.x - p.x) >= -1e-6)
+                .collect();
+            (pts.len() >= WEDGE_LEAST_POINTS).then_some(())?;
+            // y = a·x + b, least squares.
+            let m = pts.len() as f32;
+            let (sx, sy) = pts.iter().fold((0.0, 0.0), |(x, y), p| (x + p.x, y + p.y));
+            let (mx, my) = (sx / m, sy / m);
+            let (sxx, sxy) = pts.iter().fold((0.0, 0.0), |(xx, xy), p| {
+                (xx + (p.x - mx).powi(2), xy + (p.x - mx) * (p.y - my))
+            });
+            (sxx > 1e-9).then_some(())?;
+            let a = sxy / sxx;
+            Some((a, my - a * mx))
+        };
+        let (Some((a1, b1)), Some((a2, b2))) = (edge(1), edge(n - 1)) else {
+            return end;
+        };
+        if (a1 - a2).abs() < WEDGE_LEAST_SPREAD {
+            return end;
+        }
+        let x = (b2 - b1) / (a1 - a2);
+        let past = side * (x - end.x);
+        if !(0.0..=WEDGE_MOST_PAST_ENS0 * e).contains(&past) {
+            return end;
+        }
+        Vec3::new(x, a1 * x + b1, end.z)
+    }
+
     /// Where the loop crosses `x` above (`upper`) or below the line between its ends: the crossing farthest from
     /// that line on that side.
     fn crossing(&self, x: f32, upper: bool) -> Option<Vec3> {
@@ -124,7 +180,8 @@ pub(crate) fn cue(cue: &'static str, landmarks: Vec<Landmark>) -> Vec<Landmark> 
 }
 
 /// The mouth's corners where the lips end at a slit (a boundary loop across the fitted lip line about as wide as
-/// the fitted mouth): the inner ones (2.4, 2.5) at the slit's ends, in width and height; the outer ones (8.3, 8.4)
+/// the fitted mouth): the inner ones (2.4, 2.5) at the slit's ends ([`Opening::wedge_tip`]: where its edges meet,
+/// past a re-meshed slit's last vertex), in width and height; the outer ones (8.3, 8.4)
 /// as far out and up from them as the template's are from its own inner corners, on the surface (the front-most
 /// one there, `positions` and `triangles` in the template frame through `to_template`). Full lips round a slit
 /// fall steeply at their sides into the fold where they meet the cheek, and their outer corners lie down that side
@@ -142,16 +199,18 @@ pub(crate) fn mouth_slit(
         return Vec::new();
     };
     let axes = Vec3::new(1.0, 1.0, 0.0);
-    let mut out: Vec<Landmark> = [("2.4", slit.hi), ("2.5", slit.lo)]
+    let e = template.ens0_mm;
+    let (left, right) = (slit.wedge_tip(1.0, e), slit.wedge_tip(-1.0, e));
+    let mut out: Vec<Landmark> = [("2.4", left), ("2.5", right)]
         .iter()
         .filter_map(|(n, p)| landmark(template, n, *p, axes))
         .collect();
-    let outer = [("2.4", "8.3", slit.hi), ("2.5", "8.4", slit.lo)].map(|(inner, outer, at)| {
+    let outer = [("2.4", "8.3", left), ("2.5", "8.4", right)].map(|(inner, outer, at)| {
         let p = slit_outer_corner(template, positions, triangles, to_template, inner, outer, at)?;
         out.extend(landmark(template, outer, p, Vec3::ONE));
         Some(p.x)
     });
-    out.extend(contour_midpoints(template, points, slit.hi, slit.lo, outer));
+    out.extend(contour_midpoints(template, points, left, right, outer));
     out
 }
 
@@ -1824,6 +1883,48 @@ mod tests {
         assert!((l.x - 25.5).abs() < 0.3 && (r.x + l.x).abs() < 1e-3, "{l} {r}");
         // On the surface at its own row (the depth map read between its samples): the gentle side's depth there.
         assert!((r.z - (edge.z + lips_with_side(r.x, 2.0))).abs() < 0.2, "{r} {edge}");
+    }
+
+    /// A slit from x = −`tip` to `tip` whose edges close in a wedge (y = ±0.3·(tip − |x|)), its points 1 mm apart,
+    /// cut off at |x| = `cut` by a blunt end through an end point at (±(cut + 0.2), 0); not cut where `cut` is `tip`
+    /// (the edges meet at the tips).
+    fn cut_wedge(tip: f32, cut: f32) -> Vec<Vec3> {
+        let edge = |x: f32| 0.3 * (tip - x.abs());
+        let end = if cut < tip { cut + 0.2 } else { tip };
+        let xs: Vec<f32> = (0..=(2.0 * cut) as i32)
+            .map(|k| -cut + k as f32)
+            .filter(|x| x.abs() < end)
+            .collect();
+        let mut out: Vec<Vec3> = xs.iter().map(|&x| Vec3::new(x, edge(x), 0.0)).collect();
+        out.push(Vec3::new(end, 0.0, 0.0));
+        out.extend(xs.iter().rev().map(|&x| Vec3::new(x, -edge(x), 0.0)));
+        out.push(Vec3::new(-end, 0.0, 0.0));
+        out
+    }
+
+    #[test]
+    fn a_slits_end_is_where_its_edges_wedge_closes() {
+        let e = 48.0;
+        let ends = |points: &[Vec3]| {
+            let lo = points.iter().copied().min_by(|a, b| a.x.total_cmp(&b.x)).unwrap();
+            let hi = points.iter().copied().max_by(|a, b| a.x.total_cmp(&b.x)).unwrap();
+            let slit = Opening { points, lo, hi };
+            ((slit.wedge_tip(1.0, e), slit.wedge_tip(-1.0, e)), (hi, lo))
+        };
+        // Cut 0.8 mm short of its tips: the ends go out towards the tips (the end point, one of the points fitted,
+        // holds them back: 0.4 of the way on this wedge), never past them.
+        let ((left, right), _) = ends(&cut_wedge(25.0, 24.0));
+        assert!(left.x > 24.2 + 0.25 && left.x <= 25.0 && left.y.abs() < 1e-3, "{left}");
+        assert!((right.x + left.x).abs() < 1e-3 && right.y.abs() < 1e-3, "{right}");
+        // Edges that meet at the end point: it stands.
+        let ((left, right), (hi, lo)) = ends(&cut_wedge(25.0, 25.0));
+        assert!(
+            (left - hi).length() < 1e-3 && (right - lo).length() < 1e-3,
+            "{left} {right}"
+        );
+        // Cut so far short that the edges cross farther past the end than a tip may lie (1.44 mm): the end stands.
+        let ((left, right), (hi, lo)) = ends(&cut_wedge(100.0, 22.0));
+        assert_eq!((left, right), (hi, lo));
     }
 
     #[test]

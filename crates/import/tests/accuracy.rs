@@ -800,18 +800,13 @@ fn feature_points_on_re_meshed_variants_of_the_default_head() {
     // that spread but over the target; h14 went 0.110 → 0.106. Both meet it since stop 33's groove ends where it
     // has faded to a quarter of its depth (h5 0.087 → 0.050, h14 0.106 → 0.057): their grooves ran on past the
     // corners into shallower creases.
-    // Missed since stop 36: w28 and w30 (held out, chosen before the joined lips' fold reach was widened, only
+    // Missed in stop 36: w28 and w30 (held out, chosen before the joined lips' fold reach was widened, only
     // measured): full lips on a wide mouth round a slit, their outer corners (8.3, 8.4) deep in the fold where the
-    // lips meet the cheek, 7 mm behind the lips' front where the fit puts them. The fold rule is only taken on
-    // joined lips: taken round a slit too, it found w28's folds (0.159 → 0.046) but not w30's, and took a crease
-    // in h7's cheek for one (0.044 → 0.236). Since stop 37 a slit's outer corners are put beside its ends on the
-    // surface (w28 0.159 → 0.083, w30 0.150 → 0.110): the lips' side falls so steeply there that the slit's end,
-    // 0.3–0.9 mm short of the truth's inner corner on their re-meshed surfaces, leaves the outer one 2–5 mm in
-    // front of it.
-    const MISSED: &[(&str, f32, f32)] = &[
-        ("w28-wide-mouth-full-lips-m", 0.012, 0.084),
-        ("w30-wide-mouth-full-lower-lip-mm", 0.014, 0.111),
-    ];
+    // lips meet the cheek, 7 mm behind the lips' front where the fit put them (0.159, 0.150). Since stop 37 a
+    // slit's outer corners are put beside its ends on the surface (0.083, 0.110: the lips' side falls so steeply
+    // there that the slit's end, 0.3–0.9 mm short of the truth's inner corner on their re-meshed surfaces, left
+    // the outer one 2–5 mm in front of it) and its ends where its edges' wedge closes: both meet the target.
+    const MISSED: &[(&str, f32, f32)] = &[];
     let mut failed = Vec::new();
     for (set, variants) in [("tuning", TUNING), ("held out", HELD_OUT)] {
         for v in variants {
