@@ -204,6 +204,10 @@ const BAND_MNS0: f32 = 0.25;
 const DEPTH_MNS0: f32 = 0.5;
 /// How far past the lip line each lip's edge is put at rest (MNS0).
 const OVERLAP_MNS0: f32 = 0.005;
+/// A lip's top row closed over at the line: how much nearer the line a neighbour of its own lip may lie (MNS0), and
+/// how near in x a boundary vertex of its own lip keeps it from being taken for one (MNS0).
+const RIDGE_MNS0: f32 = 0.02;
+const RIDGE_EDGE_REACH_MNS0: f32 = 0.1;
 
 /// Seals the lips at rest on the mesh itself: after the cut (or a slit the file had) and after the net closed lips
 /// that were apart, the inner edges of the two lips may still leave a sliver between them where the edge runs
@@ -275,6 +279,59 @@ pub(crate) fn seal_at_rest(
         largest = largest.max(d.abs());
         delta[i as usize] = Some(d);
     }
+    // A lip closed over at the line (a cut that ran along the other lip's edge, which is the boundary there, and left
+    // this one's top whole: h28's lower lip 0.6 mm under the upper's edge, the added teeth seen between them): its
+    // top row, where no boundary vertex of its own is near — lip vertices near the line, off the boundary, with no
+    // neighbour of their own lip nearer the line by more than [`RIDGE_MNS0`] — goes a hair past the line as an edge
+    // does, where it falls short of it.
+    let edge_x: Vec<(f32, PartLabel)> = edge_vertices
+        .iter()
+        .filter_map(|&i| Some((positions[i as usize].x, *parts.get(i as usize)?)))
+        .collect();
+    let mut neighbours: HashMap<u32, Vec<u32>> = HashMap::new();
+    for t in triangles
+        .iter()
+        .filter(|t| t.iter().any(|&v| near[v as usize] && delta[v as usize].is_none()))
+    {
+        for e in 0..3 {
+            let (a, b) = (t[e], t[(e + 1) % 3]);
+            neighbours.entry(a).or_default().push(b);
+            neighbours.entry(b).or_default().push(a);
+        }
+    }
+    let mut ridges: Vec<u32> = neighbours
+        .iter()
+        .filter(|(i, _)| near[**i as usize] && delta[**i as usize].is_none())
+        .filter_map(|(&i, around)| {
+            let part = *parts.get(i as usize)?;
+            // Towards the line: up for the lower lip, down for the upper.
+            let up = match part {
+                PartLabel::LowerLip => 1.0,
+                PartLabel::UpperLip => -1.0,
+                _ => return None,
+            };
+            let p = positions[i as usize];
+            let own_edge_near = edge_x
+                .iter()
+                .any(|(x, q)| *q == part && (x - p.x).abs() < RIDGE_EDGE_REACH_MNS0 * mns0);
+            let top = around.iter().all(|&j| {
+                parts.get(j as usize) != Some(&part) || up * (positions[j as usize].y - p.y) <= RIDGE_MNS0 * mns0
+            });
+            (top && !own_edge_near && up * (line_y(p.x) - p.y) > 0.0).then_some(i)
+        })
+        .collect();
+    ridges.sort_unstable();
+    for &i in &ridges {
+        let p = positions[i as usize];
+        let past = if parts.get(i as usize) == Some(&PartLabel::UpperLip) {
+            -OVERLAP_MNS0 * mns0
+        } else {
+            OVERLAP_MNS0 * mns0
+        };
+        let d = line_y(p.x) + past - p.y;
+        largest = largest.max(d.abs());
+        delta[i as usize] = Some(d);
+    }
     // The lip vertices one edge away follow by half (the mean of their boundary neighbours' moves).
     let mut follow: HashMap<u32, (f32, u32)> = HashMap::new();
     for t in triangles
@@ -302,7 +359,7 @@ pub(crate) fn seal_at_rest(
     for (i, (sum, n)) in follow {
         positions[i as usize].y += 0.5 * sum / n.max(1) as f32;
     }
-    (edge_vertices.len(), largest)
+    (edge_vertices.len() + ridges.len(), largest)
 }
 
 #[cfg(test)]
@@ -328,6 +385,69 @@ mod tests {
                 mesh.2.push([a + 1, a + n + 1, a + n]);
             }
         }
+    }
+
+    /// The lip line's points (y = 0, z = 10 in the middle, 40 mm wide) and a subnasale 30 mm above: MNS0 30 mm.
+    fn line_points() -> BTreeMap<FeaturePointId, Vec3> {
+        [
+            ("2.2", Vec3::new(0.0, 0.0, 10.0)),
+            ("2.3", Vec3::new(0.0, 0.0, 10.0)),
+            ("2.6", Vec3::new(10.0, 0.0, 10.0)),
+            ("2.8", Vec3::new(10.0, 0.0, 10.0)),
+            ("2.7", Vec3::new(-10.0, 0.0, 10.0)),
+            ("2.9", Vec3::new(-10.0, 0.0, 10.0)),
+            ("2.4", Vec3::new(20.0, 0.0, 9.0)),
+            ("2.5", Vec3::new(-20.0, 0.0, 9.0)),
+            ("9.15", Vec3::new(0.0, 30.0, 12.0)),
+        ]
+        .into_iter()
+        .map(|(n, p)| (n.parse().unwrap(), p))
+        .collect()
+    }
+
+    #[test]
+    fn a_lip_closed_over_at_the_line_has_its_top_met_with_the_other_lips_edge() {
+        let fp = line_points();
+        // The upper lip's edge 0.6 mm over the line; the lower lip whole across it, its top row 0.6 mm under the
+        // line between a front row and a back row 9 mm under it (no boundary of its own near the line).
+        let mut mesh = (Vec::new(), Vec::new(), Vec::new());
+        lip(&mut mesh, [0.6, 9.0, 15.0], PartLabel::UpperLip);
+        let n = 19u32;
+        let base = mesh.0.len() as u32;
+        for (y, z) in [(-9.0, 10.0), (-0.6, 9.0), (-9.0, 5.0)] {
+            for k in 0..n {
+                mesh.0.push(Vec3::new(-18.0 + 2.0 * k as f32, y, z));
+                mesh.1.push(PartLabel::LowerLip);
+            }
+        }
+        for r in 0..2 {
+            for k in 0..n - 1 {
+                let a = base + r * n + k;
+                mesh.2.push([a, a + 1, a + n]);
+                mesh.2.push([a + 1, a + n + 1, a + n]);
+            }
+        }
+        let (mut positions, parts, triangles) = mesh;
+        let (moved, _) = seal_at_rest(&mut positions, &triangles, &parts, &fp);
+        assert_eq!(moved, 2 * 19);
+        for k in 0..19 {
+            let (edge, top) = (positions[k], positions[base as usize + 19 + k]);
+            assert!((edge.y + 0.15).abs() < 1e-4, "upper edge {edge}");
+            assert!((top.y - 0.15).abs() < 1e-4 && top.z == 9.0, "lower lip's top {top}");
+        }
+        // Its front and back rows follow by half.
+        assert!((positions[base as usize].y + 9.0 - 0.375).abs() < 1e-4);
+        // A lip whose top lies over the line already stays.
+        let mut raised = positions.clone();
+        for p in raised.iter_mut().skip(base as usize + 19).take(19) {
+            p.y = 0.5;
+        }
+        let before = raised.clone();
+        seal_at_rest(&mut raised, &triangles, &parts, &fp);
+        assert_eq!(
+            raised[base as usize + 19..base as usize + 38],
+            before[base as usize + 19..base as usize + 38]
+        );
     }
 
     #[test]
