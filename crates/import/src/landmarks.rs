@@ -225,21 +225,16 @@ fn slit_outer_corner(
     outer: &str,
     at: Vec3,
 ) -> Option<Vec3> {
-    let own = |n: &str| {
-        n.parse()
-            .ok()
-            .and_then(|id: FeaturePointId| template.feature_points.get(&id).copied())
-    };
-    let offset = own(outer)? - own(inner)?;
+    let offset = neutral(template, outer)? - neutral(template, inner)?;
     let (x, y) = (at.x + offset.x, at.y + offset.y);
-    let (e, step) = (template.ens0_mm, 0.001 * template.ens0_mm);
+    // A map of the one cell there.
     let map = DepthMap::new(
         positions,
         triangles,
         to_template,
-        (x - 0.004 * e, y - 0.004 * e),
-        (x + 0.004 * e, y + 0.004 * e),
-        step,
+        (x, y),
+        (x, y),
+        0.001 * template.ens0_mm,
     );
     map.depth_at(x, y).map(|z| Vec3::new(x, y, z))
 }
@@ -1930,7 +1925,7 @@ mod tests {
     #[test]
     fn a_slits_outer_corners_lie_beside_its_ends_as_the_templates_do_on_the_surface() {
         let template = Template::new().unwrap();
-        let own = |n: &str| template.feature_points[&n.parse::<FeaturePointId>().unwrap()];
+        let own = |n: &str| neutral(&template, n).unwrap();
         let edge = fitted(&template, &template.points, "2.2").unwrap().1;
         // Full lips whose steep side (slope 5) begins 0.5 mm outside the slit's ends, at the lips' front.
         let surface = |x: f32| edge.z + lips_with_side(x + x.signum(), 5.0);

@@ -266,16 +266,19 @@ pub(crate) fn seal_at_rest(
     }
     let mut delta: Vec<Option<f32>> = vec![None; positions.len()];
     let mut largest = 0f32;
-    for &i in &edge_vertices {
-        let p = positions[i as usize];
-        // Each lip's edge a hair past the line, so that the two overlap rather than meet on it: edges that meet
-        // exactly leave pixel centres on the seam that neither covers (a row of teeth seen through closed lips).
+    // Each lip's edge a hair past the line, so that the two overlap rather than meet on it: edges that meet exactly
+    // leave pixel centres on the seam that neither covers (a row of teeth seen through closed lips).
+    let past_the_line = |i: u32| {
         let past = match parts.get(i as usize) {
             Some(PartLabel::UpperLip) => -OVERLAP_MNS0 * mns0,
             Some(PartLabel::LowerLip) => OVERLAP_MNS0 * mns0,
             _ => 0.0,
         };
-        let d = line_y(p.x) + past - p.y;
+        let p = positions[i as usize];
+        line_y(p.x) + past - p.y
+    };
+    for &i in &edge_vertices {
+        let d = past_the_line(i);
         largest = largest.max(d.abs());
         delta[i as usize] = Some(d);
     }
@@ -322,13 +325,7 @@ pub(crate) fn seal_at_rest(
         .collect();
     ridges.sort_unstable();
     for &i in &ridges {
-        let p = positions[i as usize];
-        let past = if parts.get(i as usize) == Some(&PartLabel::UpperLip) {
-            -OVERLAP_MNS0 * mns0
-        } else {
-            OVERLAP_MNS0 * mns0
-        };
-        let d = line_y(p.x) + past - p.y;
+        let d = past_the_line(i);
         largest = largest.max(d.abs());
         delta[i as usize] = Some(d);
     }
@@ -370,11 +367,16 @@ mod tests {
 
     /// A lip of three rows (x from −18 to 18 every 2 mm) at the heights given, edge first, labelled `part`.
     fn lip(mesh: &mut (Vec<Vec3>, Vec<PartLabel>, Vec<[u32; 3]>), rows: [f32; 3], part: PartLabel) {
+        lip_rows(mesh, rows.map(|y| (y, 10.0)), part);
+    }
+
+    /// A lip of three rows (x from −18 to 18 every 2 mm) at the heights and depths given, labelled `part`.
+    fn lip_rows(mesh: &mut (Vec<Vec3>, Vec<PartLabel>, Vec<[u32; 3]>), rows: [(f32, f32); 3], part: PartLabel) {
         let n = 19u32;
         let base = mesh.0.len() as u32;
-        for y in rows {
+        for (y, z) in rows {
             for k in 0..n {
-                mesh.0.push(Vec3::new(-18.0 + 2.0 * k as f32, y, 10.0));
+                mesh.0.push(Vec3::new(-18.0 + 2.0 * k as f32, y, z));
                 mesh.1.push(part);
             }
         }
@@ -412,60 +414,31 @@ mod tests {
         // line between a front row and a back row 9 mm under it (no boundary of its own near the line).
         let mut mesh = (Vec::new(), Vec::new(), Vec::new());
         lip(&mut mesh, [0.6, 9.0, 15.0], PartLabel::UpperLip);
-        let n = 19u32;
-        let base = mesh.0.len() as u32;
-        for (y, z) in [(-9.0, 10.0), (-0.6, 9.0), (-9.0, 5.0)] {
-            for k in 0..n {
-                mesh.0.push(Vec3::new(-18.0 + 2.0 * k as f32, y, z));
-                mesh.1.push(PartLabel::LowerLip);
-            }
-        }
-        for r in 0..2 {
-            for k in 0..n - 1 {
-                let a = base + r * n + k;
-                mesh.2.push([a, a + 1, a + n]);
-                mesh.2.push([a + 1, a + n + 1, a + n]);
-            }
-        }
+        let base = mesh.0.len();
+        lip_rows(&mut mesh, [(-9.0, 10.0), (-0.6, 9.0), (-9.0, 5.0)], PartLabel::LowerLip);
         let (mut positions, parts, triangles) = mesh;
         let (moved, _) = seal_at_rest(&mut positions, &triangles, &parts, &fp);
         assert_eq!(moved, 2 * 19);
         for k in 0..19 {
-            let (edge, top) = (positions[k], positions[base as usize + 19 + k]);
+            let (edge, top) = (positions[k], positions[base + 19 + k]);
             assert!((edge.y + 0.15).abs() < 1e-4, "upper edge {edge}");
             assert!((top.y - 0.15).abs() < 1e-4 && top.z == 9.0, "lower lip's top {top}");
         }
         // Its front and back rows follow by half.
-        assert!((positions[base as usize].y + 9.0 - 0.375).abs() < 1e-4);
+        assert!((positions[base].y + 9.0 - 0.375).abs() < 1e-4);
         // A lip whose top lies over the line already stays.
         let mut raised = positions.clone();
-        for p in raised.iter_mut().skip(base as usize + 19).take(19) {
+        for p in raised.iter_mut().skip(base + 19).take(19) {
             p.y = 0.5;
         }
         let before = raised.clone();
         seal_at_rest(&mut raised, &triangles, &parts, &fp);
-        assert_eq!(
-            raised[base as usize + 19..base as usize + 38],
-            before[base as usize + 19..base as usize + 38]
-        );
+        assert_eq!(raised[base + 19..base + 38], before[base + 19..base + 38]);
     }
 
     #[test]
     fn lips_apart_at_rest_are_met_a_hair_past_the_lip_line() {
-        let fp: BTreeMap<FeaturePointId, Vec3> = [
-            ("2.2", Vec3::new(0.0, 0.0, 10.0)),
-            ("2.3", Vec3::new(0.0, 0.0, 10.0)),
-            ("2.6", Vec3::new(10.0, 0.0, 10.0)),
-            ("2.8", Vec3::new(10.0, 0.0, 10.0)),
-            ("2.7", Vec3::new(-10.0, 0.0, 10.0)),
-            ("2.9", Vec3::new(-10.0, 0.0, 10.0)),
-            ("2.4", Vec3::new(20.0, 0.0, 9.0)),
-            ("2.5", Vec3::new(-20.0, 0.0, 9.0)),
-            ("9.15", Vec3::new(0.0, 30.0, 12.0)),
-        ]
-        .into_iter()
-        .map(|(n, p)| (n.parse().unwrap(), p))
-        .collect();
+        let fp = line_points();
         // The lips' edges 1.2 mm apart about the line (y = 0); the rows behind them 9 and 15 mm off it, beyond the
         // 0.25 MNS0 within which an edge may move.
         let mut mesh = (Vec::new(), Vec::new(), Vec::new());
